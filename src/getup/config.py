@@ -1,0 +1,163 @@
+"""Typed, validated data records loaded from TOML.
+
+Every piece of data in getup (model, contact law, task, strategy) is a frozen dataclass
+whose fields carry their allowed range in ``metadata``. :func:`build` turns a TOML table
+into such a record and raises :class:`ConfigError` naming the offending field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any, TypeVar, get_args, get_origin, get_type_hints
+
+T = TypeVar("T")
+
+
+class ConfigError(ValueError):
+    """Bad user data: the message names the field, the value and the allowed range."""
+
+
+def spec(lo: float | None = None, hi: float | None = None, *, unit: str = "", doc: str = "",
+         strict_lo: bool = False, length: int | None = None,
+         choices: tuple[str, ...] | None = None, **kwargs: Any) -> Any:
+    """Declare a dataclass field with its allowed closed range ``[lo, hi]`` and unit.
+
+    ``strict_lo`` turns the lower bound into an open one (``value > lo``); ``length`` fixes
+    the length of a tuple field; ``choices`` lists the allowed strings.
+    Extra keyword arguments (``default`` ...) go to :func:`dataclasses.field`.
+    """
+    meta = {"lo": lo, "hi": hi, "unit": unit, "doc": doc, "strict_lo": strict_lo,
+            "length": length, "choices": choices}
+    return dataclasses.field(metadata=meta, **kwargs)
+
+
+def _range_text(meta: Mapping[str, Any]) -> str:
+    lo, hi = meta.get("lo"), meta.get("hi")
+    left = "(" if meta.get("strict_lo") else "["
+    lo_s = "-inf" if lo is None else f"{lo:g}"
+    hi_s = "inf" if hi is None else f"{hi:g}"
+    unit = f" {meta['unit']}" if meta.get("unit") else ""
+    return f"{left}{lo_s}, {hi_s}]{unit}"
+
+
+def _check_number(name: str, value: Any, meta: Mapping[str, Any]) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(f"{name}: expected a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ConfigError(f"{name}: must be finite, got {value!r}")
+    lo, hi = meta.get("lo"), meta.get("hi")
+    bad_lo = lo is not None and (value <= lo if meta.get("strict_lo") else value < lo)
+    bad_hi = hi is not None and value > hi
+    if bad_lo or bad_hi:
+        raise ConfigError(f"{name}: {value:g} is outside the allowed range {_range_text(meta)}")
+    return value
+
+
+def _coerce(name: str, value: Any, hint: Any, meta: Mapping[str, Any]) -> Any:
+    origin = get_origin(hint)
+    if hint is float:
+        return _check_number(name, value, meta)
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{name}: expected an integer, got {value!r}")
+        _check_number(name, value, meta)
+        return value
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{name}: expected true or false, got {value!r}")
+        return value
+    if hint is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{name}: expected a string, got {value!r}")
+        choices = meta.get("choices")
+        if choices and value not in choices:
+            raise ConfigError(f"{name}: {value!r} is not one of {', '.join(choices)}")
+        return value
+    if origin is tuple:
+        args = get_args(hint)
+        if not isinstance(value, list | tuple):
+            raise ConfigError(f"{name}: expected a list, got {value!r}")
+        items = list(value)
+        if len(args) == 2 and args[1] is Ellipsis:
+            length = meta.get("length")
+            if length is not None and len(items) != length:
+                raise ConfigError(f"{name}: expected {length} values, got {len(items)}")
+            return tuple(_coerce(f"{name}[{i}]", v, args[0], meta) for i, v in enumerate(items))
+        if len(items) != len(args):
+            raise ConfigError(f"{name}: expected {len(args)} values, got {len(items)}")
+        return tuple(_coerce(f"{name}[{i}]", v, a, meta) for i, (v, a) in enumerate(zip(items, args)))
+    if dataclasses.is_dataclass(hint):
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{name}: expected a table, got {value!r}")
+        return build(hint, value, prefix=f"{name}.")
+    raise TypeError(f"unsupported field type {hint!r} for {name}")
+
+
+def build(cls: type[T], table: Mapping[str, Any], prefix: str = "") -> T:
+    """Build the frozen dataclass ``cls`` from a TOML table, validating every field.
+
+    Parameters
+    ----------
+    cls : dataclass type
+        Its fields' ``metadata`` (see :func:`spec`) give the allowed ranges.
+    table : mapping
+        The parsed TOML table. Unknown keys and missing required keys are errors.
+    prefix : str
+        Dotted path of ``table`` inside the file, used in error messages.
+
+    Raises
+    ------
+    ConfigError
+        Naming the field (``prefix + name``) and what is wrong with it.
+    """
+    hints = get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    unknown = sorted(set(table) - set(fields))
+    if unknown:
+        raise ConfigError(f"{prefix}{unknown[0]}: unknown field (known: {', '.join(fields)})")
+    values = {}
+    for name, f in fields.items():
+        if name not in table:
+            has_default = (f.default is not dataclasses.MISSING
+                           or f.default_factory is not dataclasses.MISSING)
+            if has_default:
+                continue
+            raise ConfigError(f"{prefix}{name}: missing field")
+        values[name] = _coerce(prefix + name, table[name], hints[name], f.metadata)
+    obj = cls(**values)
+    check = getattr(obj, "validate", None)
+    if check is not None:
+        check(prefix)
+    return obj
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Parse a TOML file; a syntax error becomes a :class:`ConfigError` naming the file."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: malformed TOML ({exc})") from None
+
+
+def data_path(*parts: str) -> Path:
+    """Path of a data file shipped inside the package (``getup/data/...``)."""
+    return Path(str(resources.files("getup").joinpath("data", *parts)))
+
+
+def as_dict(obj: Any) -> Any:
+    """A JSON-friendly nested dict of a dataclass (tuples become lists)."""
+    if dataclasses.is_dataclass(obj):
+        return {f.name: as_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, tuple | list):
+        return [as_dict(v) for v in obj]
+    return obj

@@ -1,0 +1,181 @@
+"""The run folder: ``trajectory.npz`` + ``summary.json`` (+ ``warmstart.npz``), as SPEC fixes.
+
+Writers go through :func:`write_run` (atomic: a temporary sibling folder renamed at the
+end); every reader (check, plots, animation, report, bench) goes through :func:`read_run`,
+which refuses unknown formats and wrong shapes with a :class:`RunFormatError`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FORMAT = "getup.run/1"
+NJ = 5
+
+TRAJECTORY_KEYS = ("t", "q", "qd", "u", "P", "fc", "foot")
+WARMSTART_KEYS = ("t", "q", "qd", "u", "P")
+SUMMARY_KEYS = ("format", "task", "q_start", "q_goal", "T", "N", "strategy", "active_contacts",
+                "contact", "model", "weights", "stages", "success", "iterations", "wall_s",
+                "provenance")
+
+
+class RunFormatError(ValueError):
+    """A run folder that is missing, corrupted or of a format this reader does not know."""
+
+
+def expected_shapes(N: int) -> dict[str, tuple[int, ...]]:
+    """Shapes of the ``trajectory.npz`` arrays for ``N`` intervals (SPEC table)."""
+    return {"t": (N + 1,), "q": (N + 1, NJ), "qd": (N + 1, NJ), "u": (N, NJ),
+            "P": (N + 1, NJ + 1, 2), "fc": (N, NJ, 2), "foot": (N, 3)}
+
+
+@dataclass(frozen=True)
+class Run:
+    """A run folder read into memory.
+
+    Attributes
+    ----------
+    path : Path
+    summary : dict
+        ``summary.json`` as parsed.
+    traj : dict of str to ndarray
+        ``trajectory.npz``: t (N+1,), q and qd (N+1, 5), u (N, 5), P (N+1, 6, 2),
+        fc (N, 5, 2), foot (N, 3); SI units.
+    warm : dict of str to ndarray or None
+        ``warmstart.npz`` (t, q, qd, u, P) for two-stage runs, else None.
+    """
+
+    path: Path
+    summary: dict[str, Any]
+    traj: dict[str, np.ndarray]
+    warm: dict[str, np.ndarray] | None
+
+    @property
+    def N(self) -> int:
+        """Number of intervals."""
+        return int(self.summary["N"])
+
+
+def _check_arrays(name: str, arrays: dict[str, np.ndarray], keys: tuple[str, ...], N: int) -> None:
+    shapes = expected_shapes(N)
+    for key in keys:
+        if key not in arrays:
+            raise RunFormatError(f"{name}: array {key!r} is missing")
+        arr = arrays[key]
+        if arr.shape != shapes[key]:
+            raise RunFormatError(f"{name}: array {key!r} has shape {arr.shape}, "
+                                 f"expected {shapes[key]} for N = {N}")
+        if not np.all(np.isfinite(arr)):
+            raise RunFormatError(f"{name}: array {key!r} holds non-finite values")
+
+
+def _load_npz(path: Path, keys: tuple[str, ...], N: int) -> dict[str, np.ndarray]:
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: np.asarray(data[k], dtype=float) for k in data.files}
+    except (OSError, ValueError) as exc:
+        raise RunFormatError(f"{path}: not a readable .npz file ({exc})") from None
+    _check_arrays(path.name, arrays, keys, N)
+    return arrays
+
+
+def read_run(path: str | Path) -> Run:
+    """Read and validate a run folder.
+
+    Raises
+    ------
+    RunFormatError
+        Missing folder or file, unreadable JSON/NPZ, unknown ``format``, missing keys,
+        or arrays whose shapes do not match ``N``.
+    """
+    path = Path(path)
+    if not path.is_dir():
+        raise RunFormatError(f"{path}: not a run folder (no such directory)")
+    spath = path / "summary.json"
+    try:
+        summary = json.loads(spath.read_text())
+    except FileNotFoundError:
+        raise RunFormatError(f"{path}: not a run folder (no summary.json)") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise RunFormatError(f"{spath}: corrupted JSON ({exc})") from None
+    if not isinstance(summary, dict):
+        raise RunFormatError(f"{spath}: expected a JSON object")
+    fmt = summary.get("format")
+    if fmt != FORMAT:
+        raise RunFormatError(f"{spath}: unknown run format {fmt!r} (this getup reads {FORMAT!r})")
+    missing = [k for k in SUMMARY_KEYS if k not in summary]
+    if missing:
+        raise RunFormatError(f"{spath}: missing keys {', '.join(missing)}")
+    N = summary["N"]
+    if not isinstance(N, int) or N < 1:
+        raise RunFormatError(f"{spath}: N must be a positive integer, got {N!r}")
+    traj = _load_npz(path / "trajectory.npz", TRAJECTORY_KEYS, N)
+    wpath = path / "warmstart.npz"
+    warm = _load_npz(wpath, WARMSTART_KEYS, N) if wpath.exists() else None
+    return Run(path=path, summary=summary, traj=traj, warm=warm)
+
+
+def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndarray],
+              warm: dict[str, np.ndarray] | None = None, *, force: bool = False) -> Path:
+    """Write a run folder atomically.
+
+    The files go to a temporary sibling folder that is renamed to ``path`` at the end, so
+    a reader never sees a half-written run. An existing ``path`` is replaced only with
+    ``force``.
+
+    Raises
+    ------
+    FileExistsError
+        ``path`` exists and ``force`` is false.
+    RunFormatError
+        The arrays do not have the SPEC shapes (nothing is written).
+    """
+    path = Path(path)
+    summary = {"format": FORMAT, **summary}
+    missing = [k for k in SUMMARY_KEYS if k not in summary]
+    if missing:
+        raise RunFormatError(f"summary is missing keys {', '.join(missing)}")
+    N = int(summary["N"])
+    traj = {k: np.asarray(v, dtype=float) for k, v in traj.items()}
+    _check_arrays("trajectory", traj, TRAJECTORY_KEYS, N)
+    if warm is not None:
+        warm = {k: np.asarray(warm[k], dtype=float) for k in WARMSTART_KEYS}
+        _check_arrays("warmstart", warm, WARMSTART_KEYS, N)
+    if path.exists() and not force:
+        raise FileExistsError(f"{path} exists (use --force to overwrite)")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    try:
+        np.savez(tmp / "trajectory.npz", **{k: traj[k] for k in TRAJECTORY_KEYS})
+        if warm is not None:
+            np.savez(tmp / "warmstart.npz", **warm)
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
+        if path.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))
+            os.replace(path, old / "run")
+            os.replace(tmp, path)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+    return path
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"cannot serialise {type(obj).__name__}")

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Any, TypeVar, get_args, get_origin, get_type_hints
+
+import tomllib
 
 T = TypeVar("T")
 
@@ -91,7 +92,8 @@ def _coerce(name: str, value: Any, hint: Any, meta: Mapping[str, Any]) -> Any:
             return tuple(_coerce(f"{name}[{i}]", v, args[0], meta) for i, v in enumerate(items))
         if len(items) != len(args):
             raise ConfigError(f"{name}: expected {len(args)} values, got {len(items)}")
-        return tuple(_coerce(f"{name}[{i}]", v, a, meta) for i, (v, a) in enumerate(zip(items, args)))
+        return tuple(_coerce(f"{name}[{i}]", v, a, meta)
+                     for i, (v, a) in enumerate(zip(items, args)))
     if dataclasses.is_dataclass(hint):
         if not isinstance(value, Mapping):
             raise ConfigError(f"{name}: expected a table, got {value!r}")

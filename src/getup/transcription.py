@@ -1,0 +1,65 @@
+"""Implicit midpoint transcription (paper eq. 6, SPEC) of the full and pseudo-static models.
+
+On interval k with midpoint qbar = (q_k + q_(k+1)) / 2, qdbar = (qd_k + qd_(k+1)) / 2:
+
+    (6a)  q_(k+1) - q_k - h qdbar                                           = 0
+    (6b)  B(qbar) (qd_(k+1) - qd_k) + h (C(qbar, qdbar) qdbar + G(qbar) - Q) = 0
+    (8)   pseudo-static: h (G(qbar) - Q)                                   = 0   instead of (6b)
+
+with Q = u_k + sum_(i in F) J_i(qbar)^T fc_i. The defect Functions are built once (SX) and
+meant to be ``map``ped over the N intervals.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from .contact import contact_forces, generalized_force_abs
+from .dynamics import compressed_residual, pseudo_static_residual
+from .params import NLINK, ContactParams, ModelParams
+
+DEFECT_INPUTS = ("q0", "qd0", "q1", "qd1", "u", "fc", "h")
+"""Inputs of a defect Function: nodes k and k+1 (5 each), torque u_k (5), contact forces
+fc_k (2, 5) as [ft; fn] columns at O1..O5 (N), interval h (s)."""
+
+
+def midpoint_defect_expr(model: ModelParams, q0, qd0, q1, qd1, u, fc, h, *,
+                         dynamic: bool = True) -> ca.SX:
+    """The defect (10, 1): rows 0-4 (6a), rad; rows 5-9 (6b) or (8), N m s."""
+    qbar = 0.5 * (q0 + q1)
+    qdbar = 0.5 * (qd0 + qd1)
+    kin = q1 - q0 - h * qdbar
+    Q_abs = generalized_force_abs(model, qbar, fc)
+    if dynamic:
+        dyn = compressed_residual(model, qbar, qdbar, qd1 - qd0, Q_abs, scale=h) - h * u
+    else:
+        dyn = h * (pseudo_static_residual(model, qbar, Q_abs) - u)
+    return ca.vertcat(kin, dyn)
+
+
+def defect_function(model: ModelParams, *, dynamic: bool = True) -> ca.Function:
+    """SX Function ``defect(q0, qd0, q1, qd1, u, fc, h) -> (defect,)`` (see DEFECT_INPUTS).
+
+    ``dynamic=False`` gives the pseudo-static model (8).
+    """
+    syms = [ca.SX.sym("q0", NLINK), ca.SX.sym("qd0", NLINK), ca.SX.sym("q1", NLINK),
+            ca.SX.sym("qd1", NLINK), ca.SX.sym("u", NLINK), ca.SX.sym("fc", 2, NLINK),
+            ca.SX.sym("h")]
+    out = midpoint_defect_expr(model, *syms, dynamic=dynamic)
+    name = "defect_full" if dynamic else "defect_static"
+    return ca.Function(name, syms, [out], list(DEFECT_INPUTS), ["defect"])
+
+
+def embedded_defect_function(model: ModelParams, cp: ContactParams, active: tuple[int, ...],
+                             *, dynamic: bool = True) -> ca.Function:
+    """Scheme E: ``defect(q0, qd0, q1, qd1, u, h)`` with the contact law inside Q.
+
+    The contact forces of the points in ``active`` are evaluated at the midpoint state.
+    """
+    syms = [ca.SX.sym("q0", NLINK), ca.SX.sym("qd0", NLINK), ca.SX.sym("q1", NLINK),
+            ca.SX.sym("qd1", NLINK), ca.SX.sym("u", NLINK), ca.SX.sym("h")]
+    q0, qd0, q1, qd1, u, h = syms
+    fc = contact_forces(model, cp, 0.5 * (q0 + q1), 0.5 * (qd0 + qd1), active)
+    out = midpoint_defect_expr(model, q0, qd0, q1, qd1, u, fc, h, dynamic=dynamic)
+    return ca.Function("defect_embedded", syms, [out],
+                       ["q0", "qd0", "q1", "qd1", "u", "h"], ["defect"])

@@ -1,0 +1,91 @@
+"""A small synthetic run folder for the visualisation tests (no solver involved).
+
+The motion rises from a crouch to standing with a smooth ramp of the joint angles; the
+positions come from planar forward kinematics, the forces are made up but finite and
+consistent with the conventions of SPEC (fn >= 0, |ft| <= mu fn, CoP on the sole).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from getup.runio import write_run
+
+A = np.array([0.473, 0.422, 0.532, 0.282, 0.355])
+C = [0.208, 0.173, 0.179, 0.119, 0.174]
+M = [6.32, 20.7, 36.8, 3.96, 3.26]
+INERTIA = [0.0855, 0.399, 1.92, 0.0227, 0.0434]
+H0, A0F, A0B, G = 0.08, 0.2, 0.058, 9.81
+Q_START = np.array([0.5, 2.4, -2.3, -1.2, 0.4])
+Q_GOAL = np.array([np.pi / 2, 0.0, 0.0, -np.pi, 0.0])
+
+
+def kinematics(q: np.ndarray) -> np.ndarray:
+    """O0..O5, shape (n, 6, 2) in m, of joint angles q (n, 5) in rad."""
+    theta = np.cumsum(q, axis=1)
+    P = np.zeros((q.shape[0], 6, 2))
+    P[:, 0] = (0.0, H0)
+    for i in range(5):
+        P[:, i + 1] = P[:, i] + A[i] * np.stack((np.cos(theta[:, i]), np.sin(theta[:, i])), 1)
+    return P
+
+
+def motion(N: int, T: float, lag: float = 0.0) -> dict[str, np.ndarray]:
+    """Node arrays t, q, qd, u, P of a smooth crouch-to-stand motion; ``lag`` delays it."""
+    t = np.linspace(0.0, T, N + 1)
+    s = np.clip(t / T - lag, 0.0, 1.0)
+    ramp = 0.5 - 0.5 * np.cos(np.pi * s)
+    q = Q_START + ramp[:, None] * (Q_GOAL - Q_START)
+    qd = np.gradient(q, t, axis=0)
+    tm = 0.5 * (t[:-1] + t[1:])
+    u = 40.0 * np.sin(2 * np.pi * tm[:, None] / T + np.arange(5)) * np.array([1, 2, 2, 0.5, 0.3])
+    return {"t": t, "q": q, "qd": qd, "u": u, "P": kinematics(q)}
+
+
+def make_run(path: Path, N: int = 12, T: float = 2.0, *, warm: bool = True,
+             contacts: tuple[int, ...] = (1, 4, 5), bounds: dict | None = None,
+             task: str = "T1", stages: str = "2S") -> Path:
+    """Write a synthetic run folder at ``path`` and return it."""
+    traj = motion(N, T)
+    t = traj["t"]
+    tm = 0.5 * (t[:-1] + t[1:])
+    weight = sum(M) * G
+    fc = np.zeros((N, 5, 2))
+    for i in contacts:
+        fn = 0.25 * weight * np.clip(1.0 - tm / (0.6 * T) - 0.05 * i, 0.0, None)
+        fc[:, i - 1, 1] = fn
+        fc[:, i - 1, 0] = -0.5 * fn * np.tanh(np.sin(3 * tm + i))
+    fn0 = weight - fc[:, :, 1].sum(axis=1)
+    cop = 0.05 + 0.1 * np.sin(2 * np.pi * tm / T)
+    foot = np.stack((0.1 * fn0 * np.cos(tm), fn0, cop), axis=1)
+    traj["u"][:, 0] = cop * fn0
+    traj.update(fc=fc, foot=foot)
+    warm_traj = None
+    if warm:
+        warm_traj = motion(N, T, lag=0.1)
+    stage_list = [{"status": "Solve_Succeeded", "success": True, "iterations": 31,
+                   "wall_s": 1.5, "objective": 12.5, "N": N}]
+    if stages == "2S":
+        stage_list.insert(0, {"status": "Solve_Succeeded", "success": True, "iterations": 270,
+                              "wall_s": 0.5, "objective": 10.25, "N": 30})
+    summary = {
+        "task": task, "q_start": Q_START.tolist(), "q_goal": Q_GOAL.tolist(), "T": T, "N": N,
+        "strategy": {"forces": "A", "contacts": "F+C" if len(contacts) < 5 else "F",
+                     "stages": stages},
+        "active_contacts": list(contacts),
+        "contact": {"kappa": 1e5, "f0": 200.0, "xdot_hat": 0.02, "mu": 1.0},
+        "model": {"a": A.tolist(), "c": C, "m": M, "I": INERTIA, "h0": H0, "a0f": A0F,
+                  "a0b": A0B, "g": G},
+        "weights": {"u": [1, 1, 1, 1, 1], "qd": 0.1, "dqd": 1.0, "du": 0.1},
+        "stages": stage_list, "success": True,
+        "iterations": sum(s["iterations"] for s in stage_list),
+        "wall_s": sum(s["wall_s"] for s in stage_list),
+        "provenance": {"getup": "0.1.0", "casadi": "3.8.2", "ipopt": "3.14.x",
+                       "linear_solver": "mumps", "python": "3.11", "platform": "linux",
+                       "date": "2025-01-01T00:00:00"},
+    }
+    if bounds is not None:
+        summary["bounds"] = bounds
+    return write_run(path, summary, traj, warm_traj)

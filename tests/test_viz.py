@@ -298,12 +298,16 @@ def _corrupt(run_dir: Path, kind: str) -> None:
         summary = json.loads(spath.read_text())
         summary["format"] = "getup.run/99"
         spath.write_text(json.dumps(summary))
+    elif kind == "truncated-trajectory":
+        npz = run_dir / "trajectory.npz"
+        npz.write_bytes(npz.read_bytes()[:200])
     else:
         (run_dir / "trajectory.npz").unlink()
 
 
 @pytest.mark.parametrize("command", ["plot", "animate", "report"])
-@pytest.mark.parametrize("kind", ["bad-json", "unknown-format", "missing-trajectory"])
+@pytest.mark.parametrize("kind", ["bad-json", "unknown-format", "missing-trajectory",
+                                  "truncated-trajectory"])
 def test_cli_corrupted_run_exits_2(run_dir: Path, tmp_path: Path, capsys, command: str,
                                    kind: str) -> None:
     bad = tmp_path / "bad"
@@ -317,5 +321,6 @@ def test_cli_corrupted_run_exits_2(run_dir: Path, tmp_path: Path, capsys, comman
     assert len(lines) == 1 and lines[0].startswith("getup: error: "), err
     assert "Traceback" not in err
     expected = {"bad-json": "corrupted JSON", "unknown-format": "unknown run format",
-                "missing-trajectory": "trajectory.npz"}[kind]
+                "missing-trajectory": "trajectory.npz",
+                "truncated-trajectory": "trajectory"}[kind]
     assert expected in lines[0]

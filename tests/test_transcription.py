@@ -44,7 +44,8 @@ def test_embedded_defect_uses_contact_law_at_midpoint():
     q1, qd0, qd1 = q0 + 0.01, RNG.uniform(-1, 1, 5), RNG.uniform(-1, 1, 5)
     u, h = RNG.uniform(-50, 50, 5), 0.05
     fc = law((q0 + q1) / 2, (qd0 + qd1) / 2)
-    assert np.allclose(FE(q0, qd0, q1, qd1, u, h), FA(q0, qd0, q1, qd1, u, fc, h), atol=1e-10)
+    assert np.allclose(np.array(FE(q0, qd0, q1, qd1, u, h)),
+                       np.array(FA(q0, qd0, q1, qd1, u, fc, h)), atol=1e-10)
 
 
 def _simulate_midpoint(x, steps, h):

@@ -7,7 +7,6 @@ and exit code 2 (via :class:`getup.cli.UsageError`), no traceback.
 from __future__ import annotations
 
 import argparse
-import zipfile
 from pathlib import Path
 
 from .cli import UsageError
@@ -17,17 +16,11 @@ ANIMATION_FORMATS = ("gif", "mp4", "html")
 
 
 def _read(path: str) -> Run:
-    """:func:`read_run`, with every unreadable folder turned into a :class:`UsageError`.
-
-    ``read_run`` lets a truncated or empty ``.npz`` escape as ``zipfile.BadZipFile`` or
-    ``EOFError`` rather than :class:`RunFormatError`; those are reported the same way.
-    """
+    """:func:`read_run`, with every unreadable folder turned into a :class:`UsageError`."""
     try:
         return read_run(path)
     except RunFormatError as exc:
         raise UsageError(str(exc)) from None
-    except (zipfile.BadZipFile, EOFError) as exc:
-        raise UsageError(f"{path}: a trajectory file is truncated or corrupted ({exc})") from None
 
 
 def cmd_plot(args: argparse.Namespace) -> int:

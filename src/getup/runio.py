@@ -11,6 +11,7 @@ import json
 import os
 import shutil
 import tempfile
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -81,7 +82,7 @@ def _load_npz(path: Path, keys: tuple[str, ...], N: int) -> dict[str, np.ndarray
     try:
         with np.load(path, allow_pickle=False) as data:
             arrays = {k: np.asarray(data[k], dtype=float) for k in data.files}
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as exc:
         raise RunFormatError(f"{path}: not a readable .npz file ({exc})") from None
     _check_arrays(path.name, arrays, keys, N)
     return arrays
@@ -115,7 +116,7 @@ def read_run(path: str | Path) -> Run:
     if missing:
         raise RunFormatError(f"{spath}: missing keys {', '.join(missing)}")
     N = summary["N"]
-    if not isinstance(N, int) or N < 1:
+    if isinstance(N, bool) or not isinstance(N, int) or N < 1:
         raise RunFormatError(f"{spath}: N must be a positive integer, got {N!r}")
     traj = _load_npz(path / "trajectory.npz", TRAJECTORY_KEYS, N)
     wpath = path / "warmstart.npz"
@@ -124,12 +125,13 @@ def read_run(path: str | Path) -> Run:
 
 
 def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndarray],
-              warm: dict[str, np.ndarray] | None = None, *, force: bool = False) -> Path:
+              warm: dict[str, np.ndarray] | None = None, *, force: bool = False,
+              texts: dict[str, str] | None = None) -> Path:
     """Write a run folder atomically.
 
     The files go to a temporary sibling folder that is renamed to ``path`` at the end, so
     a reader never sees a half-written run. An existing ``path`` is replaced only with
-    ``force``.
+    ``force``. ``texts`` maps further file names to text contents (e.g. IPOPT logs).
 
     Raises
     ------
@@ -157,6 +159,8 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
         np.savez(tmp / "trajectory.npz", **{k: traj[k] for k in TRAJECTORY_KEYS})
         if warm is not None:
             np.savez(tmp / "warmstart.npz", **warm)
+        for name, text in (texts or {}).items():
+            (tmp / name).write_text(text)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
         if path.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))

@@ -1,0 +1,162 @@
+"""Sub-commands ``getup solve``, ``getup tasks``, ``getup check`` and ``getup poses``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .cli import UsageError
+from .config import data_path
+from .runio import RunFormatError, read_run, write_run
+from .strategy import CONTACTS, FORCES, make_strategy, plan_names
+from .task import load_task, override_keys, task_names
+
+
+def _progress_printer(console, status):
+    def progress(index, stage, it, obj, pr, du):
+        status.update(f"stage {index + 1} {stage.name}: iter {it:4d}  objective {obj:11.4e}  "
+                      f"inf_pr {pr:8.2e}  inf_du {du:8.2e}")
+    return progress
+
+
+def _stage_line(index: int, s: dict) -> str:
+    return (f"stage {index + 1} {s['name']:13s} N={s['N']:<4d} {s['status']:28s} "
+            f"{s['iterations']:5d} it  {s['wall_s']:7.2f} s  objective {s['objective']:.6g}")
+
+
+def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages: str = "2S",
+              overrides: list[str] | None = None, out: str | None = None, force: bool = False,
+              quiet: bool = False) -> int:
+    """Solve a task and write its run folder; returns the exit code (0, 1 or 130).
+
+    Raises
+    ------
+    ConfigError, UsageError
+        Bad input (exit code 2); nothing is written.
+    """
+    from rich.console import Console
+
+    from .params import load_model
+    from .runner import run_strategy
+
+    task = load_task(task_arg, overrides)
+    strategy = make_strategy(forces, contacts, stages)
+    folder = Path(out) if out else Path("runs") / (
+        f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
+    if folder.exists() and not force:
+        raise UsageError(f"{folder} exists (use --force to overwrite)")
+    console = Console(stderr=True, quiet=quiet)
+    print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
+          f"N={task.N}, T={task.T:g} s", flush=True)
+    with console.status("building the problem ...") as status:
+        outcome = run_strategy(task, strategy, load_model(),
+                               progress=_progress_printer(console, status),
+                               on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
+    summary = outcome.summary
+    logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(outcome.logs)}
+    write_run(folder, summary, outcome.traj, outcome.warm, force=force, texts=logs)
+    word = "interrupted" if outcome.interrupted else ("solved" if outcome.success else "FAILED")
+    print(f"{word}: {summary['iterations']} iterations, {summary['wall_s']:.2f} s -> {folder}")
+    if outcome.interrupted:
+        return 130
+    return 0 if outcome.success else 1
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    overrides = list(args.set or [])
+    if args.N is not None:
+        overrides.append(f"N={args.N}")
+    if args.T is not None:
+        overrides.append(f"T={args.T}")
+    return run_solve(args.task, forces=args.forces, contacts=args.contacts, stages=args.stages,
+                     overrides=overrides, out=args.out, force=args.force, quiet=args.quiet)
+
+
+def cmd_tasks(args: argparse.Namespace) -> int:
+    for name in task_names():
+        task = load_task(name)
+        print(f"{name}  {task.description:22s} T={task.T:g} s  N={task.N}  "
+              f"F={set(task.active_contacts)}  {data_path('tasks', name + '.toml')}")
+    print(f"stage plans: {', '.join(plan_names())}")
+    return 0
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from .check import check_run
+
+    try:
+        run = read_run(args.run)
+    except RunFormatError as exc:
+        raise UsageError(str(exc)) from None
+    results = check_run(run)
+    print(f"getup check {run.path}: task {run.summary['task']}, N={run.N}, "
+          f"recomputed with the reference (AD Lagrangian) dynamics")
+    for r in results:
+        print("  " + r.line())
+    failed = [r.name for r in results if not r.ok]
+    print(f"{len(failed)} check(s) failed: {', '.join(failed)}" if failed else "all checks pass")
+    return 0 if not failed else 1
+
+
+def cmd_poses(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .equilibrium import balance, task_poses
+    from .params import load_contact, load_model
+
+    model, cp = load_model(), load_contact("nominal")
+    for name in args.tasks or task_names():
+        task = load_task(name)
+        try:
+            start, goal = task_poses(model, cp, task)
+        except RuntimeError as exc:
+            print(f"{name}: {exc}", file=sys.stderr)
+            return 1
+        for label, q in (("start", start), ("goal", goal)):
+            b = balance(model, cp, task.active_contacts, q)
+            print(f"{name} {label:5s} q = {np.array2string(q, precision=4)}  fn0 = {b.fn0:6.1f} N"
+                  f"  cop = {b.cop:+.3f} m")
+        if args.write:
+            from .task import write_poses
+
+            write_poses(data_path("tasks", f"{name}.toml"), start, goal)
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add solve, tasks, check and poses to the ``getup`` parser."""
+    keys = ", ".join(override_keys())
+    p = sub.add_parser(
+        "solve", help="plan a motion and write its run folder",
+        description="Plan a motion for TASK (a shipped task name or a .toml path) and write "
+                    "its run folder (SPEC). Exit 0 solved, 1 solver failure, 2 bad input, "
+                    "130 interrupted.",
+        epilog=f"--set accepts the task keys: {keys}. Values are TOML values, e.g. "
+               f"--set weights.qd=0.2 --set 'bounds.u_max=[300, 500, 500, 200, 150]'.")
+    p.add_argument("task", help=f"task name ({', '.join(task_names())}) or path to a task .toml")
+    p.add_argument("--forces", choices=FORCES, default="A",
+                   help="E: contact forces inside Q; A: forces as variables (default A)")
+    p.add_argument("--contacts", choices=CONTACTS, default="F+C",
+                   help="F: all five contacts; F+C: the task's set F, others y >= 0 (default F+C)")
+    p.add_argument("--stages", default="2S",
+                   help=f"stage plan: {', '.join(plan_names())} or a .toml path (default 2S)")
+    p.add_argument("--N", type=int, help="intervals of the final stage (task default 100)")
+    p.add_argument("--T", type=float, help="time horizon, s (task default 5)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a task key")
+    p.add_argument("--out", help="run folder (default runs/TASK-FORCES-CONTACTS-STAGES)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--quiet", action="store_true", help="no live progress")
+    p.set_defaults(handler=cmd_solve)
+
+    p = sub.add_parser("tasks", help="list the shipped tasks and stage plans")
+    p.set_defaults(handler=cmd_tasks)
+
+    p = sub.add_parser("check", help="re-check a run folder against the equations")
+    p.add_argument("run", help="run folder")
+    p.set_defaults(handler=cmd_check)
+
+    p = sub.add_parser("poses", help="compute the tasks' static-equilibrium poses")
+    p.add_argument("tasks", nargs="*", help="task names (default all)")
+    p.add_argument("--write", action="store_true", help="write the poses into the task files")
+    p.set_defaults(handler=cmd_poses)

@@ -1,0 +1,139 @@
+"""Static equilibrium poses: the start and goal poses of a task are computed, not guessed.
+
+With qd = 0 every friction force vanishes (tanh(0) = 0), so a pose q is a static
+equilibrium when the torques u = G(q) - sum J^T fn(y(q)) are within bounds and the foot
+stays steady. :func:`equilibrium_pose` finds the pose closest to a nominal one that holds
+the foot with a margin (fn0 >= ``fn_min``, centre of pressure at least ``cop_margin`` inside
+the sole) under every contact set the strategies use, with the unmodelled joints clear of
+the ground.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .contact import contact_forces, generalized_force_abs
+from .dynamics import pseudo_static_residual
+from .foot import foot_reaction
+from .kinematics import joint_positions
+from .params import NLINK, ContactParams, ModelParams
+from .solver import SolverSettings, solve
+
+
+@dataclass(frozen=True)
+class Balance:
+    """Static balance of a pose under one contact law.
+
+    Attributes
+    ----------
+    u : ndarray (5,)
+        Holding torques, N m.
+    fn0, ft0 : float
+        Foot reaction, N.
+    cop : float
+        Centre of pressure u_1 / fn0, m (the sole spans [-a0b, a0f]).
+    forces : ndarray (2, 5)
+        Contact forces [ft; fn] at O1..O5, N.
+    heights : ndarray (5,)
+        Heights of O1..O5, m.
+    """
+
+    u: np.ndarray
+    fn0: float
+    ft0: float
+    cop: float
+    forces: np.ndarray
+    heights: np.ndarray
+
+
+def _balance_exprs(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...], q: ca.SX):
+    f = contact_forces(model, cp, q, ca.DM.zeros(NLINK), modelled)
+    u = pseudo_static_residual(model, q, generalized_force_abs(model, q, f))
+    R = foot_reaction(model, q, ca.DM.zeros(NLINK), None, f)
+    return u, R, f, joint_positions(model, q)[1, 1:].T
+
+
+def balance(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...],
+            q: np.ndarray) -> Balance:
+    """Evaluate the static balance of pose ``q`` (5,) rad."""
+    qs = ca.SX.sym("q", NLINK)
+    fun = ca.Function("bal", [qs], list(_balance_exprs(model, cp, modelled, qs)))
+    u, R, f, y = (np.array(v) for v in fun(np.asarray(q, dtype=float)))
+    u, R = u.ravel(), R.ravel()
+    return Balance(u=u, fn0=float(R[1]), ft0=float(R[0]), cop=float(u[0] / R[1]),
+                   forces=f, heights=y.ravel())
+
+
+def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
+                     modelled: tuple[int, ...], q_nominal: np.ndarray, q_min: np.ndarray,
+                     q_max: np.ndarray, u_max: np.ndarray, *, fn_min: float = 70.0,
+                     cop_margin: float = 0.02, clearance: float = 0.02,
+                     fc_min: float = 30.0, reach: float = 0.2,
+                     torque_weight: float = 1e-2) -> np.ndarray:
+    """The static equilibrium pose nearest to ``q_nominal``.
+
+    Minimises |q - q_nominal|^2 + torque_weight |u / 100 N m|^2 subject to, for every
+    contact law in ``contacts``: fn0 >= fn_min (N), the centre of pressure inside
+    [-a0b + cop_margin, a0f - cop_margin] (m), |u| <= u_max; unmodelled joints at least
+    ``clearance`` (m) above the ground, so that modelling them (scheme F) changes little;
+    modelled joints that touch the ground in the nominal pose (|y| < 1 cm) keep touching,
+    each carrying at least ``fc_min`` (N); and q stays within ``reach`` (rad) of the
+    nominal pose, so that a pose far from the intended one is an error, not an answer.
+
+    Raises
+    ------
+    RuntimeError
+        If IPOPT finds no such pose.
+    """
+    q = ca.MX.sym("q", NLINK)
+    qs = ca.SX.sym("q", NLINK)
+    q_nominal = np.asarray(q_nominal, dtype=float)
+    y_nominal = balance(model, contacts[0], modelled, q_nominal).heights
+    touching = [i for i in modelled if abs(y_nominal[i - 1]) < 0.01]
+    g, lbg, ubg = [], [], []
+    cost = ca.sumsqr(q - q_nominal)
+    for cp in contacts:
+        u, R, _, y = _balance_exprs(model, cp, modelled, qs)
+        fun = ca.Function("b", [qs], [u, R, y])
+        uq, Rq, yq = fun(q)
+        fq = ca.Function("f", [qs], [_balance_exprs(model, cp, modelled, qs)[2]])(q)
+        cost = cost + torque_weight * ca.sumsqr(uq / 100.0)
+        g += [Rq[1], uq[0] + (model.a0b - cop_margin) * Rq[1],
+              (model.a0f - cop_margin) * Rq[1] - uq[0], uq]
+        lbg += [fn_min, 0.0, 0.0, *(-u_max)]
+        ubg += [np.inf, np.inf, np.inf, *u_max]
+        unmodelled = [i for i in range(1, NLINK + 1) if i not in modelled]
+        g += [yq[i - 1] for i in unmodelled]
+        lbg += [clearance] * len(unmodelled)
+        ubg += [np.inf] * len(unmodelled)
+        g += [fq[1, i - 1] for i in touching]
+        lbg += [fc_min] * len(touching)
+        ubg += [np.inf] * len(touching)
+    nlp = {"x": q, "f": cost, "g": ca.vertcat(*g)}
+    bounds = {"lbx": np.maximum(q_min, q_nominal - reach),
+              "ubx": np.minimum(q_max, q_nominal + reach), "lbg": np.array(lbg),
+              "ubg": np.array(ubg)}
+    res = solve(nlp, bounds, q_nominal,
+                SolverSettings(tol=1e-10, max_iter=500))
+    if not res.success:
+        raise RuntimeError(f"no static equilibrium near {np.round(q_nominal, 3)}: {res.status}")
+    return res.x
+
+
+def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray, np.ndarray]:
+    """Static equilibria (q_start, q_goal) of a task, from its nominal poses.
+
+    The modelled contacts are the task's set F and the contact law is ``cp`` (nominal): a
+    stiff penalty law shares the load of several contacts by millimetres of penetration,
+    so one pose cannot balance the foot under two laws at once (measured: the relaxed law
+    moves the centre of pressure of a nominal equilibrium off the sole), and the pose is the
+    equilibrium of the law the final stage uses.
+    """
+    b = task.bounds
+    args = (np.asarray(b.q_min), np.asarray(b.q_max), np.asarray(b.u_max))
+    start = equilibrium_pose(model, [cp], task.active_contacts, task.q_start_nominal, *args)
+    goal = equilibrium_pose(model, [cp], task.active_contacts, task.q_goal_nominal, *args)
+    return start, goal

@@ -1,0 +1,262 @@
+"""The optimal control problem of one stage (paper eq. 7) as an NLP over a named layout.
+
+:class:`Formulation` says what is modelled (scheme E/A, the modelled contacts, full or
+pseudo-static dynamics, grid and contact law); :func:`stage_function` builds the discrete
+stage once as an SX Function with named inputs; :class:`Problem` maps it over the N
+intervals and assembles ``{x, f, g}`` with bounds. No solver is called here.
+
+Constraint blocks, each (rows, N) with one column per interval:
+    defect  (10)        eq. (6) or (8), rows 0-4 in rad/s (divided by h), rows 5-9 in N m / U_SCALE
+    foot    (4)         steady-foot bounds (5b-c multiplied out) / (M g), >= 0
+    law     (2|F|)      scheme A: (fc - contact law) / f0 = 0
+    clear   (5 - |F|)   scheme F+C: height of each unmodelled contact point, m, >= 0
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .contact import contact_forces
+from .foot import foot_constraints, foot_reaction
+from .kinematics import joint_positions
+from .layout import Block, Layout
+from .params import NLINK, ContactParams, ModelParams
+from .task import Task
+from .transcription import midpoint_defect_expr
+
+U_SCALE = 100.0     # N m, one unit of a torque variable
+QD_SCALE = 2.0      # rad/s, one unit of a rate variable
+
+
+@dataclass(frozen=True)
+class Formulation:
+    """What one stage models.
+
+    Attributes
+    ----------
+    forces : {'E', 'A'}
+        Contact forces embedded in Q (E) or decision variables with the law as equalities (A).
+    modelled : tuple of int
+        Contact points (1-based) with a contact force; the others get y_i >= 0.
+    dynamic : bool
+        Full dynamics (6) or pseudo-static (8).
+    N : int
+        Intervals.
+    contact : ContactParams
+        The contact law of this stage.
+    u0 : tuple of 5 floats
+        Fixed torques of interval 0, N m: those holding the start pose in static equilibrium
+        under the final stage's contact law (:func:`static_torques`). A relaxed stage keeps
+        them, since the relaxed law's own holding torques of a pose balanced under the
+        nominal law put the foot's centre of pressure metres off the sole (measured on T1:
+        u_1 = -253 N m, fn0 = -168 N), which makes the stage infeasible at interval 0.
+    """
+
+    forces: str
+    modelled: tuple[int, ...]
+    dynamic: bool
+    N: int
+    contact: ContactParams
+    u0: tuple[float, ...]
+
+    @property
+    def unmodelled(self) -> tuple[int, ...]:
+        """Contact points replaced by non-penetration constraints."""
+        return tuple(i for i in range(1, NLINK + 1) if i not in self.modelled)
+
+
+def force_matrix(fvec: ca.SX, modelled: tuple[int, ...]) -> ca.SX:
+    """(2, 5) matrix of [ft; fn] at O1..O5 from the stacked active forces (2|F|,)."""
+    cols = []
+    for i in range(1, NLINK + 1):
+        if i in modelled:
+            k = modelled.index(i)
+            cols.append(fvec[2 * k:2 * k + 2])
+        else:
+            cols.append(ca.DM.zeros(2, 1))
+    return ca.horzcat(*cols)
+
+
+def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Function:
+    """The discrete stage of one interval, built once (SX).
+
+    Inputs (named): q0, qd0, q1, qd1, u (5 each, physical units) and, for scheme A, fc
+    (2|F|,) N. Outputs (named): defect, foot, law, clear (scaled, see module docstring),
+    cost (1,) the interval's share of the objective, reaction (2,) (ft0, fn0) in N, and
+    forces (2, 5) the contact forces at O1..O5 in N.
+    """
+    h = task.T / form.N
+    w = task.weights
+    q0, qd0, q1, qd1, u = (ca.SX.sym(n, NLINK) for n in ("q0", "qd0", "q1", "qd1", "u"))
+    qb, qdb = 0.5 * (q0 + q1), 0.5 * (qd0 + qd1)
+    law = contact_forces(model, form.contact, qb, qdb, form.modelled)
+    inputs = [q0, qd0, q1, qd1, u]
+    names = ["q0", "qd0", "q1", "qd1", "u"]
+    if form.forces == "A":
+        fvec = ca.SX.sym("fc", 2 * len(form.modelled))
+        inputs.append(fvec)
+        names.append("fc")
+        forces = force_matrix(fvec, form.modelled)
+        idx = [i - 1 for i in form.modelled]
+        law_res = ca.vec(forces[:, idx] - law[:, idx]) / form.contact.f0
+    else:
+        forces = law
+        law_res = ca.SX(0, 1)
+    defect = midpoint_defect_expr(model, q0, qd0, q1, qd1, u, forces, h, dynamic=form.dynamic)
+    defect = ca.vertcat(defect[:NLINK] / h, defect[NLINK:] / (h * U_SCALE))
+    qdd = (qd1 - qd0) / h if form.dynamic else None
+    reaction = foot_reaction(model, qb, qdb, qdd, forces)
+    foot = foot_constraints(model, form.contact.mu, reaction, u[0]) / model.weight
+    y = joint_positions(model, qb)[1, 1:].T
+    clear = ca.vertcat(*[y[i - 1] for i in form.unmodelled]) if form.unmodelled else ca.SX(0, 1)
+    acc = (qd1 - qd0) / h
+    cost = h * (ca.dot(ca.DM(w.u), u * u) + 0.5 * w.qd * (ca.sumsqr(qd0) + ca.sumsqr(qd1))
+                + w.dqd * ca.sumsqr(acc))
+    outs = [defect, foot, law_res, clear, cost, reaction, forces]
+    out_names = ["defect", "foot", "law", "clear", "cost", "reaction", "forces"]
+    return ca.Function("stage", inputs, outs, names, out_names)
+
+
+def static_torques(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...],
+                   q: np.ndarray) -> np.ndarray:
+    """Torques (5,) N m that hold pose q still: u = G(q) - sum J^T fc(q, 0)."""
+    from .contact import generalized_force_abs
+    from .dynamics import pseudo_static_residual
+
+    qs = ca.SX.sym("q", NLINK)
+    f = contact_forces(model, cp, qs, ca.DM.zeros(NLINK), modelled)
+    res = pseudo_static_residual(model, qs, generalized_force_abs(model, qs, f))
+    return np.array(ca.Function("u0", [qs], [res])(q)).ravel()
+
+
+class Problem:
+    """The NLP of one stage: layout, ``{x, f, g}``, bounds and trajectory read-back.
+
+    Parameters
+    ----------
+    model : ModelParams
+    task : Task
+    form : Formulation
+    """
+
+    def __init__(self, model: ModelParams, task: Task, form: Formulation) -> None:
+        self.model, self.task, self.form = model, task, form
+        N = form.N
+        if N < 4:
+            raise ValueError(f"N: {N} intervals is too few (at least 4)")
+        self.N, self.h = N, task.T / N
+        self.q_start = np.asarray(task.q_start, dtype=float)
+        self.u0 = np.asarray(form.u0, dtype=float)
+        blocks = [Block("q", NLINK, N, (1.0,) * NLINK),
+                  Block("qd", NLINK, N - 2, (QD_SCALE,) * NLINK),
+                  Block("u", NLINK, N - 1, (U_SCALE,) * NLINK)]
+        if form.forces == "A":
+            nf = len(form.modelled)
+            blocks.append(Block("fc", 2 * nf, N, (model.weight / 4,) * (2 * nf)))
+        self.layout = Layout(blocks)
+        self.stage = stage_function(model, task, form)
+        self.mapped = self.stage.map(N)
+        self._build()
+
+    def nodes(self, parts: dict) -> dict:
+        """Full node / interval matrices from the layout blocks (fixed values filled in).
+
+        Returns q (5, N+1), qd (5, N+1), u (5, N) and fc (2|F|, N) or None.
+        """
+        numeric = isinstance(parts["q"], np.ndarray)
+
+        def cat(*blocks):
+            if numeric:
+                return np.hstack(blocks)
+            return ca.horzcat(*[ca.DM(b) if isinstance(b, np.ndarray) else b for b in blocks])
+
+        zero = np.zeros((NLINK, 1))
+        q = cat(self.q_start.reshape(NLINK, 1), parts["q"])
+        qd = cat(zero, parts["qd"], zero, zero)
+        u = cat(self.u0.reshape(NLINK, 1), parts["u"])
+        return {"q": q, "qd": qd, "u": u, "fc": parts.get("fc")}
+
+    def _build(self) -> None:
+        x = ca.MX.sym("x", self.layout.size)
+        nd = self.nodes(self.layout.split(x))
+        args = {"q0": nd["q"][:, :-1], "qd0": nd["qd"][:, :-1], "q1": nd["q"][:, 1:],
+                "qd1": nd["qd"][:, 1:], "u": nd["u"]}
+        if nd["fc"] is not None:
+            args["fc"] = nd["fc"]
+        out = self.mapped(**args)
+        du = (nd["u"][:, 1:] - nd["u"][:, :-1]) / self.h
+        f = ca.sum2(out["cost"]) + self.h * self.task.weights.du * ca.sumsqr(du)
+        self.g_blocks = {k: out[k].shape[0] for k in ("defect", "foot", "law", "clear")}
+        g = ca.vertcat(*[ca.vec(out[k]) for k in self.g_blocks])
+        self.nlp = {"x": x, "f": f, "g": g}
+        self.lbx, self.ubx = self._variable_bounds()
+        inf = np.inf
+        lo = {"defect": 0.0, "foot": 0.0, "law": 0.0, "clear": 0.0}
+        hi = {"defect": 0.0, "foot": inf, "law": 0.0, "clear": inf}
+        self.lbg = np.concatenate([np.full(r * self.N, lo[k]) for k, r in self.g_blocks.items()])
+        self.ubg = np.concatenate([np.full(r * self.N, hi[k]) for k, r in self.g_blocks.items()])
+
+    def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        b, N = self.task.bounds, self.N
+        qlo = np.tile(np.asarray(b.q_min)[:, None], (1, N))
+        qhi = np.tile(np.asarray(b.q_max)[:, None], (1, N))
+        goal, tol = np.asarray(self.task.q_goal), self.task.goal_tol
+        qlo[:, -1] = np.maximum(goal - tol, b.q_min)
+        qhi[:, -1] = np.minimum(goal + tol, b.q_max)
+        lo = {"q": qlo, "qd": np.full((5, N - 2), -b.qd_max),
+              "u": -np.tile(np.asarray(b.u_max)[:, None], (1, N - 1))}
+        hi = {"q": qhi, "qd": np.full((5, N - 2), b.qd_max),
+              "u": np.tile(np.asarray(b.u_max)[:, None], (1, N - 1))}
+        if "fc" in self.layout:
+            rows = self.layout.by_name["fc"].rows
+            flo = np.full((rows, N), -np.inf)
+            flo[1::2, :] = 0.0  # fn >= 0; ft is free
+            lo["fc"], hi["fc"] = flo, np.full((rows, N), np.inf)
+        return self.layout.join(lo), self.layout.join(hi)
+
+    @property
+    def n_variables(self) -> int:
+        """Number of decision variables (the paper's m)."""
+        return self.layout.size
+
+    @property
+    def n_constraints(self) -> int:
+        """Number of constraints (rows of g)."""
+        return int(self.lbg.size)
+
+    def trajectory(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        """Physical trajectory of a solution vector, in run-folder layout.
+
+        Returns t (N+1,), q and qd (N+1, 5), u (N, 5), fc (N, 5, 2) [ft, fn] and
+        foot (N, 3) [ft0, fn0, u1 / fn0].
+        """
+        nd = self.nodes(self.layout.split(np.asarray(x, dtype=float).ravel()))
+        args = {"q0": nd["q"][:, :-1], "qd0": nd["qd"][:, :-1], "q1": nd["q"][:, 1:],
+                "qd1": nd["qd"][:, 1:], "u": nd["u"]}
+        if nd["fc"] is not None:
+            args["fc"] = nd["fc"]
+        out = self.mapped(**args)
+        reaction = np.array(out["reaction"])
+        forces = np.array(out["forces"]).reshape(2, NLINK, self.N, order="F")
+        fn0 = reaction[1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cop = np.where(np.abs(fn0) > 1e-9, nd["u"][0] / fn0, 0.0)
+        return {"t": np.linspace(0.0, self.task.T, self.N + 1), "q": nd["q"].T, "qd": nd["qd"].T,
+                "u": nd["u"].T, "fc": forces.transpose(2, 1, 0),
+                "foot": np.stack([reaction[0], fn0, cop], axis=1)}
+
+    def pack(self, q: np.ndarray, qd: np.ndarray, u: np.ndarray,
+             fc: np.ndarray | None = None) -> np.ndarray:
+        """Flat x from a physical trajectory on this grid: q, qd (N+1, 5), u (N, 5), fc (N, 5, 2).
+
+        Fixed entries (q_0, qd_0, qd_(N-1), qd_N, u_0) are dropped; they are not variables.
+        """
+        N = self.N
+        values = {"q": q[1:].T, "qd": qd[1:N - 1].T, "u": u[1:].T}
+        if "fc" in self.layout:
+            idx = [i - 1 for i in self.form.modelled]
+            values["fc"] = fc[:, idx, :].reshape(N, -1).T
+        return self.layout.join(values)

@@ -1,0 +1,214 @@
+"""Run a strategy on a task: fold over the stages of its plan, each warm-starting the next.
+
+:func:`run_strategy` returns a :class:`RunOutcome` holding everything the run folder needs
+(SPEC: ``trajectory.npz``, ``warmstart.npz`` for multi-stage runs, ``summary.json``).
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+
+import casadi as ca
+import numpy as np
+
+from . import __version__
+from .config import as_dict
+from .guess import interpolate, linear_guess, static_consistent
+from .kinematics import positions_array
+from .ocp import Formulation, Problem, static_torques
+from .params import NLINK, ModelParams, load_contact
+from .solver import LINEAR_SOLVER, SolveResult, SolverSettings, ipopt_version, solve
+from .strategy import Stage, Strategy
+from .task import Task
+
+StageProgress = Callable[[int, Stage, int, float, float, float], None]
+"""progress(stage_index, stage, iteration, objective, inf_pr, inf_du)."""
+
+
+@dataclass
+class StageRecord:
+    """One solved stage: its problem, solver result and physical trajectory."""
+
+    stage: Stage
+    problem: Problem
+    result: SolveResult
+    traj: dict[str, np.ndarray]
+    build_s: float
+
+    def summary(self) -> dict:
+        """The stage's entry in ``summary.json`` (SPEC keys first)."""
+        r = self.result
+        return {"name": self.stage.name, "status": "interrupted" if r.interrupted else r.status,
+                "success": r.success, "iterations": r.iterations,
+                "wall_s": self.build_s + r.build_s + r.solve_s, "objective": r.objective,
+                "N": self.problem.N, "model": self.stage.model, "contact": self.stage.contact,
+                "hessian": self.stage.hessian, "n_variables": self.problem.n_variables,
+                "n_constraints": self.problem.n_constraints,
+                "build_s": self.build_s + r.build_s, "solve_s": r.solve_s, "eval_s": r.eval_s,
+                "timings": r.timings}
+
+
+@dataclass
+class RunOutcome:
+    """What a run produced: summary dict, final trajectory, optional warm start, IPOPT logs."""
+
+    summary: dict
+    traj: dict[str, np.ndarray]
+    warm: dict[str, np.ndarray] | None
+    logs: list[str] = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        return bool(self.summary["success"])
+
+    @property
+    def interrupted(self) -> bool:
+        return any(s["status"] == "interrupted" for s in self.summary["stages"])
+
+
+def modelled_contacts(task: Task, contacts: str) -> tuple[int, ...]:
+    """The contact points with a contact force: all five (F) or the task's set (F+C)."""
+    return tuple(range(1, NLINK + 1)) if contacts == "F" else tuple(sorted(task.active_contacts))
+
+
+def _resample(mat: np.ndarray, cols: int) -> np.ndarray:
+    """Linear resampling of a (rows, c) matrix onto ``cols`` evenly spaced columns."""
+    if mat.shape[1] == cols:
+        return mat
+    old = np.linspace(0.0, 1.0, mat.shape[1])
+    new = np.linspace(0.0, 1.0, cols)
+    return np.stack([np.interp(new, old, row) for row in mat])
+
+
+def _warm_multipliers(prev: StageRecord, problem: Problem) -> tuple[np.ndarray, np.ndarray]:
+    """Multipliers of ``prev`` mapped onto ``problem`` (same block structure, other N).
+
+    The objective is a time integral, so multipliers scale with h: they are resampled along
+    the time axis and multiplied by N_prev / N.
+    """
+    ratio = prev.problem.N / problem.N
+    lam_x = {}
+    split = prev.problem.layout.split(prev.result.lam_x, physical=False)
+    for b in problem.layout.blocks:
+        lam_x[b.name] = _resample(split[b.name], b.cols) if b.name in split else np.zeros(
+            (b.rows, b.cols))
+    x = problem.layout.join(lam_x, physical=False) * ratio
+    parts, start = [], 0
+    for key, rows in prev.problem.g_blocks.items():
+        n = rows * prev.problem.N
+        block = prev.result.lam_g[start:start + n].reshape(prev.problem.N, rows).T
+        start += n
+        new_rows = problem.g_blocks[key]
+        if new_rows == rows and rows:
+            parts.append(_resample(block, problem.N).T.ravel())
+        else:
+            parts.append(np.zeros(new_rows * problem.N))
+    return x, np.concatenate(parts) * ratio
+
+
+def _start_point(task: Task, model: ModelParams, stage: Stage, problem: Problem,
+                 prev: StageRecord | None) -> np.ndarray:
+    if prev is None:
+        guess = linear_guess(task, problem.N)
+        if stage.guess == "static":
+            guess = static_consistent(guess, model, problem.form.contact, problem.form.modelled)
+    else:
+        guess = interpolate(prev.traj, problem.N, task.T)
+    return problem.pack(guess["q"], guess["qd"], guess["u"], guess["fc"])
+
+
+def provenance(settings: dict) -> dict:
+    """Versions, solver and platform for ``summary.json``."""
+    return {"getup": __version__, "casadi": ca.__version__, "ipopt": ipopt_version(),
+            "linear_solver": LINEAR_SOLVER, "solver_options": settings,
+            "python": platform.python_version(), "platform": platform.platform(),
+            "date": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+
+
+def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
+                 progress: StageProgress | None = None,
+                 on_stage: Callable[[int, dict], None] | None = None) -> RunOutcome:
+    """Solve ``task`` with ``strategy``: one IPOPT solve per stage of the plan.
+
+    Parameters
+    ----------
+    progress : callable, optional
+        Live IPOPT iterations, see :data:`StageProgress`.
+    on_stage : callable, optional
+        Called with (stage_index, stage summary dict) after each stage.
+    """
+    t_run = time.perf_counter()
+    modelled = modelled_contacts(task, strategy.contacts)
+    plan = strategy.plan
+    final_law = load_contact(plan.stages[-1].contact)
+    u0 = tuple(static_torques(model, final_law, modelled, np.asarray(task.q_start)))
+    records: list[StageRecord] = []
+    fallback: list[str] = []
+    prev: StageRecord | None = None
+    for index, stage in enumerate(plan.stages):
+        t0 = time.perf_counter()
+        form = Formulation(strategy.forces, modelled, stage.model == "dynamic",
+                           stage.N or task.N, load_contact(stage.contact), u0)
+        problem = Problem(model, task, form)
+        x0 = _start_point(task, model, stage, problem, prev)
+        lam_x0 = lam_g0 = None
+        if prev is not None and stage.warm_start == "primal-dual":
+            lam_x0, lam_g0 = _warm_multipliers(prev, problem)
+        build_s = time.perf_counter() - t0
+        settings = SolverSettings(hessian=stage.hessian, max_iter=stage.max_iter, tol=stage.tol,
+                                  warm_start=lam_g0 is not None)
+        bounds = {"lbx": problem.lbx, "ubx": problem.ubx, "lbg": problem.lbg, "ubg": problem.ubg}
+
+        def stage_progress(it, obj, pr, du, _i=index, _s=stage):
+            if progress is not None:
+                progress(_i, _s, it, obj, pr, du)
+
+        result = solve(problem.nlp, bounds, x0, settings, lam_x0=lam_x0, lam_g0=lam_g0,
+                       progress=stage_progress)
+        record = StageRecord(stage, problem, result, problem.trajectory(result.x), build_s)
+        records.append(record)
+        if on_stage is not None:
+            on_stage(index, record.summary())
+        last = index == len(plan.stages) - 1
+        if result.interrupted or last:
+            break
+        if not result.success:
+            if plan.on_failure == "stop":
+                break
+            fallback.append(f"stage {stage.name} failed ({result.status}): {plan.on_failure}")
+            prev = None if plan.on_failure == "restart" else record
+        else:
+            prev = record
+    return _outcome(task, strategy, model, records, fallback, time.perf_counter() - t_run)
+
+
+def _outcome(task: Task, strategy: Strategy, model: ModelParams, records: list[StageRecord],
+             fallback: list[str], wall_s: float) -> RunOutcome:
+    final = records[-1]
+    completed = len(records) == len(strategy.plan.stages)
+    traj = dict(final.traj)
+    traj["P"] = positions_array(model, traj["q"])
+    warm = None
+    if len(records) > 1:
+        w = interpolate(records[-2].traj, final.problem.N, task.T)
+        warm = {k: w[k] for k in ("t", "q", "qd", "u")}
+        warm["P"] = positions_array(model, w["q"])
+    stages = [r.summary() for r in records]
+    summary = {
+        "task": task.name, "q_start": list(task.q_start), "q_goal": list(task.q_goal),
+        "T": task.T, "N": final.problem.N,
+        "strategy": {**strategy.as_summary(), "fallback": fallback},
+        "active_contacts": list(final.problem.form.modelled),
+        "contact": as_dict(final.problem.form.contact), "model": as_dict(model),
+        "weights": as_dict(task.weights), "bounds": as_dict(task.bounds),
+        "goal_tol": task.goal_tol, "stages": stages,
+        "success": completed and final.result.success,
+        "iterations": sum(s["iterations"] for s in stages),
+        "wall_s": wall_s, "n_variables": final.problem.n_variables,
+        "provenance": provenance(final.result.options),
+    }
+    return RunOutcome(summary=summary, traj=traj, warm=warm, logs=[r.result.log for r in records])

@@ -1,0 +1,113 @@
+"""Solution strategies as data: a contact-force scheme, a contact scheme and a stage plan.
+
+A stage plan (``1S``, ``2S`` ... in ``getup/data/strategies``) lists stages; the runner
+folds over them, each stage warm-started by the previous one. Nothing branches on a plan's
+name: a new plan is a new TOML file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from .config import ConfigError, build, data_path, read_toml, spec
+
+FORCES = ("E", "A")
+CONTACTS = ("F", "F+C")
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One solve of a stage plan.
+
+    Attributes
+    ----------
+    name : str
+    model : {'dynamic', 'static'}
+        Full dynamics (6) or the pseudo-static model (8).
+    N : int
+        Intervals; 0 means the task's N.
+    contact : str
+        Contact parameter set of ``contact.toml`` ('nominal' or 'relaxed').
+    hessian : {'exact', 'limited-memory'}
+        IPOPT's Hessian: exact (CasADi AD) or L-BFGS.
+    warm_start : {'primal', 'primal-dual'}
+        What the previous stage passes on (the paper: primal only).
+    guess : {'static', 'paper'}
+        Initial guess when this stage is first: interpolated q with torques and forces
+        consistent with the pseudo-static model ('static'), or u = fc = 0 ('paper').
+    max_iter : int
+    tol : float
+        IPOPT's tol (scaled NLP error).
+    """
+
+    name: str = spec()
+    model: str = spec(choices=("dynamic", "static"))
+    N: int = spec(0, 2000, default=0)
+    contact: str = spec(default="nominal")
+    hessian: str = spec(choices=("exact", "limited-memory"), default="exact")
+    warm_start: str = spec(choices=("primal", "primal-dual"), default="primal")
+    guess: str = spec(choices=("static", "paper"), default="static")
+    max_iter: int = spec(1, 100000, default=3000)
+    tol: float = spec(0.0, 1.0, strict_lo=True, default=1e-6)
+
+
+@dataclass(frozen=True)
+class StagePlan:
+    """An ordered list of stages, and what a failed non-final stage passes on.
+
+    ``on_failure``: 'continue' warm-starts the next stage from the failed stage's last
+    iterate (recorded in the summary); 'restart' drops it and starts the next stage from the
+    initial guess (a fallback, recorded); 'stop' ends the run.
+    """
+
+    name: str = spec()
+    description: str = spec()
+    stages: tuple[Stage, ...] = spec()
+    on_failure: str = spec(choices=("continue", "restart", "stop"), default="continue")
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """Scheme E or A, F or F+C, and a stage plan."""
+
+    forces: str
+    contacts: str
+    plan: StagePlan
+
+    def label(self) -> str:
+        """Short label, e.g. ``A,F+C,2S``."""
+        return f"{self.forces},{self.contacts},{self.plan.name}"
+
+    def as_summary(self) -> dict:
+        """The ``strategy`` entry of summary.json (SPEC)."""
+        return {"forces": self.forces, "contacts": self.contacts, "stages": self.plan.name,
+                "on_failure": self.plan.on_failure}
+
+
+def plan_names() -> list[str]:
+    """Names of the shipped stage plans."""
+    return sorted(p.stem for p in data_path("strategies").glob("*.toml"))
+
+
+def load_plan(name_or_path: str | Path) -> StagePlan:
+    """Load a stage plan by name (``1S``, ``2S`` ...) or from a TOML path."""
+    path = Path(name_or_path)
+    if path.suffix != ".toml":
+        if str(name_or_path) not in plan_names():
+            raise ConfigError(f"--stages: unknown stage plan {str(name_or_path)!r} "
+                              f"(known: {', '.join(plan_names())}, or a path to a .toml file)")
+        path = data_path("strategies", f"{name_or_path}.toml")
+    plan = build(StagePlan, read_toml(path), prefix=f"{path.name}: ")
+    if not plan.stages:
+        raise ConfigError(f"{path.name}: stages: at least one stage is needed")
+    return plan
+
+
+def make_strategy(forces: str = "A", contacts: str = "F+C", stages: str = "2S") -> Strategy:
+    """Validate the three choices and load the stage plan."""
+    if forces not in FORCES:
+        raise ConfigError(f"--forces: {forces!r} is not one of {', '.join(FORCES)}")
+    if contacts not in CONTACTS:
+        raise ConfigError(f"--contacts: {contacts!r} is not one of {', '.join(CONTACTS)}")
+    return Strategy(forces=forces, contacts=contacts, plan=load_plan(stages))

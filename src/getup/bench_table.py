@@ -1,0 +1,440 @@
+"""The bench's numbers: the paper's Table II as data, the ``getup.bench/1`` results, the tables.
+
+:func:`load_bench_data` reads ``getup/data/bench.toml`` (default columns, Table II);
+:func:`bench_results` folds the executions of :mod:`getup.bench` into one cell per
+(task, column), repeats aggregated; :func:`write_outputs` writes ``results.json``,
+``table.csv`` and ``table.md`` (ours beside the paper's, cell by cell, then the machine,
+versions, where the time goes and the 2S vs 1S reduction).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import platform
+import shlex
+import statistics
+import subprocess
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from . import __version__
+from .config import ConfigError, build, data_path, read_toml, spec
+
+if TYPE_CHECKING:
+    from .bench import BenchConfig, Execution
+
+BENCH_FORMAT = "getup.bench/1"
+ONE_STAGE, TWO_STAGE = "A:F+C:1S", "A:F+C:2S"
+"""The columns whose whole-run times give the 2S vs 1S reduction (paper: 78-94 %)."""
+
+
+@dataclass(frozen=True)
+class PaperCell:
+    """One cell of the paper's Table II: IPOPT iterations and CPU seconds per stage."""
+
+    status: str = spec(choices=("solved", "failed"), default="solved")
+    iterations: tuple[int, ...] = spec(0, 1e6, default=())
+    seconds: tuple[float, ...] = spec(0.0, 1e6, unit="s", default=())
+
+    def validate(self, prefix: str = "") -> None:
+        """A solved cell has as many seconds as iterations (>= 1); a failed one none."""
+        n = len(self.iterations)
+        if self.status == "solved" and (n == 0 or n != len(self.seconds)):
+            raise ConfigError(f"{prefix}iterations, seconds: need one of each per stage")
+        if self.status == "failed" and (n or self.seconds):
+            raise ConfigError(f"{prefix}a failed cell has no iterations or seconds")
+
+    def record(self) -> dict[str, Any]:
+        """The cell's ``paper`` entry; a failed cell has null numbers."""
+        solved = self.status == "solved"
+        return {"status": self.status,
+                "iterations": list(self.iterations) if solved else None,
+                "seconds": list(self.seconds) if solved else None}
+
+
+@dataclass(frozen=True)
+class BenchData:
+    """``getup/data/bench.toml``: the default columns and the paper's numbers."""
+
+    columns: tuple[str, ...]
+    paper: Mapping[tuple[str, str], PaperCell]
+    setup: Mapping[str, str]
+
+
+def load_bench_data(path: str | Path | None = None) -> BenchData:
+    """Read the default columns and Table II (keyed by (task, column key)).
+
+    Raises
+    ------
+    ConfigError
+        A malformed file or paper cell.
+    """
+    path = Path(path) if path is not None else data_path("bench.toml")
+    table = read_toml(path)
+    columns = table.get("columns")
+    if not isinstance(columns, list) or not all(isinstance(c, str) for c in columns):
+        raise ConfigError(f"{path.name}: columns: expected a list of strings")
+    paper = {(task, key): build(PaperCell, cell, prefix=f"{path.name}: paper.{task}.{key}: ")
+             for task, row in table.get("paper", {}).items() for key, cell in row.items()}
+    return BenchData(tuple(columns), paper, dict(table.get("paper_setup", {})))
+
+
+def _median(values: Sequence[float]) -> float | None:
+    return float(statistics.median(values)) if values else None
+
+
+def _rel(path: Path, out: Path) -> str:
+    return Path(os.path.relpath(path, out)).as_posix()
+
+
+def _per_stage(runs: Sequence[dict], key: str, n: int) -> list[float | None]:
+    """Median over the runs of ``stages[i][key]``, for i < n (runs lacking stage i skipped)."""
+    return [_median([s["stages"][i][key] for s in runs
+                     if len(s["stages"]) > i and s["stages"][i].get(key) is not None])
+            for i in range(n)]
+
+
+def _repeat(e: Execution, out: Path) -> dict[str, Any]:
+    s = e.summary or {}
+    return {"run": _rel(e.cell.folder, out), "exit_code": e.returncode, "status": e.status,
+            "success": bool(s.get("success", False)),
+            "iterations": [st["iterations"] for st in s.get("stages", [])],
+            "total_wall_s": s.get("wall_s"), "process_s": e.process_s,
+            "check_passed": e.check_passed, "post_s": e.post_s}
+
+
+def _check_passed(execs: Sequence[Execution]) -> bool | None:
+    """All repeats checked and passing; None if none could be checked."""
+    checks = [e.check_passed for e in execs if e.check_passed is not None]
+    return (len(checks) == len(execs) and all(checks)) if checks else None
+
+
+STAGE_LISTS = (("stages", "name"), ("stage_status", "status"), ("objective", "objective"),
+               ("N", "N"), ("n_variables", "n_variables"), ("n_constraints", "n_constraints"))
+"""Per-stage lists of a results cell taken from the last repeat: (cell key, stage key)."""
+
+
+def cell_record(execs: Sequence[Execution], paper: PaperCell | None, out: Path) -> dict:
+    """One results cell (SPEC keys first) from the repeats of one (task, column).
+
+    Parameters
+    ----------
+    execs : sequence of Execution
+        The repeats, in order; ``run`` and the per-stage lists are the last one's,
+        ``wall_s`` (per stage, s) and ``total_wall_s`` are over all repeats.
+    paper : PaperCell or None
+        The paper's numbers of this cell, None if the paper has no such column.
+    out : Path
+        The bench folder; relative paths (``run_rel``, ``log``, ``report``) start there.
+    """
+    last = execs[-1]
+    runs = [e.summary for e in execs if e.summary is not None]
+    stages = (last.summary or {}).get("stages", [])
+    totals = [s["wall_s"] for s in runs]
+    evals = [sum(st.get("eval_s", 0.0) for st in s["stages"]) for s in runs]
+    solves = [sum(st.get("solve_s", 0.0) for st in s["stages"]) for s in runs]
+    repeats = [_repeat(e, out) for e in execs]
+    suffix = f"-r{last.cell.repeat}" if len(execs) > 1 else ""
+    return {
+        "task": last.cell.task.name, "strategy": last.cell.column.record(),
+        "run": str(last.cell.folder.resolve()),
+        "success": len(runs) == len(execs) and all(bool(s["success"]) for s in runs),
+        "status": last.status, "iterations": [st["iterations"] for st in stages],
+        "wall_s": _per_stage(runs, "wall_s", len(stages)),
+        "total_wall_s": {"median": _median(totals), "min": min(totals, default=None),
+                         "max": max(totals, default=None)},
+        "eval_s": _median(evals), "paper": paper.record() if paper else None,
+        "name": last.cell.folder.name.removesuffix(suffix), "column": last.cell.column.key,
+        "run_rel": _rel(last.cell.folder, out), "log": _rel(last.cell.log, out),
+        **{key: [st.get(src) for st in stages] for key, src in STAGE_LISTS},
+        **{key: _per_stage(runs, key, len(stages)) for key in ("build_s", "solve_s")},
+        "eval_fraction": _median([ev / sv for ev, sv in zip(evals, solves) if sv > 0]),
+        "check_passed": _check_passed(execs),
+        "checks_failed": sorted({c for e in execs for c in e.checks_failed}),
+        "report": _rel(last.report, out) if last.report else None,
+        "post_s": _median([e.post_s for e in execs if e.summary is not None]),
+        "deterministic": len({tuple(r["iterations"]) for r in repeats}) == 1,
+        "repeats": repeats,
+    }
+
+
+def _cpu_model() -> str:
+    """The CPU's model name from /proc/cpuinfo, else :func:`platform.processor`."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def _git_state() -> str | None:
+    """``git describe --always --dirty`` of the source tree getup runs from, or None."""
+    cmd = ["git", "-C", str(Path(__file__).parent), "describe", "--always", "--dirty"]
+    try:
+        return subprocess.run(cmd, text=True, capture_output=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+
+
+def provenance(config: BenchConfig, executions: Sequence[Execution]) -> dict[str, Any]:
+    """Versions (from a cell's summary), machine and the bench's own settings."""
+    prov = next((e.summary.get("provenance", {}) for e in executions if e.summary), {})
+    return {"getup": __version__, "casadi": prov.get("casadi"), "ipopt": prov.get("ipopt"),
+            "linear_solver": prov.get("linear_solver"), "python": platform.python_version(),
+            "platform": platform.platform(), "cpu": _cpu_model(), "cpu_count": os.cpu_count(),
+            "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "command": shlex.join(["getup", *sys.argv[1:]]),
+            "tasks": [t.arg for t in config.tasks], "strategies": [c.key for c in config.columns],
+            "repeat": config.repeat, "overrides": list(config.overrides),
+            "timeout_s": config.timeout, "reports": config.reports, "git": _git_state()}
+
+
+def graph_nodes() -> dict[str, int]:
+    """Expression-graph nodes of one interval's dynamics (CasADi SX ``n_nodes``).
+
+    ``defect_full`` / ``defect_static``: the midpoint defect (6) with the full dynamics and
+    with the pseudo-static model (8); ``terms_compressed`` / ``terms_reference``: B, C, G in
+    the compressed form and by AD of the Lagrangian.
+    """
+    from .dynamics import terms_function
+    from .params import load_model
+    from .transcription import defect_function
+
+    model = load_model()
+    return {"defect_full": defect_function(model, dynamic=True).n_nodes(),
+            "defect_static": defect_function(model, dynamic=False).n_nodes(),
+            "terms_compressed": terms_function(model, "compressed").n_nodes(),
+            "terms_reference": terms_function(model, "reference").n_nodes()}
+
+
+def _total(cell: dict) -> float | None:
+    return cell["total_wall_s"]["median"]
+
+
+def two_stage_reductions(cells: Sequence[dict]) -> list[dict[str, Any]]:
+    """Per task with both A:F+C:1S and A:F+C:2S: 1 - t(2S) / t(1S), ours and the paper's."""
+    by = {(c["task"], c["column"]): c for c in cells}
+    out = []
+    for task in dict.fromkeys(c["task"] for c in cells):
+        one, two = by.get((task, ONE_STAGE)), by.get((task, TWO_STAGE))
+        if one is None or two is None:
+            continue
+        ours = 1 - _total(two) / _total(one) if _total(one) and _total(two) else None
+        p1, p2 = one["paper"] or {}, two["paper"] or {}
+        paper = (1 - sum(p2["seconds"]) / sum(p1["seconds"])
+                 if p1.get("seconds") and p2.get("seconds") else None)
+        out.append({"task": task, "one_stage_s": _total(one), "two_stage_s": _total(two),
+                    "reduction": ours, "paper_reduction": paper,
+                    "both_solved": one["success"] and two["success"]})
+    return out
+
+
+def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: float,
+                  interrupted: bool = False) -> dict[str, Any]:
+    """The ``getup.bench/1`` results: one cell per (task, column), repeats folded in."""
+    data = load_bench_data()
+    groups: dict[tuple[str, str], list[Execution]] = {}
+    for e in executions:
+        groups.setdefault((e.cell.task.name, e.cell.column.key), []).append(e)
+    cells = [cell_record(sorted(groups[(t.name, c.key)], key=lambda e: e.cell.repeat),
+                         data.paper.get((t.name, c.key)), config.out)
+             for t in config.tasks for c in config.columns if (t.name, c.key) in groups]
+    return {"format": BENCH_FORMAT, "cells": cells, "wall_s": wall_s, "jobs": config.jobs,
+            "provenance": provenance(config, executions), "repeat": config.repeat,
+            "interrupted": interrupted, "paper_setup": dict(data.setup),
+            "graph_nodes": graph_nodes(), "two_stage_reductions": two_stage_reductions(cells)}
+
+
+def _num(x: float | None) -> str:
+    """Seconds for a table: 3 significant figures, no exponent."""
+    if x is None:
+        return "—"
+    return f"{x:.0f}" if abs(x) >= 100 else f"{x:.1f}" if abs(x) >= 10 else f"{x:.2f}"
+
+
+def _staged(values: Sequence[float | None], total: float | None, fmt) -> str:
+    """``a+b = total`` for several stages, the total alone for one."""
+    if len(values) <= 1:
+        return fmt(total)
+    return "+".join(fmt(v) for v in values) + f" = {fmt(total)}"
+
+
+def _iters(cell: dict) -> str:
+    its = cell["iterations"]
+    text = _staged(its, sum(its), str) if its else "—"
+    if not cell["deterministic"]:
+        text += " (repeats: " + ", ".join(
+            "+".join(map(str, r["iterations"])) for r in cell["repeats"]) + ")"
+    return text
+
+
+def _seconds(cell: dict) -> str:
+    tw = cell["total_wall_s"]
+    text = _staged(cell["wall_s"], tw["median"], _num)
+    if len(cell["repeats"]) > 1 and tw["min"] is not None:
+        text += f" ({_num(tw['min'])}-{_num(tw['max'])})"
+    return text
+
+
+def _paper(cell: dict) -> tuple[str, str]:
+    p = cell["paper"]
+    if p is None:
+        return "—", "—"
+    if p["status"] == "failed":
+        return "failed", "failed"
+    it, s = p["iterations"], p["seconds"]
+    return _staged(it, sum(it), str), _staged(s, sum(s), lambda v: f"{v:g}")
+
+
+def ratios(cell: dict) -> tuple[float | None, float | None]:
+    """paper / ours for (seconds, iterations); None unless both solved the cell."""
+    p = cell["paper"]
+    if not (p and p["status"] == "solved" and cell["success"] and _total(cell)):
+        return None, None
+    its = sum(cell["iterations"])
+    return sum(p["seconds"]) / _total(cell), (sum(p["iterations"]) / its if its else None)
+
+
+def _ratio(r: float | None) -> str:
+    return "—" if r is None else f"{_num(r)}×"
+
+
+def _check(cell: dict) -> str:
+    if cell["check_passed"] is None:
+        return "—"
+    return "pass" if cell["check_passed"] else "**FAIL**: " + ", ".join(cell["checks_failed"])
+
+
+MD_HEADER = ("task", "strategy", "success / status", "iterations", "seconds",
+             "paper it", "paper s", "paper/ours s", "paper/ours it", "check", "eval share",
+             "report")
+
+
+def md_row(cell: dict) -> str:
+    """One row of table.md (the columns of :data:`MD_HEADER`)."""
+    ok = "yes" if cell["success"] else "**no**"
+    share = cell["eval_fraction"]
+    r_s, r_it = ratios(cell)
+    report = f"[report]({cell['report']})" if cell["report"] else "—"
+    items = (cell["task"], cell["column"], f"{ok} {cell['status']}", _iters(cell),
+             _seconds(cell), *_paper(cell), _ratio(r_s), _ratio(r_it), _check(cell),
+             "—" if share is None else f"{100 * share:.0f} %", report)
+    return "| " + " | ".join(items) + " |"
+
+
+def _where_time_goes(results: dict) -> str:
+    cells = [c for c in results["cells"] if c["eval_fraction"] is not None]
+    shares = sorted(100 * c["eval_fraction"] for c in cells)
+    builds = [sum(filter(None, c["build_s"])) / _total(c) for c in cells if _total(c)]
+    g = results["graph_nodes"]
+    fewer = 100 * (1 - g["defect_static"] / g["defect_full"])
+    fewer_terms = 100 * (1 - g["terms_compressed"] / g["terms_reference"])
+    text = "### Where the time goes\n\n"
+    if shares:
+        text += (f"Function and derivative evaluations (CasADi: f, g, their Jacobian and the "
+                 f"Lagrangian Hessian) take {shares[0]:.0f}-{shares[-1]:.0f} % (median "
+                 f"{statistics.median(shares):.0f} %) of IPOPT's solve time; the rest is "
+                 f"IPOPT itself, mostly the sparse linear solves. Building the NLPs (graph "
+                 f"expansion, derivatives) takes a median "
+                 f"{100 * statistics.median(builds):.0f} % of a run. ")
+    return text + (
+        f"Expression-graph nodes of one interval's dynamics: the midpoint defect (6) has "
+        f"{g['defect_full']} nodes with the full dynamics and {g['defect_static']} with the "
+        f"pseudo-static model (8), {fewer:.0f} % fewer (the paper: about 90 % fewer); B, C, G "
+        f"in the compressed form have {g['terms_compressed']} nodes against "
+        f"{g['terms_reference']} by AD of the Lagrangian, {fewer_terms:.0f} % fewer.\n")
+
+
+def _pct(r: float | None) -> str:
+    return "—" if r is None else f"{100 * r:.0f} %"
+
+
+def _reductions(results: dict) -> str:
+    rows = results["two_stage_reductions"]
+    if not rows:
+        return ""
+    lines = [f"### Two-stage vs one-stage ({TWO_STAGE} against {ONE_STAGE}, whole-run "
+             "seconds)\n", "| task | 1S s | 2S s | reduction | paper's reduction | both solved |",
+             "|---|---|---|---|---|---|"]
+    lines += [f"| {r['task']} | {_num(r['one_stage_s'])} | {_num(r['two_stage_s'])} | "
+              f"{_pct(r['reduction'])} | {_pct(r['paper_reduction'])} | "
+              f"{'yes' if r['both_solved'] else 'no'} |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _bench_paragraph(results: dict) -> str:
+    p, n = results["provenance"], len(results["cells"])
+    stop = "; INTERRUPTED" if results.get("interrupted") else ""
+    return (f"Bench: {n} cells (tasks × strategies = {len(p['tasks'])} × "
+            f"{len(p['strategies'])}, repeat {results['repeat']}), wall time "
+            f"{results['wall_s']:.1f} s with "
+            f"{results['jobs']} jobs (each solve its own process, OMP_NUM_THREADS=1){stop}; "
+            f"`{p['command']}`, source {p.get('git') or 'unknown'}.\n\n")
+
+
+def md_notes(results: dict) -> str:
+    """The text under the table: bench, machine, versions, where the time goes, 2S vs 1S."""
+    p, setup = results["provenance"], results.get("paper_setup", {})
+    return (_bench_paragraph(results)
+            + f"Machine: {p['platform']}, {p['cpu']}, {p['cpu_count']} CPUs; Python "
+            f"{p['python']}. Versions: getup {p['getup']}, CasADi {p['casadi']}, IPOPT "
+            f"{p['ipopt']}, linear solver {p['linear_solver']}. The paper: "
+            f"{setup.get('machine', '?')}, {setup.get('solver', '?')}, CPU seconds.\n\n"
+            "Seconds: wall seconds, median over repeats, per stage (building that stage's "
+            "NLP and solving it) `=` the whole run including problem construction, (min-max) "
+            "of the whole run when repeat > 1. Ratios paper/ours only where both solve the "
+            "cell. Eval share: evaluation time / IPOPT's solve time.\n\n"
+            + _where_time_goes(results) + "\n" + _reductions(results))
+
+
+def table_markdown(results: dict) -> str:
+    """The whole table.md: our numbers beside the paper's, then :func:`md_notes`."""
+    lines = ["# getup bench: the paper's Table II, reproduced\n",
+             "| " + " | ".join(MD_HEADER) + " |", "|" + "---|" * len(MD_HEADER)]
+    lines += [md_row(c) for c in results["cells"]]
+    return "\n".join(lines) + "\n\n" + md_notes(results)
+
+
+def _join(values: Sequence[float] | None) -> str:
+    return "+".join(f"{x:g}" for x in values) if values else ""
+
+
+def csv_row(cell: dict) -> dict[str, Any]:
+    """One row of table.csv; per-stage lists are joined with '+' (e.g. ``118+66``)."""
+    p, tw = cell["paper"] or {}, cell["total_wall_s"]
+    r_s, r_it = ratios(cell)
+    return {"task": cell["task"], "strategy": cell["column"], **cell["strategy"],
+            "success": cell["success"], "status": cell["status"],
+            "iterations": _join(cell["iterations"]), "iterations_total": sum(cell["iterations"]),
+            "wall_s": _join([x for x in cell["wall_s"] if x is not None]),
+            "total_wall_s_median": tw["median"], "total_wall_s_min": tw["min"],
+            "total_wall_s_max": tw["max"], "eval_s": cell["eval_s"],
+            "eval_fraction": cell["eval_fraction"], "check_passed": cell["check_passed"],
+            "paper_status": p.get("status", ""), "paper_iterations": _join(p.get("iterations")),
+            "paper_seconds": _join(p.get("seconds")), "ratio_seconds": r_s,
+            "ratio_iterations": r_it, "deterministic": cell["deterministic"],
+            "report": cell["report"] or "", "run": cell["run"]}
+
+
+def write_outputs(results: dict, out: Path) -> list[Path]:
+    """Write ``results.json``, ``table.csv`` and ``table.md`` into ``out``; returns the paths."""
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "results.json", out / "table.csv", out / "table.md"]
+    tmp = paths[0].with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(results, indent=2))
+    os.replace(tmp, paths[0])
+    rows = [csv_row(c) for c in results["cells"]]
+    with paths[1].open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else [])
+        writer.writeheader()
+        writer.writerows(rows)
+    paths[2].write_text(table_markdown(results))
+    return paths

@@ -1,0 +1,199 @@
+"""``getup bench``: small real benches (T3, N = 20) into tmp_path, failing cells, bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from getup import cli
+from getup.bench import make_config, parse_column
+from getup.bench_table import BENCH_FORMAT, load_bench_data
+from getup.config import ConfigError
+from getup.runio import read_run
+
+SMALL = ["--tasks", "T3", "--set", "N=20", "--jobs", "2"]
+COLUMNS = ("A:F+C:2S", "A:F+C:1S")
+SPEC_KEYS = {"task", "strategy", "run", "success", "status", "iterations", "wall_s",
+             "total_wall_s", "eval_s", "paper"}
+TINY_PLAN = """name = "tiny"
+description = "One dynamic stage stopped after 3 IPOPT iterations."
+
+[[stages]]
+name = "dynamic"
+model = "dynamic"
+contact = "nominal"
+max_iter = 3
+"""
+
+
+def _bench(out: Path, *args: str) -> tuple[int, dict]:
+    code = cli.main(["bench", *args, "--out", str(out)])
+    return code, json.loads((out / "results.json").read_text())
+
+
+def _md_rows(out: Path) -> list[str]:
+    """The rows of table.md's main table (the first table of the file)."""
+    table = (out / "table.md").read_text().split("\n\n")[1]
+    return [line for line in table.splitlines() if line.startswith("| T")]
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory) -> tuple[Path, int, dict]:
+    """T3 x {A:F+C:2S, A:F+C:1S} at N = 20, twice each, no reports."""
+    out = tmp_path_factory.mktemp("bench")
+    code, results = _bench(out, *SMALL, "--strategies", ",".join(COLUMNS), "--repeat", "2",
+                           "--no-reports")
+    return out, code, results
+
+
+def test_results_json_has_the_spec_format_and_exactly_the_cells(small):
+    _, code, results = small
+    assert code == 0
+    assert results["format"] == BENCH_FORMAT == "getup.bench/1"
+    assert {"format", "cells", "wall_s", "jobs", "provenance"} <= set(results)
+    assert results["jobs"] == 2 and results["wall_s"] > 0
+    assert [(c["task"], c["column"]) for c in results["cells"]] == [("T3", k) for k in COLUMNS]
+    for cell, stages in zip(results["cells"], ("2S", "1S")):
+        assert SPEC_KEYS <= set(cell)
+        assert cell["strategy"] == {"forces": "A", "contacts": "F+C", "stages": stages}
+        n = 2 if stages == "2S" else 1
+        assert len(cell["iterations"]) == len(cell["wall_s"]) == n
+        tw = cell["total_wall_s"]
+        assert 0 < tw["min"] <= tw["median"] <= tw["max"]
+        assert tw["median"] >= 0.9 * sum(cell["wall_s"])
+        assert 0 < cell["eval_s"] < sum(cell["solve_s"])
+    assert results["provenance"]["casadi"] and results["provenance"]["ipopt"]
+
+
+def test_each_cell_run_is_a_valid_run_folder_matching_the_cell(small):
+    out, _, results = small
+    for cell in results["cells"]:
+        run = read_run(cell["run"])
+        assert run.path == out / cell["run_rel"]
+        assert run.N == 20 and run.summary["task"] == "T3"
+        assert run.summary["strategy"]["stages"] == cell["strategy"]["stages"]
+        assert [s["iterations"] for s in run.summary["stages"]] == cell["iterations"]
+        assert run.summary["success"] == cell["success"]
+        assert run.summary["stages"][-1]["status"] == cell["status"]
+        assert cell["check_passed"] in (True, False)
+        assert "getup.cli solve T3" in (out / cell["log"]).read_text()
+        assert cell["report"] is None and not (run.path / "report.html").exists()
+
+
+def test_repeats_give_identical_iteration_counts(small):
+    _, _, results = small
+    for cell in results["cells"]:
+        assert len(cell["repeats"]) == 2
+        assert cell["repeats"][0]["iterations"] == cell["repeats"][1]["iterations"]
+        assert cell["deterministic"] is True
+        assert cell["run"].endswith("-r2")
+
+
+def test_paper_numbers_are_beside_ours(small):
+    out, _, results = small
+    two, one = results["cells"]
+    assert two["paper"] == {"status": "solved", "iterations": [47, 129], "seconds": [2, 210]}
+    assert one["paper"] == {"status": "solved", "iterations": [694], "seconds": [1262]}
+    rows = _md_rows(out)
+    assert len(rows) == 2
+    assert rows[0].startswith("| T3 | A:F+C:2S |") and rows[1].startswith("| T3 | A:F+C:1S |")
+    assert "47+129 = 176" in rows[0] and "2+210 = 212" in rows[0]
+    assert "| 694 | 1262 |" in rows[1]
+    its = "+".join(map(str, two["iterations"])) + f" = {sum(two['iterations'])}"
+    assert its in rows[0]
+    text = (out / "table.md").read_text()
+    assert "Where the time goes" in text and "Two-stage vs one-stage" in text
+
+
+def test_table_csv_has_the_same_cells(small):
+    out, _, results = small
+    with (out / "table.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["task"], r["strategy"]) for r in rows] == [("T3", k) for k in COLUMNS]
+    for row, cell in zip(rows, results["cells"]):
+        assert row["iterations"] == "+".join(map(str, cell["iterations"]))
+        assert row["paper_iterations"] == "+".join(map(str, cell["paper"]["iterations"]))
+        assert row["success"] == str(cell["success"])
+
+
+def test_a_failing_cell_is_a_row_not_an_exception(tmp_path):
+    plan = tmp_path / "tiny.toml"
+    plan.write_text(TINY_PLAN)
+    out = tmp_path / "bench"
+    code, results = _bench(out, *SMALL, "--strategies", f"A:F+C:{plan}", "--no-reports")
+    assert code == 0
+    (cell,) = results["cells"]
+    assert cell["success"] is False
+    assert cell["status"] == "Maximum_Iterations_Exceeded"
+    assert cell["iterations"] == [3]
+    assert cell["strategy"]["stages"] == "tiny" and cell["paper"] is None
+    (row,) = _md_rows(out)
+    assert "**no** Maximum_Iterations_Exceeded" in row
+
+
+def test_a_timed_out_cell_is_a_row_with_its_status(tmp_path):
+    out = tmp_path / "bench"
+    code, results = _bench(out, *SMALL, "--strategies", "A:F+C:1S", "--timeout", "0.2")
+    assert code == 0
+    (cell,) = results["cells"]
+    assert cell["status"] == "timeout" and cell["success"] is False
+    assert cell["iterations"] == [] and cell["total_wall_s"]["median"] is None
+    assert "killed after the 0.2 s timeout" in (out / cell["log"]).read_text()
+    assert "| T3 | A:F+C:1S | **no** timeout |" in _md_rows(out)[0]
+
+
+def test_a_cell_report_is_written_and_linked(tmp_path):
+    out = tmp_path / "bench"
+    code, results = _bench(out, *SMALL, "--strategies", "A:F+C:1S")
+    assert code == 0
+    (cell,) = results["cells"]
+    assert cell["report"] == "cells/T3-A-FC-1S/report.html"
+    assert (out / cell["report"]).read_text().startswith("<!DOCTYPE html>")
+    assert "[report](cells/T3-A-FC-1S/report.html)" in _md_rows(out)[0]
+
+
+@pytest.mark.parametrize(("args", "field"), [
+    (["--tasks", "T9"], "task"),
+    (["--strategies", "A:F"], "--strategies"),
+    (["--strategies", "X:F:1S"], "forces"),
+    (["--strategies", "A:G:1S"], "contacts"),
+    (["--strategies", "A:F:9S"], "stages"),
+    (["--strategies", "A:F:1S,A:F:1S"], "twice"),
+    (["--set", "nope=1"], "--set nope"),
+    (["--repeat", "0"], "--repeat"),
+    (["--jobs", "0"], "--jobs"),
+])
+def test_bad_input_exits_2_before_any_solve(tmp_path, capsys, args, field):
+    out = tmp_path / "bench"
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["bench", "--out", str(out), *args])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and field in err
+    assert not out.exists()
+
+
+def test_default_columns_and_the_papers_table_ii():
+    data = load_bench_data()
+    assert data.columns[:4] == ("E:F:1S", "A:F:1S", "A:F+C:1S", "A:F+C:2S")
+    assert len(data.paper) == 16
+    assert data.paper[("T1", "E:F:1S")].record() == {"status": "failed", "iterations": None,
+                                                    "seconds": None}
+    assert data.paper[("T2", "E:F:1S")].status == "failed"
+    t1 = data.paper[("T1", "A:F+C:2S")]
+    assert t1.iterations == (272, 31) and t1.seconds == (11, 40)
+    assert data.paper[("T4", "A:F:1S")].iterations == (340,)
+    config = make_config(out="unused")
+    assert [t.name for t in config.tasks] == ["T1", "T2", "T3", "T4"]
+    assert [c.key for c in config.columns] == list(data.columns)
+
+
+def test_parse_column_names_the_bad_field():
+    column = parse_column("A:F+C:2S")
+    assert (column.forces, column.contacts, column.plan, column.slug) == ("A", "F+C", "2S",
+                                                                          "A-FC-2S")
+    with pytest.raises(ConfigError, match="forces 'B'"):
+        parse_column("B:F:1S")

@@ -321,7 +321,7 @@ def run_cell(cell: Cell, config: BenchConfig) -> Execution:
         summary, problem = None, str(exc)
     status = _solve_status(code, summary, problem)
     if summary is None or code == 130:
-        return Execution(cell, code, status, None, process_s)
+        return Execution(cell, code, status, summary, process_s)
     t1 = time.perf_counter()
     facts = _post_process(cell, config.reports, config.timeout)
     report = cell.folder / "report.html"

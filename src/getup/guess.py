@@ -28,6 +28,20 @@ def linear_guess(task: Task, N: int) -> dict[str, np.ndarray]:
     return {"t": t, "q": q, "qd": qd, "u": np.zeros((N, NLINK)), "fc": np.zeros((N, NLINK, 2))}
 
 
+def _midpoint_law(traj: dict[str, np.ndarray], model, cp, modelled: tuple[int, ...]
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Contact forces (N, 5, 2) at the midpoints and the pseudo-static torques (N, 5)."""
+    q, qd = ca.SX.sym("q", NLINK), ca.SX.sym("qd", NLINK)
+    f = contact_forces(model, cp, q, qd, modelled)
+    u = pseudo_static_residual(model, q, generalized_force_abs(model, q, f))
+    N = traj["u"].shape[0]
+    fun = ca.Function("cons", [q, qd], [u, f]).map(N)
+    qb = 0.5 * (traj["q"][1:] + traj["q"][:-1])
+    qdb = 0.5 * (traj["qd"][1:] + traj["qd"][:-1])
+    uu, ff = fun(qb.T, qdb.T)
+    return np.array(ff).reshape(2, NLINK, N, order="F").transpose(2, 1, 0), np.array(uu).T
+
+
 def static_consistent(traj: dict[str, np.ndarray], model, cp, modelled: tuple[int, ...]
                       ) -> dict[str, np.ndarray]:
     """Set u and fc of a guess consistent with the pseudo-static model along its path.
@@ -35,18 +49,19 @@ def static_consistent(traj: dict[str, np.ndarray], model, cp, modelled: tuple[in
     On each interval, fc = contact law at the midpoint state and u = G(qbar) - J^T fc (the
     model (8) is algebraic in u), so that the guess satisfies (8) exactly.
     """
-    q, qd = ca.SX.sym("q", NLINK), ca.SX.sym("qd", NLINK)
-    f = contact_forces(model, cp, q, qd, modelled)
-    u = pseudo_static_residual(model, q, generalized_force_abs(model, q, f))
-    fun = ca.Function("cons", [q, qd], [u, f]).map(traj["u"].shape[0])
-    qb = 0.5 * (traj["q"][1:] + traj["q"][:-1])
-    qdb = 0.5 * (traj["qd"][1:] + traj["qd"][:-1])
-    uu, ff = fun(qb.T, qdb.T)
-    N = qb.shape[0]
-    out = dict(traj)
-    out["u"] = np.array(uu).T
-    out["fc"] = np.array(ff).reshape(2, NLINK, N, order="F").transpose(2, 1, 0)
-    return out
+    fc, u = _midpoint_law(traj, model, cp, modelled)
+    return {**traj, "u": u, "fc": fc}
+
+
+def law_consistent(traj: dict[str, np.ndarray], model, cp, modelled: tuple[int, ...]
+                   ) -> dict[str, np.ndarray]:
+    """Replace fc of a trajectory by the contact law ``cp`` at its midpoint states.
+
+    A stage that changes the contact law (2S: relaxed, then nominal) starts scheme A from
+    forces that satisfy its own law equalities instead of the previous law's.
+    """
+    fc, _ = _midpoint_law(traj, model, cp, modelled)
+    return {**traj, "fc": fc}
 
 
 def interpolate(traj: dict[str, np.ndarray], N: int, T: float) -> dict[str, np.ndarray]:

@@ -5,7 +5,8 @@ pseudo-static dynamics, grid and contact law); :func:`stage_function` builds the
 stage once as an SX Function with named inputs; :class:`Problem` maps it over the N
 intervals and assembles ``{x, f, g}`` with bounds. No solver is called here.
 
-Constraint blocks, each (rows, N) with one column per interval:
+Constraints are ordered stage by stage (interval k owns rows k nc .. (k+1) nc - 1), each
+stage stacking the blocks:
     defect  (10)        eq. (6) or (8), rows 0-4 in rad/s (divided by h), rows 5-9 in N m / U_SCALE
     foot    (4)         steady-foot bounds (5b-c multiplied out) / (M g), >= 0
     law     (2|F|)      scheme A: (fc - contact law) / f0 = 0
@@ -19,6 +20,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .assembly import Assembly
 from .contact import contact_forces
 from .foot import foot_constraints, foot_reaction
 from .kinematics import joint_positions
@@ -159,6 +161,7 @@ class Problem:
         self.layout = Layout(blocks)
         self.stage = stage_function(model, task, form)
         self.mapped = self.stage.map(N)
+        self.nc = 0
         self._build()
 
     def nodes(self, parts: dict) -> dict:
@@ -179,25 +182,66 @@ class Problem:
         u = cat(self.u0.reshape(NLINK, 1), parts["u"])
         return {"q": q, "qd": qd, "u": u, "fc": parts.get("fc")}
 
-    def _build(self) -> None:
-        x = ca.MX.sym("x", self.layout.size)
+    def stage_inputs(self, x) -> ca.MX:
+        """The stage inputs Z (nz, N): rows q0, qd0, q1, qd1, u (5 each) and fc (2|F|)."""
         nd = self.nodes(self.layout.split(x))
-        args = {"q0": nd["q"][:, :-1], "qd0": nd["qd"][:, :-1], "q1": nd["q"][:, 1:],
-                "qd1": nd["qd"][:, 1:], "u": nd["u"]}
+        rows = [nd["q"][:, :-1], nd["qd"][:, :-1], nd["q"][:, 1:], nd["qd"][:, 1:], nd["u"]]
         if nd["fc"] is not None:
-            args["fc"] = nd["fc"]
-        out = self.mapped(**args)
-        du = (nd["u"][:, 1:] - nd["u"][:, :-1]) / self.h
-        f = ca.sum2(out["cost"]) + self.h * self.task.weights.du * ca.sumsqr(du)
+            rows.append(nd["fc"])
+        return ca.vertcat(*rows)
+
+    def _selection(self) -> tuple[np.ndarray, np.ndarray]:
+        """Which entry of x (or -1) and with which scale feeds each stage input, (nz, N)."""
+        x = ca.SX.sym("x", self.layout.size)
+        Z = self.stage_inputs(x)
+        M = ca.Function("M", [x], [ca.jacobian(ca.vec(Z), x)])(np.zeros(self.layout.size))
+        rows, cols = (np.asarray(v) for v in M.sparsity().get_triplet())
+        select = np.full(Z.numel(), -1)
+        scale = np.zeros(Z.numel())
+        select[rows], scale[rows] = cols, np.array(M.nonzeros())
+        shape = Z.shape
+        return select.reshape(shape, order="F"), scale.reshape(shape, order="F")
+
+    def _build(self) -> None:
+        N = self.N
+        names = ["q0", "qd0", "q1", "qd1", "u"] + (["fc"] if self.form.forces == "A" else [])
+        sizes = [self.stage.size1_in(n) for n in names]
+        z = ca.SX.sym("z", sum(sizes))
+        parts = dict(zip(names, ca.vertsplit(z, np.cumsum([0, *sizes]).tolist())))
+        out = self.stage(**parts)
         self.g_blocks = {k: out[k].shape[0] for k in ("defect", "foot", "law", "clear")}
-        g = ca.vertcat(*[ca.vec(out[k]) for k in self.g_blocks])
+        packed = ca.Function("stage_packed", [z], [ca.vertcat(*[out[k] for k in self.g_blocks]),
+                                                   out["cost"]])
+        x = ca.MX.sym("x", self.layout.size)
+        Z = self.stage_inputs(x)
+        c, cost = packed.map(N)(Z)
+        U = self.nodes(self.layout.split(x))["u"]
+        f_du = self.h * self.task.weights.du * ca.sumsqr((U[:, 1:] - U[:, :-1]) / self.h)
+        f = ca.sum2(cost) + f_du
+        g = ca.vec(c)
         self.nlp = {"x": x, "f": f, "g": g}
+        xs = ca.SX.sym("x", self.layout.size)
+        Us = self.nodes(self.layout.split(xs))["u"]
+        du = self.h * self.task.weights.du * ca.sumsqr((Us[:, 1:] - Us[:, :-1]) / self.h)
+        H_du = ca.Function("H", [xs], [ca.hessian(du, xs)[0]])(np.zeros(self.layout.size))
+        select, scale = self._selection()
+        self.assembly = Assembly(packed, select, scale, self.layout.size, extra_hessian=H_du)
+        p = ca.MX.sym("p", 0)
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.shape[0])
+        self.functions = {
+            "jac_g": ca.Function("nlp_jac_g", [x, p], [g, self.assembly.jacobian(Z)],
+                                 ["x", "p"], ["g", "jac_g_x"]),
+            "hess_lag": ca.Function("nlp_hess_l", [x, p, lam_f, lam_g],
+                                    [self.assembly.hessian(Z, lam_f, lam_g)],
+                                    ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"]),
+        }
         self.lbx, self.ubx = self._variable_bounds()
-        inf = np.inf
         lo = {"defect": 0.0, "foot": 0.0, "law": 0.0, "clear": 0.0}
-        hi = {"defect": 0.0, "foot": inf, "law": 0.0, "clear": inf}
-        self.lbg = np.concatenate([np.full(r * self.N, lo[k]) for k, r in self.g_blocks.items()])
-        self.ubg = np.concatenate([np.full(r * self.N, hi[k]) for k, r in self.g_blocks.items()])
+        hi = {"defect": 0.0, "foot": np.inf, "law": 0.0, "clear": np.inf}
+        lo_k = np.concatenate([np.full(r, lo[k]) for k, r in self.g_blocks.items()])
+        hi_k = np.concatenate([np.full(r, hi[k]) for k, r in self.g_blocks.items()])
+        self.lbg, self.ubg = np.tile(lo_k, N), np.tile(hi_k, N)
+        self.nc = lo_k.size
 
     def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         b, N = self.task.bounds, self.N

@@ -97,17 +97,12 @@ def _warm_multipliers(prev: StageRecord, problem: Problem) -> tuple[np.ndarray, 
         lam_x[b.name] = _resample(split[b.name], b.cols) if b.name in split else np.zeros(
             (b.rows, b.cols))
     x = problem.layout.join(lam_x, physical=False) * ratio
-    parts, start = [], 0
-    for key, rows in prev.problem.g_blocks.items():
-        n = rows * prev.problem.N
-        block = prev.result.lam_g[start:start + n].reshape(prev.problem.N, rows).T
-        start += n
-        new_rows = problem.g_blocks[key]
-        if new_rows == rows and rows:
-            parts.append(_resample(block, problem.N).T.ravel())
-        else:
-            parts.append(np.zeros(new_rows * problem.N))
-    return x, np.concatenate(parts) * ratio
+    old = prev.result.lam_g.reshape(prev.problem.N, prev.problem.nc).T
+    if prev.problem.nc == problem.nc:
+        lam_g = _resample(old, problem.N).T.ravel()
+    else:
+        lam_g = np.zeros(problem.nc * problem.N)
+    return x, lam_g * ratio
 
 
 def _start_point(task: Task, model: ModelParams, stage: Stage, problem: Problem,
@@ -168,7 +163,7 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
                 progress(_i, _s, it, obj, pr, du)
 
         result = solve(problem.nlp, bounds, x0, settings, lam_x0=lam_x0, lam_g0=lam_g0,
-                       progress=stage_progress)
+                       progress=stage_progress, functions=problem.functions)
         record = StageRecord(stage, problem, result, problem.trajectory(result.x), build_s)
         records.append(record)
         if on_stage is not None:

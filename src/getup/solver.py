@@ -188,7 +188,8 @@ def _stop_on_sigint(flag: threading.Event):
 
 def solve(nlp: Mapping[str, ca.MX], bounds: Mapping[str, np.ndarray], x0: np.ndarray,
           settings: SolverSettings, *, lam_x0: np.ndarray | None = None,
-          lam_g0: np.ndarray | None = None, progress: Progress | None = None) -> SolveResult:
+          lam_g0: np.ndarray | None = None, progress: Progress | None = None,
+          functions: Mapping[str, ca.Function] | None = None) -> SolveResult:
     """Solve ``min f(x) s.t. lbg <= g(x) <= ubg, lbx <= x <= ubx`` with IPOPT.
 
     Parameters
@@ -203,13 +204,16 @@ def solve(nlp: Mapping[str, ca.MX], bounds: Mapping[str, np.ndarray], x0: np.nda
         Multipliers for a primal-dual warm start (with ``settings.warm_start``).
     progress : callable, optional
         See :data:`Progress`.
+    functions : dict, optional
+        Derivative functions for nlpsol ('jac_g', 'hess_lag', 'grad_f'); the graph is then
+        used as given (no expansion), else CasADi differentiates the expanded graph.
     """
     flag = threading.Event()
     nx, ng = nlp["x"].shape[0], nlp["g"].shape[0]
     stop = _StopFlag(nx, ng, flag)
     ipopt = settings.ipopt_options()
-    opts = {"expand": True, "print_time": False, "iteration_callback": stop,
-            "ipopt": ipopt, "error_on_fail": False}
+    opts = {"expand": not functions, "print_time": False, "iteration_callback": stop,
+            "ipopt": ipopt, "error_on_fail": False, **(functions or {})}
     t0 = time.perf_counter()
     solver = ca.nlpsol("nlp", "ipopt", dict(nlp), opts)
     build_s = time.perf_counter() - t0

@@ -1,0 +1,81 @@
+"""The optimal control problem: variable counts, assembled derivatives, layout round trip."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from getup.ocp import Formulation, Problem, static_torques
+from getup.params import load_contact, load_model
+from getup.task import load_task
+
+MODEL = load_model()
+NOMINAL = load_contact("nominal")
+
+
+def problem(task="T1", forces="A", modelled=(1, 2, 3, 4, 5), dynamic=True, N=100, cp=NOMINAL):
+    t = load_task(task)
+    u0 = tuple(static_torques(MODEL, NOMINAL, modelled, np.asarray(t.q_start)))
+    return Problem(MODEL, t, Formulation(forces, modelled, dynamic, N, cp, u0))
+
+
+def test_variable_counts_match_the_paper():
+    # m = 2n(N+1) + nN + 2|F|N - 3n - 2n with n = 5, N = 100 (paper Sec. II-G).
+    assert problem(forces="E").n_variables == 1485
+    assert problem(forces="A").n_variables == 2485
+    assert problem(forces="A", modelled=(1, 4, 5)).n_variables == 1485 + 600
+
+
+@pytest.mark.parametrize(("forces", "modelled", "dynamic"),
+                         [("A", (1, 4, 5), True), ("E", (1, 2, 3, 4, 5), True),
+                          ("A", (2, 5), False)])
+def test_assembled_derivatives_equal_automatic_differentiation(forces, modelled, dynamic):
+    P = problem(forces=forces, modelled=modelled, dynamic=dynamic, N=6)
+    x, f, g = P.nlp["x"], P.nlp["f"], P.nlp["g"]
+    lam_f, lam_g = ca.MX.sym("lf"), ca.MX.sym("lg", g.shape[0])
+    lag = lam_f * f + ca.dot(lam_g, g)
+    ad = ca.Function("ad", [x, lam_f, lam_g],
+                     [ca.jacobian(g, x), ca.triu(ca.hessian(lag, x)[0])])
+    rng = np.random.default_rng(3)
+    x0 = rng.uniform(-1, 1, P.n_variables)
+    lf0, lg0 = 0.7, rng.uniform(-2, 2, g.shape[0])
+    J_ad, H_ad = (np.array(ca.densify(v)) for v in ad(x0, lf0, lg0))
+    _, J = P.functions["jac_g"](x0, ca.DM(0, 1))
+    H = P.functions["hess_lag"](x0, ca.DM(0, 1), lf0, lg0)
+    assert np.allclose(np.array(ca.densify(J)), J_ad, atol=1e-9, rtol=1e-9)
+    assert np.allclose(np.array(ca.densify(H)), H_ad, atol=1e-8, rtol=1e-9)
+
+
+def test_jacobian_matches_finite_differences():
+    P = problem(forces="A", modelled=(1, 4, 5), N=5)
+    gfun = ca.Function("g", [P.nlp["x"]], [P.nlp["g"]])
+    rng = np.random.default_rng(4)
+    x0 = rng.uniform(-0.5, 0.5, P.n_variables)
+    _, J = P.functions["jac_g"](x0, ca.DM(0, 1))
+    J = np.array(ca.densify(J))
+    for j in rng.choice(P.n_variables, 12, replace=False):
+        e = np.zeros(P.n_variables)
+        e[j] = 1e-6
+        fd = (np.array(gfun(x0 + e)) - np.array(gfun(x0 - e))).ravel() / 2e-6
+        assert np.allclose(J[:, j], fd, atol=1e-4 * (1 + np.abs(fd).max()))
+
+
+def test_pack_and_trajectory_round_trip():
+    P = problem(forces="A", modelled=(1, 4, 5), N=8)
+    rng = np.random.default_rng(5)
+    x0 = rng.uniform(-1, 1, P.n_variables)
+    tr = P.trajectory(x0)
+    assert tr["q"].shape == (9, 5) and tr["u"].shape == (8, 5) and tr["fc"].shape == (8, 5, 2)
+    assert np.allclose(tr["q"][0], load_task("T1").q_start)
+    assert np.all(tr["qd"][[0, 7, 8]] == 0.0)
+    assert np.allclose(P.pack(tr["q"], tr["qd"], tr["u"], tr["fc"]), x0)
+    assert np.all(tr["fc"][:, [1, 2], :] == 0.0)  # hip and shoulder are not modelled
+
+
+def test_goal_box_and_joint_bounds():
+    P = problem(N=10)
+    lo = P.layout.split(P.lbx)["q"]
+    hi = P.layout.split(P.ubx)["q"]
+    goal = np.asarray(load_task("T1").q_goal)
+    assert np.allclose(hi[:, -1] - lo[:, -1], np.minimum(goal + 0.05, hi[:, 0])
+                       - np.maximum(goal - 0.05, lo[:, 0]))
+    assert np.all(lo[:, :-1] == np.asarray(load_task("T1").bounds.q_min)[:, None])

@@ -1,0 +1,99 @@
+"""Solving small problems end to end: every scheme converges and passes `getup check`."""
+
+import json
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from getup.check import check_run
+from getup.params import ContactParams, ModelParams
+from getup.runio import FORMAT, RunFormatError, expected_shapes, read_run
+from getup.transcription import embedded_defect_function
+
+
+@pytest.mark.parametrize(("forces", "contacts", "stages"),
+                         [("E", "F", "1S"), ("A", "F", "1S"), ("A", "F+C", "1S"),
+                          ("A", "F+C", "2S")])
+def test_small_problems_converge_and_pass_check(solve_small, forces, contacts, stages):
+    code, folder = solve_small("T1", forces, contacts, stages, N=20)
+    assert code == 0
+    run = read_run(folder)
+    assert run.summary["success"] is True
+    failed = [r.line() for r in check_run(run) if not r.ok]
+    assert not failed, failed
+    # Every stage reached IPOPT's own optimality test.
+    assert all(s["status"] == "Solve_Succeeded" for s in run.summary["stages"])
+
+
+def test_run_folder_follows_spec(solve_small):
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    run = read_run(folder)
+    s = run.summary
+    assert s["format"] == FORMAT and s["task"] == "T1" and s["N"] == 20
+    assert s["strategy"]["forces"] == "A" and s["strategy"]["contacts"] == "F+C"
+    assert s["strategy"]["stages"] == "2S"
+    assert s["active_contacts"] == [1, 4, 5]
+    assert set(s["contact"]) == {"kappa", "f0", "xdot_hat", "mu"}
+    assert set(s["model"]) == {"a", "c", "m", "I", "h0", "a0f", "a0b", "g"}
+    assert [st["N"] for st in s["stages"]] == [30, 20]
+    for st in s["stages"]:
+        assert {"status", "success", "iterations", "wall_s", "objective", "N"} <= set(st)
+    assert s["iterations"] == sum(st["iterations"] for st in s["stages"])
+    assert {"getup", "casadi", "ipopt", "linear_solver", "python", "platform", "date"} <= set(
+        s["provenance"])
+    assert s["provenance"]["linear_solver"] == "mumps"
+    for key, shape in expected_shapes(20).items():
+        assert run.traj[key].shape == shape
+    assert run.warm is not None and run.warm["q"].shape == (21, 5)
+    # P is the forward kinematics of q: the hand is a5 from the elbow.
+    P = run.traj["P"]
+    assert np.allclose(np.linalg.norm(P[:, 5] - P[:, 4], axis=1), 0.355)
+    # Inactive contacts carry no force.
+    assert np.all(run.traj["fc"][:, [1, 2], :] == 0.0)
+
+
+def test_reader_refuses_unknown_format(solve_small, tmp_path):
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    for name in ("trajectory.npz", "warmstart.npz"):
+        (bad / name).write_bytes((folder / name).read_bytes())
+    summary = json.loads((folder / "summary.json").read_text())
+    summary["format"] = "getup.run/99"
+    (bad / "summary.json").write_text(json.dumps(summary))
+    with pytest.raises(RunFormatError, match="unknown run format"):
+        read_run(bad)
+
+
+def test_optimal_controls_resimulate(solve_small):
+    """Re-simulating the optimal torques with the implicit midpoint rule and the contact law
+    embedded reproduces the planned motion (open loop, so only over the first intervals:
+    the paper notes that open-loop integration eventually diverges)."""
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    run = read_run(folder)
+    s = run.summary
+    model = ModelParams(**{k: tuple(v) if isinstance(v, list) else v for k, v in s["model"].items()})
+    F = embedded_defect_function(model, ContactParams(**s["contact"]), tuple(s["active_contacts"]))
+    h = s["T"] / s["N"]
+    x1, p = ca.SX.sym("x1", 10), ca.SX.sym("p", 15)
+    res = F(p[:5], p[5:10], x1[:5], x1[5:], p[10:], h)
+    step = ca.Function("step", [x1, p], [res, ca.jacobian(res, x1)])
+    q, qd, u = run.traj["q"], run.traj["qd"], run.traj["u"]
+    x = np.r_[q[0], qd[0]]
+    errors = []
+    for k in range(6):
+        nxt = np.r_[q[k + 1], qd[k + 1]] + 1e-3  # start Newton off the answer
+        for _ in range(50):
+            r, J = step(nxt, np.r_[x, u[k]])
+            r = np.array(r).ravel()
+            if np.abs(r).max() < 1e-10:
+                break
+            nxt = nxt - np.linalg.solve(np.array(J), r)
+        x = nxt
+        errors.append(np.abs(x[:5] - q[k + 1]).max())
+    # The plan satisfies (6) to IPOPT's tolerance; the open-loop error grows from there
+    # (measured here: 2e-16, 4e-10, 3e-8, 1e-6, 1e-6, 1e-5 rad over the first six 0.25 s steps,
+    # then the open-loop motion departs from the plan).
+    assert errors[0] < 1e-9
+    assert max(errors) < 1e-4, errors

@@ -73,7 +73,8 @@ def test_optimal_controls_resimulate(solve_small):
     _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
     run = read_run(folder)
     s = run.summary
-    model = ModelParams(**{k: tuple(v) if isinstance(v, list) else v for k, v in s["model"].items()})
+    model = ModelParams(**{k: tuple(v) if isinstance(v, list) else v
+                           for k, v in s["model"].items()})
     F = embedded_defect_function(model, ContactParams(**s["contact"]), tuple(s["active_contacts"]))
     h = s["T"] / s["N"]
     x1, p = ca.SX.sym("x1", 10), ca.SX.sym("p", 15)

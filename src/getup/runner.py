@@ -113,6 +113,8 @@ def _start_point(task: Task, model: ModelParams, stage: Stage, problem: Problem,
             guess = static_consistent(guess, model, problem.form.contact, problem.form.modelled)
     else:
         guess = interpolate(prev.traj, problem.N, task.T)
+        if stage.warm_rates == "differentiated" and prev.stage.model == "static":
+            guess["qd"] = np.gradient(guess["q"], guess["t"], axis=0)
     return problem.pack(guess["q"], guess["qd"], guess["u"], guess["fc"])
 
 
@@ -146,7 +148,7 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
     prev: StageRecord | None = None
     for index, stage in enumerate(plan.stages):
         t0 = time.perf_counter()
-        form = Formulation(strategy.forces, modelled, stage.model == "dynamic",
+        form = Formulation(stage.forces or strategy.forces, modelled, stage.model == "dynamic",
                            stage.N or task.N, load_contact(stage.contact), u0)
         problem = Problem(model, task, form)
         x0 = _start_point(task, model, stage, problem, prev)

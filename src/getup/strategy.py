@@ -33,9 +33,18 @@ class Stage:
         IPOPT's Hessian: exact (CasADi AD) or L-BFGS.
     warm_start : {'primal', 'primal-dual'}
         What the previous stage passes on (the paper: primal only).
+    warm_rates : {'interpolated', 'differentiated'}
+        Rates of a warm start from a pseudo-static stage: its rates interpolated (default,
+        the paper), or central differences of the interpolated angles. The pseudo-static
+        model (8) ties the rates only through (6a), so its node rates alternate. Measured
+        on A,F+C,2S at N = 100, differentiating cut the dynamic stage of T4 from 444 to 130
+        iterations and of T2 from 468 to 238 (T1 348 -> 371, T3 66 -> 75), but on T1 at
+        N = 20-30 it made the dynamic stage locally infeasible where interpolation solved.
     guess : {'static', 'paper'}
         Initial guess when this stage is first: interpolated q with torques and forces
         consistent with the pseudo-static model ('static'), or u = fc = 0 ('paper').
+    forces : {'', 'E', 'A'}
+        Contact-force scheme of this stage; '' takes the strategy's (the column's).
     max_iter : int
     tol : float
         IPOPT's tol (scaled NLP error).
@@ -47,7 +56,9 @@ class Stage:
     contact: str = spec(default="nominal")
     hessian: str = spec(choices=("exact", "limited-memory"), default="exact")
     warm_start: str = spec(choices=("primal", "primal-dual"), default="primal")
+    warm_rates: str = spec(choices=("interpolated", "differentiated"), default="interpolated")
     guess: str = spec(choices=("static", "paper"), default="static")
+    forces: str = spec(choices=("", "E", "A"), default="")
     max_iter: int = spec(1, 100000, default=3000)
     tol: float = spec(0.0, 1.0, strict_lo=True, default=1e-6)
 

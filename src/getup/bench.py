@@ -283,7 +283,8 @@ def _run_logged(cmd: list[str], log: Path, timeout: float) -> tuple[int | None, 
             proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=fh, text=True,
                                   env=cell_env(), timeout=timeout, check=False)
         except subprocess.TimeoutExpired as exc:
-            out = exc.stdout.decode(errors="replace") if isinstance(exc.stdout, bytes) else ""
+            out = exc.stdout or ""
+            out = out.decode(errors="replace") if isinstance(out, bytes) else out
             fh.write(f"{out}\n[getup bench] killed after the {timeout:g} s timeout\n")
             return None, out
         fh.write(proc.stdout if proc.stdout.endswith("\n") or not proc.stdout
@@ -295,12 +296,13 @@ def _run_logged(cmd: list[str], log: Path, timeout: float) -> tuple[int | None, 
 def _post_process(cell: Cell, reports: bool, timeout: float) -> dict[str, Any]:
     """Check the cell's run folder (and write its report) in a separate process."""
     cmd = [sys.executable, "-m", "getup.bench", str(cell.folder)] + (["--report"] * reports)
-    code, out = _run_logged(cmd, cell.log, timeout)
+    _, out = _run_logged(cmd, cell.log, timeout)
     facts: dict[str, Any] = {}
     for line in out.splitlines():
-        if line.startswith("{"):
-            facts.update(json.loads(line))
-    facts["exit"] = code
+        try:
+            facts.update(json.loads(line) if line.startswith("{") else {})
+        except json.JSONDecodeError:
+            continue
     return facts
 
 

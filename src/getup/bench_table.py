@@ -10,6 +10,7 @@ versions, where the time goes and the 2S vs 1S reduction).
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import os
 import platform
@@ -175,18 +176,30 @@ def _cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
-def _git_state() -> str | None:
-    """``git describe --always --dirty`` of the source tree getup runs from, or None."""
-    cmd = ["git", "-C", str(Path(__file__).parent), "describe", "--always", "--dirty"]
+def git_state() -> str | None:
+    """The source tree getup runs from: ``git describe --always --dirty``, and when dirty a
+    hash of ``git diff HEAD`` (so that edits during a bench show); None outside git."""
+    git = ["git", "-C", str(Path(__file__).parent)]
     try:
-        return subprocess.run(cmd, text=True, capture_output=True, check=True).stdout.strip()
+        state = subprocess.run([*git, "describe", "--always", "--dirty"], text=True,
+                               capture_output=True, check=True).stdout.strip()
+        if state.endswith("-dirty"):
+            diff = subprocess.run([*git, "diff", "HEAD"], capture_output=True, check=True)
+            state += "+" + hashlib.sha1(diff.stdout).hexdigest()[:8]
     except (OSError, subprocess.CalledProcessError):
         return None
+    return state
 
 
-def provenance(config: BenchConfig, executions: Sequence[Execution]) -> dict[str, Any]:
-    """Versions (from a cell's summary), machine and the bench's own settings."""
+def provenance(config: BenchConfig, executions: Sequence[Execution],
+               git_start: str | None = None) -> dict[str, Any]:
+    """Versions (from a cell's summary), machine and the bench's own settings.
+
+    ``git`` is the source tree's state when the bench started (``git_start``, else now),
+    ``git_end`` its state at the end: they differ if the code changed during the bench.
+    """
     prov = next((e.summary.get("provenance", {}) for e in executions if e.summary), {})
+    end = git_state()
     return {"getup": __version__, "casadi": prov.get("casadi"), "ipopt": prov.get("ipopt"),
             "linear_solver": prov.get("linear_solver"), "python": platform.python_version(),
             "platform": platform.platform(), "cpu": _cpu_model(), "cpu_count": os.cpu_count(),
@@ -194,7 +207,8 @@ def provenance(config: BenchConfig, executions: Sequence[Execution]) -> dict[str
             "command": shlex.join(["getup", *sys.argv[1:]]),
             "tasks": [t.arg for t in config.tasks], "strategies": [c.key for c in config.columns],
             "repeat": config.repeat, "overrides": list(config.overrides),
-            "timeout_s": config.timeout, "reports": config.reports, "git": _git_state()}
+            "timeout_s": config.timeout, "reports": config.reports,
+            "git": git_start or end, "git_end": end}
 
 
 def graph_nodes() -> dict[str, int]:
@@ -238,8 +252,11 @@ def two_stage_reductions(cells: Sequence[dict]) -> list[dict[str, Any]]:
 
 
 def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: float,
-                  interrupted: bool = False) -> dict[str, Any]:
-    """The ``getup.bench/1`` results: one cell per (task, column), repeats folded in."""
+                  interrupted: bool = False, git_start: str | None = None) -> dict[str, Any]:
+    """The ``getup.bench/1`` results: one cell per (task, column), repeats folded in.
+
+    ``wall_s`` is the whole bench's wall time, s; ``git_start`` see :func:`provenance`.
+    """
     data = load_bench_data()
     groups: dict[tuple[str, str], list[Execution]] = {}
     for e in executions:
@@ -248,7 +265,7 @@ def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: 
                          data.paper.get((t.name, c.key)), config.out)
              for t in config.tasks for c in config.columns if (t.name, c.key) in groups]
     return {"format": BENCH_FORMAT, "cells": cells, "wall_s": wall_s, "jobs": config.jobs,
-            "provenance": provenance(config, executions), "repeat": config.repeat,
+            "provenance": provenance(config, executions, git_start), "repeat": config.repeat,
             "interrupted": interrupted, "paper_setup": dict(data.setup),
             "graph_nodes": graph_nodes(), "two_stage_reductions": two_stage_reductions(cells)}
 
@@ -377,7 +394,13 @@ def _bench_paragraph(results: dict) -> str:
             f"{len(p['strategies'])}, repeat {results['repeat']}), wall time "
             f"{results['wall_s']:.1f} s with "
             f"{results['jobs']} jobs (each solve its own process, OMP_NUM_THREADS=1){stop}; "
-            f"`{p['command']}`, source {p.get('git') or 'unknown'}.\n\n")
+            f"`{p['command']}`, source {p.get('git') or 'unknown'}{_changed(p)}.\n\n")
+
+
+def _changed(p: dict) -> str:
+    """A warning when the source tree changed while the bench ran."""
+    end = p.get("git_end")
+    return f" (**changed during the bench**, to {end})" if end and end != p.get("git") else ""
 
 
 def md_notes(results: dict) -> str:

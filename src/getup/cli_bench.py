@@ -39,7 +39,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         TimeElapsedColumn,
     )
 
-    from .bench_table import bench_results, write_outputs
+    from .bench_table import bench_results, git_state, write_outputs
 
     config = make_config(args.tasks, args.strategies, out=args.out, jobs=args.jobs,
                          repeat=args.repeat, overrides=args.set or [], timeout=args.timeout,
@@ -49,6 +49,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     console.print(f"getup bench: {n} cells ({', '.join(t.name for t in config.tasks)} x "
                   f"{', '.join(c.key for c in config.columns)}, repeat {config.repeat}), "
                   f"{config.jobs} at a time -> {config.out}", highlight=False, soft_wrap=True)
+    git_start = git_state()
     t0 = time.perf_counter()
     columns = (TextColumn("cells"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     with Progress(*columns, console=console) as progress:
@@ -59,7 +60,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
             progress.console.print(_cell_line(e), highlight=False, soft_wrap=True)
 
         executions, interrupted = run_cells(config, on_done)
-    results = bench_results(config, executions, time.perf_counter() - t0, interrupted)
+    results = bench_results(config, executions, time.perf_counter() - t0, interrupted,
+                            git_start)
     for path in write_outputs(results, config.out):
         print(path)
     solved = sum(c["success"] for c in results["cells"])

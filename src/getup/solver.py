@@ -66,7 +66,7 @@ class SolverSettings:
         }
         if self.warm_start:
             opts.update({"warm_start_init_point": "yes", "warm_start_bound_push": 1e-6,
-                         "warm_start_mult_bound_push": 1e-6, "mu_init": 1e-4})
+                         "warm_start_mult_bound_push": 1e-6, "mu_init": 1e-6})
         opts.update(dict(self.extra))
         return opts
 

@@ -1,0 +1,152 @@
+"""`getup solve` / `tasks` / `check` from the command line: exit codes, messages, files."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from getup.cli import main
+from getup.runio import read_run
+from getup.solver import SolverSettings, solve
+
+
+def run_cli(args, capsys):
+    try:
+        code = main(args)
+    except SystemExit as exc:
+        code = exc.code
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["solve", "T9"], "unknown task 'T9'"),
+        (["solve", "T1", "--set", "colour=3"], "--set colour: unknown key"),
+        (["solve", "T1", "--set", "T=-1"], "T: -1 is outside the allowed range"),
+        (["solve", "T1", "--N", "2"], "N: 2 is outside the allowed range"),
+        (["solve", "T1", "--set", "weights.u=[1, 2]"], "weights.u: expected 5 values"),
+        (["solve", "T1", "--stages", "9S"], "unknown stage plan '9S'"),
+        (["solve", "T1", "--forces", "X"], "invalid choice: 'X'"),
+    ],
+)
+def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, args, words):
+    out = tmp_path / "run"
+    code, _, err = run_cli([*args, "--out", str(out)], capsys)
+    assert code == 2
+    last = err.strip().splitlines()[-1]  # argparse prints its usage above for its own errors
+    assert last.startswith("getup") and "error:" in last and words in last
+    assert "Traceback" not in err
+    assert not out.exists()
+
+
+def test_malformed_task_file_exits_2(tmp_path, capsys):
+    bad = tmp_path / "mine.toml"
+    bad.write_text("name = 'mine'\nT = [")
+    code, _, err = run_cli(["solve", str(bad), "--out", str(tmp_path / "run")], capsys)
+    assert code == 2 and "malformed TOML" in err and "mine.toml" in err
+    assert not (tmp_path / "run").exists()
+
+
+def test_help_lists_set_keys(capsys):
+    code, out, _ = run_cli(["solve", "--help"], capsys)
+    assert code == 0
+    for key in ("weights.dqd", "bounds.u_max", "goal_tol", "T", "N"):
+        assert key in out
+
+
+def test_tasks_lists_the_four_tasks(capsys):
+    code, out, _ = run_cli(["tasks"], capsys)
+    assert code == 0
+    for name, text in (("T1", "prone to standing"), ("T4", "standing to supine")):
+        assert name in out and text in out
+
+
+def test_existing_folder_is_kept_without_force(solve_small, capsys):
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    before = (folder / "summary.json").read_text()
+    code, _, err = run_cli(["solve", "T1", "--N", "20", "--out", str(folder)], capsys)
+    assert code == 2 and "exists (use --force" in err
+    assert (folder / "summary.json").read_text() == before
+
+
+def test_failed_solve_writes_folder_and_exits_1(tmp_path, capsys):
+    plan = tmp_path / "short.toml"
+    plan.write_text('name = "short"\ndescription = "too few iterations"\n'
+                    '[[stages]]\nname = "dynamic"\nmodel = "dynamic"\nmax_iter = 3\n')
+    out = tmp_path / "run"
+    code, stdout, _ = run_cli(["solve", "T1", "--N", "20", "--stages", str(plan), "--out",
+                               str(out), "--quiet"], capsys)
+    assert code == 1
+    assert "Maximum_Iterations_Exceeded" in stdout
+    run = read_run(out)
+    assert run.summary["success"] is False
+    assert run.summary["stages"][0]["status"] == "Maximum_Iterations_Exceeded"
+    assert run.summary["stages"][0]["iterations"] == 3
+
+
+def test_check_passes_and_fails(solve_small, tmp_path, capsys):
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    code, out, _ = run_cli(["check", str(folder)], capsys)
+    assert code == 0 and "all checks pass" in out and "dynamic defect (6b)" in out
+    # Tamper with one torque: the dynamics no longer hold and check says so.
+    bad = tmp_path / "tampered"
+    bad.mkdir()
+    for name in ("summary.json", "warmstart.npz"):
+        (bad / name).write_bytes((folder / name).read_bytes())
+    data = dict(np.load(folder / "trajectory.npz"))
+    data["u"][5, 2] += 10.0
+    np.savez(bad / "trajectory.npz", **data)
+    code, out, _ = run_cli(["check", str(bad)], capsys)
+    assert code == 1 and "FAIL dynamic defect (6b)" in out
+
+
+def test_check_of_a_broken_folder_exits_2(tmp_path, capsys):
+    (tmp_path / "summary.json").write_text("{not json")
+    code, _, err = run_cli(["check", str(tmp_path)], capsys)
+    assert code == 2 and "corrupted JSON" in err
+
+
+def test_ctrl_c_stops_cleanly(tmp_path):
+    out = tmp_path / "run"
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    proc = subprocess.Popen([sys.executable, "-m", "getup.cli", "solve", "T2", "--stages", "1S",
+                             "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=env, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline:  # wait until IPOPT iterates (the stage line is not out yet)
+        time.sleep(0.5)
+        if proc.poll() is not None:
+            break
+        if time.time() > deadline - 58:
+            proc.send_signal(signal.SIGINT)
+            break
+    stdout, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["stages"][-1]["status"] == "interrupted"
+    assert summary["success"] is False
+
+
+def test_warm_started_solution_reconverges_quickly(solve_small):
+    from getup.ocp import Formulation, Problem, static_torques
+    from getup.params import load_contact, load_model
+    from getup.task import load_task
+
+    model, cp, task = load_model(), load_contact("nominal"), load_task("T1", ["N=20"])
+    u0 = tuple(static_torques(model, cp, (1, 4, 5), np.asarray(task.q_start)))
+    P = Problem(model, task, Formulation("A", (1, 4, 5), True, 20, cp, u0))
+    bounds = {"lbx": P.lbx, "ubx": P.ubx, "lbg": P.lbg, "ubg": P.ubg}
+    g = read_run(solve_small("T1", "A", "F+C", "1S", N=20)[1]).traj
+    x0 = P.pack(g["q"], g["qd"], g["u"], g["fc"])
+    cold = solve(P.nlp, bounds, x0, SolverSettings(), functions=P.functions)
+    warm = solve(P.nlp, bounds, cold.x, SolverSettings(warm_start=True), lam_x0=cold.lam_x,
+                 lam_g0=cold.lam_g, functions=P.functions)
+    assert warm.success and warm.iterations <= 5
+    assert warm.objective == pytest.approx(cold.objective, rel=1e-6)

@@ -119,14 +119,10 @@ def test_ctrl_c_stops_cleanly(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "getup.cli", "solve", "T2", "--stages", "1S",
                              "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, env=env, text=True)
-    deadline = time.time() + 60
-    while time.time() < deadline:  # wait until IPOPT iterates (the stage line is not out yet)
-        time.sleep(0.5)
-        if proc.poll() is not None:
-            break
-        if time.time() > deadline - 58:
-            proc.send_signal(signal.SIGINT)
-            break
+    first = proc.stdout.readline()  # printed once the task is loaded, before the solve
+    assert first.startswith("getup solve T2")
+    time.sleep(1.5)  # IPOPT is iterating by now (the whole solve takes several seconds)
+    proc.send_signal(signal.SIGINT)
     stdout, _ = proc.communicate(timeout=60)
     assert proc.returncode == 130, stdout
     summary = json.loads((out / "summary.json").read_text())

@@ -359,7 +359,7 @@ def _where_time_goes(results: dict) -> str:
         text += (f"Function and derivative evaluations (CasADi: f, g, their Jacobian and the "
                  f"Lagrangian Hessian) take {shares[0]:.0f}-{shares[-1]:.0f} % (median "
                  f"{statistics.median(shares):.0f} %) of IPOPT's solve time; the rest is "
-                 f"IPOPT itself, mostly the sparse linear solves. Building the NLPs (graph "
+                 f"IPOPT's own work (the sparse linear solves, line search). Building the NLPs (graph "
                  f"expansion, derivatives) takes a median "
                  f"{100 * statistics.median(builds):.0f} % of a run. ")
     return text + (

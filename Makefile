@@ -23,9 +23,19 @@ $(TSTAMP): pyproject.toml $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $@
 
-## run: install, solve T1 with the default strategy, and write its figures, animation and report
+## run: install, solve T1 with the default strategy (A, F+C, 2S), then write its figures,
+## animation (GIF and MP4) and HTML report, and say where they are
 run: $(STAMP)
-	$(BIN)/getup run-main --out $(OUT)
+	$(BIN)/getup solve T1 --out $(OUT)/T1 --force
+	$(BIN)/getup check $(OUT)/T1
+	$(BIN)/getup plot $(OUT)/T1
+	$(BIN)/getup animate $(OUT)/T1 --format gif
+	$(BIN)/getup animate $(OUT)/T1 --format mp4
+	$(BIN)/getup report $(OUT)/T1
+	@echo "T1 run folder:   $(OUT)/T1 (trajectory.npz, summary.json, warmstart.npz)"
+	@echo "figures:         $(OUT)/T1/figures/"
+	@echo "animations:      $(OUT)/T1/animation.gif, $(OUT)/T1/animation.mp4"
+	@echo "report:          file://$(CURDIR)/$(OUT)/T1/report.html (open in any browser)"
 
 ## test: install the test extras and run the fast suite, then ruff
 test: $(TSTAMP)

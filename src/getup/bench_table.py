@@ -359,8 +359,8 @@ def _where_time_goes(results: dict) -> str:
         text += (f"Function and derivative evaluations (CasADi: f, g, their Jacobian and the "
                  f"Lagrangian Hessian) take {shares[0]:.0f}-{shares[-1]:.0f} % (median "
                  f"{statistics.median(shares):.0f} %) of IPOPT's solve time; the rest is "
-                 f"IPOPT's own work (the sparse linear solves, line search). Building the NLPs (graph "
-                 f"expansion, derivatives) takes a median "
+                 f"IPOPT's own work (the sparse linear solves, line search). Building the "
+                 f"NLPs (graph expansion, derivatives) takes a median "
                  f"{100 * statistics.median(builds):.0f} % of a run. ")
     return text + (
         f"Expression-graph nodes of one interval's dynamics: the midpoint defect (6) has "

@@ -44,7 +44,7 @@ test: $(TSTAMP)
 
 ## bench: reproduce Table II (all 16 cells) and write bench/table.md
 bench: $(STAMP)
-	$(BIN)/getup bench --out bench
+	$(BIN)/getup bench --out bench --repeat 3
 
 lint: $(TSTAMP)
 	$(BIN)/ruff check src tests

@@ -6,7 +6,7 @@ with ``OMP_NUM_THREADS=1``, then a post-processing process (``python -m getup.be
 :func:`getup.check.check_run` and writes its ``report.html``; the output of both goes to
 ``DIR/cells/<name>.log``. :func:`run_cells` keeps ``jobs`` cells running at a time (a thread
 pool driving the subprocesses); :func:`getup.bench_table.bench_results` folds them into
-the ``getup.bench/1`` results of SPEC and :mod:`getup.bench_table` writes them out. A failed cell
+the ``getup.bench/1`` results of SPEC and :mod:`getup.bench_md` writes them out. A failed cell
 (solver failure, crash, missing run folder, timeout) is a row with its status, never an
 exception.
 """

@@ -39,7 +39,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         TimeElapsedColumn,
     )
 
-    from .bench_table import bench_results, git_state, write_outputs
+    from .bench_md import write_outputs
+    from .bench_table import bench_results, git_state
 
     config = make_config(args.tasks, args.strategies, out=args.out, jobs=args.jobs,
                          repeat=args.repeat, overrides=args.set or [], timeout=args.timeout,

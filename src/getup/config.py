@@ -156,6 +156,24 @@ def data_path(*parts: str) -> Path:
     return Path(str(resources.files("getup").joinpath("data", *parts)))
 
 
+def shipped_or_path(name_or_path: str | Path, folder: str, what: str) -> Path:
+    """A shipped data file ``getup/data/<folder>/<name>.toml`` by name, or a user's .toml path.
+
+    Raises
+    ------
+    ConfigError
+        ``what`` names the field: an unknown name lists the shipped ones.
+    """
+    path = Path(name_or_path)
+    if path.suffix == ".toml":
+        return path
+    known = sorted(p.stem for p in data_path(folder).glob("*.toml"))
+    if str(name_or_path) not in known:
+        raise ConfigError(f"{what} {str(name_or_path)!r} (known: {', '.join(known)}, "
+                          f"or a path to a .toml file)")
+    return data_path(folder, f"{name_or_path}.toml")
+
+
 def as_dict(obj: Any) -> Any:
     """A JSON-friendly nested dict of a dataclass (tuples become lists)."""
     if dataclasses.is_dataclass(obj):

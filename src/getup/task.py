@@ -16,7 +16,7 @@ from typing import Any
 
 import tomllib
 
-from .config import ConfigError, build, data_path, read_toml, spec
+from .config import ConfigError, build, data_path, read_toml, shipped_or_path, spec
 from .params import NLINK
 
 JOINT_NAMES = ("ankle", "knee", "hip", "shoulder", "elbow")
@@ -107,12 +107,7 @@ def task_names() -> list[str]:
 
 
 def _task_table(name_or_path: str | Path) -> tuple[dict[str, Any], Path]:
-    path = Path(name_or_path)
-    if path.suffix != ".toml":
-        if str(name_or_path) not in task_names():
-            raise ConfigError(f"task: unknown task {str(name_or_path)!r} "
-                              f"(known: {', '.join(task_names())}, or a path to a .toml file)")
-        path = data_path("tasks", f"{name_or_path}.toml")
+    path = shipped_or_path(name_or_path, "tasks", "task: unknown task")
     return read_toml(path), path
 
 

@@ -151,10 +151,7 @@ def angles_figure(run: Run) -> Figure:
         ax.plot([], [], "--", color="0.4", lw=1.0, label="warm start")
     q_range = _bounds_pair(run, "q_min", "q_max")
     if q_range is not None:
-        for j in range(5):
-            for value in (q_range[0][j], q_range[1][j]):
-                ax.axhline(np.degrees(value), color=JOINT_COLORS[j], ls=":", lw=0.9)
-        ax.plot([], [], ":", color="0.3", label="joint range")
+        _bound_lines(ax, np.degrees(q_range[0]), np.degrees(q_range[1]), "joint range")
     ax.set_xlabel("time t, s")
     ax.set_ylabel("joint angle, deg")
     ax.set_xlim(float(t[0]), float(t[-1]))
@@ -162,6 +159,14 @@ def angles_figure(run: Run) -> Figure:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncols=2)
     return fig
+
+
+def _bound_lines(ax: Axes, lo: np.ndarray, hi: np.ndarray, label: str) -> None:
+    """Dotted horizontal lines at each joint's lower and upper bound (5,), in joint colours."""
+    for j in range(5):
+        for value in (lo[j], hi[j]):
+            ax.axhline(value, color=JOINT_COLORS[j], ls=":", lw=0.9)
+    ax.plot([], [], ":", color="0.3", label=label)
 
 
 def _bounds_pair(run: Run, lo_key: str, hi_key: str) -> tuple[np.ndarray, np.ndarray] | None:
@@ -209,10 +214,7 @@ def torques_figure(run: Run) -> Figure:
                   label=f"u{j + 1} {JOINT_NAMES[j]}")
     bounds = torque_bounds(run)
     if bounds is not None:
-        for j in range(5):
-            for value in (bounds[0][j], bounds[1][j]):
-                ax.axhline(value, color=JOINT_COLORS[j], ls=":", lw=1.0)
-        ax.plot([], [], ":", color="0.3", label="bound")
+        _bound_lines(ax, bounds[0], bounds[1], "bound")
     ax.set_xlabel("time t, s")
     ax.set_ylabel("torque, N m")
     ax.set_xlim(float(t[0]), float(t[-1]))

@@ -18,6 +18,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .jit import compiled
+
 
 def _scatter(n_rows: int, n_cols: int, rows: np.ndarray, cols: np.ndarray,
              weights: np.ndarray) -> tuple[ca.Sparsity, ca.DM]:
@@ -49,10 +51,13 @@ class Assembly:
         Length of x.
     extra_hessian : casadi.DM, optional
         Constant Hessian (n, n) of an extra cost term, added times lam_f.
+    jit : bool
+        Compile the stage Jacobian and Hessian functions to C (:func:`getup.jit.compiled`)
+        before mapping them.
     """
 
     def __init__(self, stage: ca.Function, select: np.ndarray, scale: np.ndarray, n: int,
-                 extra_hessian: ca.DM | None = None) -> None:
+                 extra_hessian: ca.DM | None = None, jit: bool = False) -> None:
         z = ca.SX.sym("z", stage.size1_in(0))
         c, l = stage(z)
         nc, nz = c.shape[0], z.shape[0]
@@ -62,9 +67,11 @@ class Assembly:
         sigma = ca.SX.sym("sigma")
         Jz = ca.jacobian(c, z)
         Hz = ca.hessian(sigma * l + ca.dot(lam, c), z)[0]
-        self.jac_stage = ca.Function("stage_jac", [z], [ca.vertcat(*Jz.nonzeros())]).map(N)
-        self.hess_stage = ca.Function("stage_hess", [z, sigma, lam],
-                                      [ca.vertcat(*Hz.nonzeros())]).map(N)
+        jac = ca.Function("stage_jac", [z], [ca.vertcat(*Jz.nonzeros())])
+        hess = ca.Function("stage_hess", [z, sigma, lam], [ca.vertcat(*Hz.nonzeros())])
+        if jit:
+            jac, hess = compiled(jac), compiled(hess)
+        self.jac_stage, self.hess_stage = jac.map(N), hess.map(N)
         # Jacobian: stage k's row r is global row k * nc + r.
         jr, jc = (np.asarray(v) for v in Jz.sparsity().get_triplet())
         k = np.repeat(np.arange(N), len(jr))

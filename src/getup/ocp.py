@@ -23,6 +23,7 @@ import numpy as np
 from .assembly import Assembly
 from .contact import contact_forces
 from .foot import foot_constraints, foot_reaction
+from .jit import compiled
 from .kinematics import joint_positions
 from .layout import Block, Layout
 from .params import NLINK, ContactParams, ModelParams
@@ -142,10 +143,16 @@ class Problem:
     model : ModelParams
     task : Task
     form : Formulation
+    jit : bool
+        Compile the stage functions to C before mapping them (:mod:`getup.jit`, needs a C
+        compiler): the packed stage (constraints and cost) with its reverse derivative, from
+        which CasADi builds the objective gradient as without JIT, and the stage Jacobian
+        and Hessian of :class:`Assembly`. The derivatives are bitwise those of the SX path.
     """
 
-    def __init__(self, model: ModelParams, task: Task, form: Formulation) -> None:
-        self.model, self.task, self.form = model, task, form
+    def __init__(self, model: ModelParams, task: Task, form: Formulation,
+                 jit: bool = False) -> None:
+        self.model, self.task, self.form, self.jit = model, task, form, jit
         N = form.N
         if N < 4:
             raise ValueError(f"N: {N} intervals is too few (at least 4)")
@@ -214,7 +221,7 @@ class Problem:
                                                    out["cost"]])
         x = ca.MX.sym("x", self.layout.size)
         Z = self.stage_inputs(x)
-        c, cost = packed.map(N)(Z)
+        c, cost = (compiled(packed, reverse=True) if self.jit else packed).map(N)(Z)
         U = self.nodes(self.layout.split(x))["u"]
         f_du = self.h * self.task.weights.du * ca.sumsqr((U[:, 1:] - U[:, :-1]) / self.h)
         f = ca.sum2(cost) + f_du
@@ -225,7 +232,8 @@ class Problem:
         du = self.h * self.task.weights.du * ca.sumsqr((Us[:, 1:] - Us[:, :-1]) / self.h)
         H_du = ca.Function("H", [xs], [ca.hessian(du, xs)[0]])(np.zeros(self.layout.size))
         select, scale = self._selection()
-        self.assembly = Assembly(packed, select, scale, self.layout.size, extra_hessian=H_du)
+        self.assembly = Assembly(packed, select, scale, self.layout.size, extra_hessian=H_du,
+                                 jit=self.jit)
         p = ca.MX.sym("p", 0)
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.shape[0])
         self.functions = {

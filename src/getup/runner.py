@@ -150,7 +150,7 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
         t0 = time.perf_counter()
         form = Formulation(stage.forces or strategy.forces, modelled, stage.model == "dynamic",
                            stage.N or task.N, load_contact(stage.contact), u0)
-        problem = Problem(model, task, form)
+        problem = Problem(model, task, form, jit=stage.jit)
         x0 = _start_point(task, model, stage, problem, prev)
         lam_x0 = lam_g0 = None
         if prev is not None and stage.warm_start == "primal-dual":

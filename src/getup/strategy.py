@@ -48,6 +48,9 @@ class Stage:
     max_iter : int
     tol : float
         IPOPT's tol (scaled NLP error).
+    jit : bool
+        Compile the stage functions and their derivatives to C (:mod:`getup.jit`, needs a
+        C compiler, cached on disk); same derivatives, faster evaluation.
     """
 
     name: str = spec()
@@ -61,6 +64,7 @@ class Stage:
     forces: str = spec(choices=("", "E", "A"), default="")
     max_iter: int = spec(1, 100000, default=3000)
     tol: float = spec(0.0, 1.0, strict_lo=True, default=1e-6)
+    jit: bool = spec(default=False)
 
 
 @dataclass(frozen=True)

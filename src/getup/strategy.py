@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .config import ConfigError, build, data_path, read_toml, spec
+from .config import ConfigError, build, data_path, read_toml, shipped_or_path, spec
 
 FORCES = ("E", "A")
 CONTACTS = ("F", "F+C")
@@ -107,12 +107,7 @@ def plan_names() -> list[str]:
 
 def load_plan(name_or_path: str | Path) -> StagePlan:
     """Load a stage plan by name (``1S``, ``2S`` ...) or from a TOML path."""
-    path = Path(name_or_path)
-    if path.suffix != ".toml":
-        if str(name_or_path) not in plan_names():
-            raise ConfigError(f"--stages: unknown stage plan {str(name_or_path)!r} "
-                              f"(known: {', '.join(plan_names())}, or a path to a .toml file)")
-        path = data_path("strategies", f"{name_or_path}.toml")
+    path = shipped_or_path(name_or_path, "strategies", "--stages: unknown stage plan")
     plan = build(StagePlan, read_toml(path), prefix=f"{path.name}: ")
     if not plan.stages:
         raise ConfigError(f"{path.name}: stages: at least one stage is needed")

@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import platform
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -38,6 +39,7 @@ class StageRecord:
     result: SolveResult
     traj: dict[str, np.ndarray]
     build_s: float
+    jit: str
 
     def summary(self) -> dict:
         """The stage's entry in ``summary.json`` (SPEC keys first)."""
@@ -49,7 +51,7 @@ class StageRecord:
                 "hessian": self.stage.hessian, "n_variables": self.problem.n_variables,
                 "n_constraints": self.problem.n_constraints,
                 "build_s": self.build_s + r.build_s, "solve_s": r.solve_s, "eval_s": r.eval_s,
-                "timings": r.timings}
+                "jit": self.jit, "timings": r.timings}
 
 
 @dataclass
@@ -118,6 +120,23 @@ def _start_point(task: Task, model: ModelParams, stage: Stage, problem: Problem,
     return problem.pack(guess["q"], guess["qd"], guess["u"], guess["fc"])
 
 
+def _build_problem(model: ModelParams, task: Task, form: Formulation,
+                   stage: Stage) -> tuple[Problem, str]:
+    """The stage's Problem, compiled when the stage asks for JIT and a C compiler works.
+
+    Returns the problem and what happened to JIT: 'off', 'on', or 'unavailable: <reason>'
+    (then the problem is built without it, and a warning says so on stderr).
+    """
+    if not stage.jit:
+        return Problem(model, task, form), "off"
+    try:
+        return Problem(model, task, form, jit=True), "on"
+    except RuntimeError as exc:
+        print(f"getup: warning: JIT unavailable ({exc}); stage {stage.name} runs without it",
+              file=sys.stderr)
+        return Problem(model, task, form), f"unavailable: {exc}"
+
+
 def provenance(settings: dict) -> dict:
     """Versions, solver and platform for ``summary.json``."""
     return {"getup": __version__, "casadi": ca.__version__, "ipopt": ipopt_version(),
@@ -150,7 +169,7 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
         t0 = time.perf_counter()
         form = Formulation(stage.forces or strategy.forces, modelled, stage.model == "dynamic",
                            stage.N or task.N, load_contact(stage.contact), u0)
-        problem = Problem(model, task, form, jit=stage.jit)
+        problem, jit = _build_problem(model, task, form, stage)
         x0 = _start_point(task, model, stage, problem, prev)
         lam_x0 = lam_g0 = None
         if prev is not None and stage.warm_start == "primal-dual":
@@ -166,7 +185,7 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
 
         result = solve(problem.nlp, bounds, x0, settings, lam_x0=lam_x0, lam_g0=lam_g0,
                        progress=stage_progress, functions=problem.functions)
-        record = StageRecord(stage, problem, result, problem.trajectory(result.x), build_s)
+        record = StageRecord(stage, problem, result, problem.trajectory(result.x), build_s, jit)
         records.append(record)
         if on_stage is not None:
             on_stage(index, record.summary())

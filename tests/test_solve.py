@@ -98,3 +98,19 @@ def test_optimal_controls_resimulate(solve_small):
     # then the open-loop motion departs from the plan).
     assert errors[0] < 1e-9
     assert max(errors) < 1e-4, errors
+
+
+def test_jit_falls_back_without_a_compiler(monkeypatch, tmp_path):
+    """A stage that asks for JIT still solves when compiling fails, and says so."""
+    from getup.cli_solve import run_solve
+
+    def no_compiler(*args, **kwargs):
+        raise RuntimeError("jit: no C compiler on PATH (test)")
+
+    monkeypatch.setattr("getup.ocp.compiled", no_compiler)
+    monkeypatch.setattr("getup.assembly.compiled", no_compiler)
+    code = run_solve("T1", stages="1S", overrides=["N=20"], out=str(tmp_path / "run"),
+                     quiet=True)
+    run = read_run(tmp_path / "run")
+    assert code == 0 and run.summary["success"]
+    assert run.summary["stages"][0]["jit"].startswith("unavailable: jit: no C compiler")

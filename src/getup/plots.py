@@ -152,13 +152,18 @@ def angles_figure(run: Run) -> Figure:
     q_range = _bounds_pair(run, "q_min", "q_max")
     if q_range is not None:
         _bound_lines(ax, np.degrees(q_range[0]), np.degrees(q_range[1]), "joint range")
+    _finish_time_axes(ax, t, "joint angle, deg", f"{run_title(run)}: configuration angles")
+    return fig
+
+
+def _finish_time_axes(ax: Axes, t: np.ndarray, ylabel: str, title: str) -> None:
+    """Time axis over [t0, tN] in s, the y label with its unit, title, grid and legend."""
     ax.set_xlabel("time t, s")
-    ax.set_ylabel("joint angle, deg")
+    ax.set_ylabel(ylabel)
     ax.set_xlim(float(t[0]), float(t[-1]))
-    ax.set_title(f"{run_title(run)}: configuration angles")
+    ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncols=2)
-    return fig
 
 
 def _bound_lines(ax: Axes, lo: np.ndarray, hi: np.ndarray, label: str) -> None:
@@ -215,12 +220,7 @@ def torques_figure(run: Run) -> Figure:
     bounds = torque_bounds(run)
     if bounds is not None:
         _bound_lines(ax, bounds[0], bounds[1], "bound")
-    ax.set_xlabel("time t, s")
-    ax.set_ylabel("torque, N m")
-    ax.set_xlim(float(t[0]), float(t[-1]))
-    ax.set_title(f"{run_title(run)}: input torques")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, ncols=2)
+    _finish_time_axes(ax, t, "torque, N m", f"{run_title(run)}: input torques")
     return fig
 
 

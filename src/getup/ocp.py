@@ -22,6 +22,7 @@ import numpy as np
 
 from .assembly import Assembly
 from .contact import contact_forces
+from .equilibrium import balance
 from .foot import foot_constraints, foot_reaction
 from .jit import compiled
 from .kinematics import joint_positions
@@ -110,12 +111,11 @@ def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Func
         law_res = ca.SX(0, 1)
     defect = midpoint_defect_expr(model, q0, qd0, q1, qd1, u, forces, h, dynamic=form.dynamic)
     defect = ca.vertcat(defect[:NLINK] / h, defect[NLINK:] / (h * U_SCALE))
-    qdd = (qd1 - qd0) / h if form.dynamic else None
-    reaction = foot_reaction(model, qb, qdb, qdd, forces)
+    acc = (qd1 - qd0) / h
+    reaction = foot_reaction(model, qb, qdb, acc if form.dynamic else None, forces)
     foot = foot_constraints(model, form.contact.mu, reaction, u[0]) / model.weight
     y = joint_positions(model, qb)[1, 1:].T
     clear = ca.vertcat(*[y[i - 1] for i in form.unmodelled]) if form.unmodelled else ca.SX(0, 1)
-    acc = (qd1 - qd0) / h
     cost = h * (ca.dot(ca.DM(w.u), u * u) + 0.5 * w.qd * (ca.sumsqr(qd0) + ca.sumsqr(qd1))
                 + w.dqd * ca.sumsqr(acc))
     outs = [defect, foot, law_res, clear, cost, reaction, forces]
@@ -126,13 +126,7 @@ def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Func
 def static_torques(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...],
                    q: np.ndarray) -> np.ndarray:
     """Torques (5,) N m that hold pose q still: u = G(q) - sum J^T fc(q, 0)."""
-    from .contact import generalized_force_abs
-    from .dynamics import pseudo_static_residual
-
-    qs = ca.SX.sym("q", NLINK)
-    f = contact_forces(model, cp, qs, ca.DM.zeros(NLINK), modelled)
-    res = pseudo_static_residual(model, qs, generalized_force_abs(model, qs, f))
-    return np.array(ca.Function("u0", [qs], [res])(q)).ravel()
+    return balance(model, cp, modelled, q).u
 
 
 class Problem:
@@ -168,7 +162,6 @@ class Problem:
         self.layout = Layout(blocks)
         self.stage = stage_function(model, task, form)
         self.mapped = self.stage.map(N)
-        self.nc = 0
         self._build()
 
     def nodes(self, parts: dict) -> dict:

@@ -66,6 +66,12 @@ class Stage:
     tol: float = spec(0.0, 1.0, strict_lo=True, default=1e-6)
     jit: bool = spec(default=False)
 
+    def validate(self, prefix: str = "") -> None:
+        """A stage grid has 0 (the task's N) or at least 4 intervals."""
+        if 0 < self.N < 4:
+            raise ConfigError(f"{prefix}N: {self.N} intervals is too few (0 = the task's N, "
+                              f"else at least 4)")
+
 
 @dataclass(frozen=True)
 class StagePlan:

@@ -1,0 +1,43 @@
+"""The shipped start and goal poses are static equilibria under the nominal contact law."""
+
+import numpy as np
+import pytest
+
+from getup.equilibrium import balance, task_poses
+from getup.params import load_contact, load_model
+from getup.task import load_task
+
+MODEL, NOMINAL = load_model(), load_contact("nominal")
+
+
+@pytest.mark.parametrize("name", ["T1", "T2", "T3", "T4"])
+def test_poses_are_static_equilibria_with_margins(name):
+    task = load_task(name)
+    for q in (task.q_start, task.q_goal):
+        b = balance(MODEL, NOMINAL, task.active_contacts, np.asarray(q))
+        # Foot loaded and its centre of pressure 2 cm inside the sole (u_1 = cop fn0). The
+        # files store angles to 1e-6 rad, which the stiff law turns into up to 0.1 N and 1 mm.
+        assert b.fn0 >= 70.0 - 0.1
+        assert -MODEL.a0b + 0.02 - 1e-3 <= b.cop <= MODEL.a0f - 0.02 + 1e-3
+        assert b.ft0 == pytest.approx(0.0, abs=1e-9)  # at rest, no friction anywhere
+        assert np.all(np.abs(b.u) <= np.asarray(task.bounds.u_max))
+        # Vertical balance: the ground carries the whole weight.
+        assert b.fn0 + b.forces[1].sum() == pytest.approx(MODEL.weight, rel=1e-9)
+        unmodelled = [i for i in range(1, 6) if i not in task.active_contacts]
+        assert np.all(b.heights[[i - 1 for i in unmodelled]] >= 0.02 - 1e-6)
+
+
+@pytest.mark.parametrize("name", ["T1", "T3"])
+def test_stored_poses_are_what_the_equilibrium_solve_gives(name):
+    task = load_task(name)
+    start, goal = task_poses(MODEL, NOMINAL, task)
+    assert np.allclose(start, task.q_start, atol=1e-5)
+    assert np.allclose(goal, task.q_goal, atol=1e-5)
+
+
+def test_prone_pose_rests_on_knee_elbow_and_hand():
+    task = load_task("T1")
+    b = balance(MODEL, NOMINAL, task.active_contacts, np.asarray(task.q_start))
+    assert np.all(b.forces[1, [0, 3, 4]] >= 30.0 - 0.1)  # knee, elbow, hand each >= 30 N
+    P_x_knee = MODEL.a[0] * np.cos(task.q_start[0])
+    assert P_x_knee > MODEL.a0f  # body ahead of the toes

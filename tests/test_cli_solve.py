@@ -146,3 +146,38 @@ def test_warm_started_solution_reconverges_quickly(solve_small):
                  lam_g0=cold.lam_g, functions=P.functions)
     assert warm.success and warm.iterations <= 5
     assert warm.objective == pytest.approx(cold.objective, rel=1e-6)
+
+
+def _plan(tmp_path, name, on_failure, first_max_iter=3, warm="primal"):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(
+        f'name = "{name}"\ndescription = "test plan"\non_failure = "{on_failure}"\n'
+        f'[[stages]]\nname = "pseudo-static"\nmodel = "static"\nN = 30\ncontact = "relaxed"\n'
+        f'max_iter = {first_max_iter}\n'
+        f'[[stages]]\nname = "dynamic"\nmodel = "dynamic"\nwarm_start = "{warm}"\n')
+    return str(path)
+
+
+def test_failed_first_stage_is_reported_and_handled_as_the_plan_says(tmp_path, capsys):
+    out = tmp_path / "stop"
+    code, _, _ = run_cli(["solve", "T1", "--N", "20", "--stages", _plan(tmp_path, "s", "stop"),
+                          "--out", str(out), "--quiet"], capsys)
+    summary = read_run(out).summary
+    assert code == 1 and len(summary["stages"]) == 1 and summary["success"] is False
+    out = tmp_path / "restart"
+    code, _, _ = run_cli(["solve", "T1", "--N", "20", "--stages",
+                          _plan(tmp_path, "r", "restart"), "--out", str(out), "--quiet"], capsys)
+    summary = read_run(out).summary
+    assert code == 0 and [s["status"] for s in summary["stages"]] == [
+        "Maximum_Iterations_Exceeded", "Solve_Succeeded"]
+    assert summary["strategy"]["fallback"] == [
+        "stage pseudo-static failed (Maximum_Iterations_Exceeded): restart"]
+
+
+def test_primal_dual_warm_start_option_runs(tmp_path, capsys):
+    out = tmp_path / "pd"
+    plan = _plan(tmp_path, "pd", "continue", first_max_iter=3000, warm="primal-dual")
+    code, _, _ = run_cli(["solve", "T1", "--N", "20", "--stages", plan, "--out", str(out),
+                          "--quiet"], capsys)
+    summary = read_run(out).summary
+    assert code == 0 and summary["success"] and summary["strategy"]["fallback"] == []

@@ -14,7 +14,7 @@ def solve_small(tmp_path_factory):
 
     cache = {}
 
-    def get(task="T1", forces="A", contacts="F+C", stages="2S", N=20):
+    def get(task="T1", forces="A", contacts="F+C", stages="2S", N=30):
         key = (task, forces, contacts, stages, N)
         if key not in cache:
             out = tmp_path_factory.mktemp("runs") / f"{task}-{forces}-{contacts}-{stages}-{N}"

@@ -69,9 +69,9 @@ def test_tasks_lists_the_four_tasks(capsys):
 
 
 def test_existing_folder_is_kept_without_force(solve_small, capsys):
-    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=30)
     before = (folder / "summary.json").read_text()
-    code, _, err = run_cli(["solve", "T1", "--N", "20", "--out", str(folder)], capsys)
+    code, _, err = run_cli(["solve", "T1", "--N", "30", "--out", str(folder)], capsys)
     assert code == 2 and "exists (use --force" in err
     assert (folder / "summary.json").read_text() == before
 
@@ -81,7 +81,7 @@ def test_failed_solve_writes_folder_and_exits_1(tmp_path, capsys):
     plan.write_text('name = "short"\ndescription = "too few iterations"\n'
                     '[[stages]]\nname = "dynamic"\nmodel = "dynamic"\nmax_iter = 3\n')
     out = tmp_path / "run"
-    code, stdout, _ = run_cli(["solve", "T1", "--N", "20", "--stages", str(plan), "--out",
+    code, stdout, _ = run_cli(["solve", "T1", "--N", "30", "--stages", str(plan), "--out",
                                str(out), "--quiet"], capsys)
     assert code == 1
     assert "Maximum_Iterations_Exceeded" in stdout
@@ -92,7 +92,7 @@ def test_failed_solve_writes_folder_and_exits_1(tmp_path, capsys):
 
 
 def test_check_passes_and_fails(solve_small, tmp_path, capsys):
-    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=30)
     code, out, _ = run_cli(["check", str(folder)], capsys)
     assert code == 0 and "all checks pass" in out and "dynamic defect (6b)" in out
     # Tamper with one torque: the dynamics no longer hold and check says so.
@@ -135,11 +135,11 @@ def test_warm_started_solution_reconverges_quickly(solve_small):
     from getup.params import load_contact, load_model
     from getup.task import load_task
 
-    model, cp, task = load_model(), load_contact("nominal"), load_task("T1", ["N=20"])
+    model, cp, task = load_model(), load_contact("nominal"), load_task("T1", ["N=30"])
     u0 = tuple(static_torques(model, cp, (1, 4, 5), np.asarray(task.q_start)))
-    P = Problem(model, task, Formulation("A", (1, 4, 5), True, 20, cp, u0))
+    P = Problem(model, task, Formulation("A", (1, 4, 5), True, 30, cp, u0))
     bounds = {"lbx": P.lbx, "ubx": P.ubx, "lbg": P.lbg, "ubg": P.ubg}
-    g = read_run(solve_small("T1", "A", "F+C", "1S", N=20)[1]).traj
+    g = read_run(solve_small("T1", "A", "F+C", "1S", N=30)[1]).traj
     x0 = P.pack(g["q"], g["qd"], g["u"], g["fc"])
     cold = solve(P.nlp, bounds, x0, SolverSettings(), functions=P.functions)
     warm = solve(P.nlp, bounds, cold.x, SolverSettings(warm_start=True), lam_x0=cold.lam_x,
@@ -160,12 +160,12 @@ def _plan(tmp_path, name, on_failure, first_max_iter=3, warm="primal"):
 
 def test_failed_first_stage_is_reported_and_handled_as_the_plan_says(tmp_path, capsys):
     out = tmp_path / "stop"
-    code, _, _ = run_cli(["solve", "T1", "--N", "20", "--stages", _plan(tmp_path, "s", "stop"),
+    code, _, _ = run_cli(["solve", "T1", "--N", "30", "--stages", _plan(tmp_path, "s", "stop"),
                           "--out", str(out), "--quiet"], capsys)
     summary = read_run(out).summary
     assert code == 1 and len(summary["stages"]) == 1 and summary["success"] is False
     out = tmp_path / "restart"
-    code, _, _ = run_cli(["solve", "T1", "--N", "20", "--stages",
+    code, _, _ = run_cli(["solve", "T1", "--N", "30", "--stages",
                           _plan(tmp_path, "r", "restart"), "--out", str(out), "--quiet"], capsys)
     summary = read_run(out).summary
     assert code == 0 and [s["status"] for s in summary["stages"]] == [
@@ -177,7 +177,7 @@ def test_failed_first_stage_is_reported_and_handled_as_the_plan_says(tmp_path, c
 def test_primal_dual_warm_start_option_runs(tmp_path, capsys):
     out = tmp_path / "pd"
     plan = _plan(tmp_path, "pd", "continue", first_max_iter=3000, warm="primal-dual")
-    code, _, _ = run_cli(["solve", "T1", "--N", "20", "--stages", plan, "--out", str(out),
+    code, _, _ = run_cli(["solve", "T1", "--N", "30", "--stages", plan, "--out", str(out),
                           "--quiet"], capsys)
     summary = read_run(out).summary
     assert code == 0 and summary["success"] and summary["strategy"]["fallback"] == []

@@ -16,7 +16,7 @@ from getup.transcription import embedded_defect_function
                          [("E", "F", "1S"), ("A", "F", "1S"), ("A", "F+C", "1S"),
                           ("A", "F+C", "2S")])
 def test_small_problems_converge_and_pass_check(solve_small, forces, contacts, stages):
-    code, folder = solve_small("T1", forces, contacts, stages, N=20)
+    code, folder = solve_small("T1", forces, contacts, stages, N=30)
     assert code == 0
     run = read_run(folder)
     assert run.summary["success"] is True
@@ -27,25 +27,25 @@ def test_small_problems_converge_and_pass_check(solve_small, forces, contacts, s
 
 
 def test_run_folder_follows_spec(solve_small):
-    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=30)
     run = read_run(folder)
     s = run.summary
-    assert s["format"] == FORMAT and s["task"] == "T1" and s["N"] == 20
+    assert s["format"] == FORMAT and s["task"] == "T1" and s["N"] == 30
     assert s["strategy"]["forces"] == "A" and s["strategy"]["contacts"] == "F+C"
     assert s["strategy"]["stages"] == "2S"
     assert s["active_contacts"] == [1, 4, 5]
     assert set(s["contact"]) == {"kappa", "f0", "xdot_hat", "mu"}
     assert set(s["model"]) == {"a", "c", "m", "I", "h0", "a0f", "a0b", "g"}
-    assert [st["N"] for st in s["stages"]] == [30, 20]
+    assert [st["N"] for st in s["stages"]] == [30, 30]
     for st in s["stages"]:
         assert {"status", "success", "iterations", "wall_s", "objective", "N"} <= set(st)
     assert s["iterations"] == sum(st["iterations"] for st in s["stages"])
     assert {"getup", "casadi", "ipopt", "linear_solver", "python", "platform", "date"} <= set(
         s["provenance"])
     assert s["provenance"]["linear_solver"] == "mumps"
-    for key, shape in expected_shapes(20).items():
+    for key, shape in expected_shapes(30).items():
         assert run.traj[key].shape == shape
-    assert run.warm is not None and run.warm["q"].shape == (21, 5)
+    assert run.warm is not None and run.warm["q"].shape == (31, 5)
     # P is the forward kinematics of q: the hand is a5 from the elbow.
     P = run.traj["P"]
     assert np.allclose(np.linalg.norm(P[:, 5] - P[:, 4], axis=1), 0.355)
@@ -54,7 +54,7 @@ def test_run_folder_follows_spec(solve_small):
 
 
 def test_reader_refuses_unknown_format(solve_small, tmp_path):
-    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=30)
     bad = tmp_path / "bad"
     bad.mkdir()
     for name in ("trajectory.npz", "warmstart.npz"):
@@ -70,7 +70,7 @@ def test_optimal_controls_resimulate(solve_small):
     """Re-simulating the optimal torques with the implicit midpoint rule and the contact law
     embedded reproduces the planned motion (open loop, so only over the first intervals:
     the paper notes that open-loop integration eventually diverges)."""
-    _, folder = solve_small("T1", "A", "F+C", "2S", N=20)
+    _, folder = solve_small("T1", "A", "F+C", "2S", N=30)
     run = read_run(folder)
     s = run.summary
     model = ModelParams(**{k: tuple(v) if isinstance(v, list) else v
@@ -94,8 +94,8 @@ def test_optimal_controls_resimulate(solve_small):
         x = nxt
         errors.append(np.abs(x[:5] - q[k + 1]).max())
     # The plan satisfies (6) to IPOPT's tolerance; the open-loop error grows from there
-    # (measured here: 2e-16, 4e-10, 3e-8, 1e-6, 1e-6, 1e-5 rad over the first six 0.25 s steps,
-    # then the open-loop motion departs from the plan).
+    # (measured here: 7e-16, 2e-10, 3e-9, 2e-8, 1.5e-7, 1.5e-7 rad over the first six 0.17 s
+    # steps; at N = 20 the error reached 1e-5 rad by step 6 and the motion then departed).
     assert errors[0] < 1e-9
     assert max(errors) < 1e-4, errors
 
@@ -109,7 +109,7 @@ def test_jit_falls_back_without_a_compiler(monkeypatch, tmp_path):
 
     monkeypatch.setattr("getup.ocp.compiled", no_compiler)
     monkeypatch.setattr("getup.assembly.compiled", no_compiler)
-    code = run_solve("T1", stages="1S", overrides=["N=20"], out=str(tmp_path / "run"),
+    code = run_solve("T1", stages="1S", overrides=["N=30"], out=str(tmp_path / "run"),
                      quiet=True)
     run = read_run(tmp_path / "run")
     assert code == 0 and run.summary["success"]

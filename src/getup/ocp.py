@@ -8,7 +8,7 @@ intervals and assembles ``{x, f, g}`` with bounds. No solver is called here.
 Constraints are ordered stage by stage (interval k owns rows k nc .. (k+1) nc - 1), each
 stage stacking the blocks:
     defect  (10)        eq. (6) or (8), rows 0-4 in rad/s (divided by h), rows 5-9 in N m / U_SCALE
-    foot    (4)         steady-foot bounds (5b-c multiplied out) / (M g), >= 0
+    foot    (4)         steady-foot bounds (5b-c multiplied out) / (M g / FOOT_UNITS), >= 0
     law     (2|F|)      scheme A: (fc - contact law) / f0 = 0
     clear   (5 - |F|)   scheme F+C: height of each unmodelled contact point, m, >= 0
 """
@@ -33,6 +33,12 @@ from .transcription import midpoint_defect_expr
 
 U_SCALE = 100.0     # N m, one unit of a torque variable
 QD_SCALE = 2.0      # rad/s, one unit of a rate variable
+FOOT_UNITS = 30.0   # the foot rows count in units of M g / FOOT_UNITS (23 N)
+"""Scale of the steady-foot rows. Measured on the 20 bench cells (T1-T4 x the paper's four
+columns and 2S-E, N = 100): in units of M g (696.9 N) 17 cells solved and the dynamic stage
+of the paper's 2S took 348 / 468 / 66 / 444 iterations on T1-T4; in units of M g / 10, 19
+cells and 333 / 53 / 93 / 60; M g / 30, all 20 cells and 414 / 111 / 65 / 68; M g / 100,
+18 cells (2S-E failed on T3 and T4) and 309 / 96 / 143 / 79."""
 
 
 @dataclass(frozen=True)
@@ -113,7 +119,7 @@ def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Func
     defect = ca.vertcat(defect[:NLINK] / h, defect[NLINK:] / (h * U_SCALE))
     acc = (qd1 - qd0) / h
     reaction = foot_reaction(model, qb, qdb, acc if form.dynamic else None, forces)
-    foot = foot_constraints(model, form.contact.mu, reaction, u[0]) / model.weight
+    foot = foot_constraints(model, form.contact.mu, reaction, u[0]) * (FOOT_UNITS / model.weight)
     y = joint_positions(model, qb)[1, 1:].T
     clear = ca.vertcat(*[y[i - 1] for i in form.unmodelled]) if form.unmodelled else ca.SX(0, 1)
     cost = h * (ca.dot(ca.DM(w.u), u * u) + 0.5 * w.qd * (ca.sumsqr(qd0) + ca.sumsqr(qd1))

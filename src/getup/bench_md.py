@@ -205,7 +205,9 @@ def write_outputs(results: dict, out: Path) -> list[Path]:
     os.replace(tmp, paths[0])
     rows = [csv_row(c) for c in results["cells"]]
     with paths[1].open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else [])
+        # A column given as a plan path adds a plan_file key: take the union of all keys.
+        fields = list(dict.fromkeys(key for row in rows for key in row))
+        writer = csv.DictWriter(fh, fieldnames=fields, restval="")
         writer.writeheader()
         writer.writerows(rows)
     paths[2].write_text(table_markdown(results))

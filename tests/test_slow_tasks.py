@@ -21,8 +21,8 @@ def test_default_strategy_solves_and_passes_check(tmp_path, task):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("task", ["T1", "T2", "T3", "T4"])
-def test_our_two_stage_plan_solves_and_passes_check(tmp_path, task):
-    code = run_solve(task, stages="2S-E", out=str(tmp_path / task), quiet=True)
+def test_our_three_stage_plan_solves_and_passes_check(tmp_path, task):
+    code = run_solve(task, stages="3S-E", out=str(tmp_path / task), quiet=True)
     run = read_run(tmp_path / task)
     assert code == 0 and run.summary["success"]
     assert not [r.line() for r in check_run(run) if not r.ok]

@@ -34,11 +34,12 @@ from .transcription import midpoint_defect_expr
 U_SCALE = 100.0     # N m, one unit of a torque variable
 QD_SCALE = 2.0      # rad/s, one unit of a rate variable
 FOOT_UNITS = 30.0   # the foot rows count in units of M g / FOOT_UNITS (23 N)
-"""Scale of the steady-foot rows. Measured on the 20 bench cells (T1-T4 x the paper's four
-columns and 2S-E, N = 100): in units of M g (696.9 N) 17 cells solved and the dynamic stage
-of the paper's 2S took 348 / 468 / 66 / 444 iterations on T1-T4; in units of M g / 10, 19
-cells and 333 / 53 / 93 / 60; M g / 30, all 20 cells and 414 / 111 / 65 / 68; M g / 100,
-18 cells (2S-E failed on T3 and T4) and 309 / 96 / 143 / 79."""
+"""Scale of the steady-foot rows. Measured on 20 bench cells (T1-T4 x the paper's four
+columns and a two-stage plan of ours with an E pseudo-static stage, N = 100): in units of
+M g (696.9 N) 17 cells solved and the dynamic stage of the paper's 2S took 348 / 468 / 66 /
+444 iterations on T1-T4; in units of M g / 10, 19 cells and 333 / 53 / 93 / 60; M g / 30,
+all 20 cells and 414 / 111 / 65 / 68; M g / 100, 18 cells (that plan failed on T3 and T4)
+and 309 / 96 / 143 / 79."""
 
 
 @dataclass(frozen=True)

@@ -116,3 +116,19 @@ def test_inactive_contacts_carry_no_force():
     values = np.array(f(np.array([-0.3, 0.0, 0.0, 0.0, 0.0]), np.zeros(5)))
     assert np.all(values[:, [1, 2, 3]] == 0.0)
     assert np.all(values[1, [0, 4]] > 0.0)
+
+
+def test_kinematics_function_standing_pose():
+    kin = kinematics.kinematics_function(MODEL)
+    standing = np.array([np.pi / 2, 0.0, 0.0, -np.pi, 0.0])  # upright, arms hanging
+    out = kin(q=standing, qd=np.array([1.0, 0.0, 0.0, 0.0, 0.0]))
+    a = MODEL.a
+    y = np.array(out["y"]).ravel()
+    shoulder = MODEL.h0 + a[0] + a[1] + a[2]
+    assert np.allclose(y, [MODEL.h0 + a[0], MODEL.h0 + a[0] + a[1], shoulder,
+                           shoulder - a[3], shoulder - a[3] - a[4]], atol=1e-12)
+    # Tipping about the ankle at 1 rad/s moves each point backwards at its height above O0.
+    assert np.allclose(np.array(out["xdot"]).ravel(), -(y - MODEL.h0), atol=1e-12)
+    com = np.array(out["com"])
+    assert np.allclose(com[0], 0.0, atol=1e-12)
+    assert com[1, 0] == pytest.approx(MODEL.h0 + a[0] - MODEL.c[0])

@@ -19,8 +19,6 @@ from .dynamics import mass_moments
 from .kinematics import absolute_angles
 from .params import NLINK, ModelParams
 
-FOOT_CONSTRAINT_NAMES = ("cone_fwd", "cone_back", "cop_heel", "cop_toe")
-
 
 def momentum_rate(model: ModelParams, q: ca.SX, qd: ca.SX, qdd: ca.SX) -> ca.SX:
     """sum_l m_l a_COM_l (2, 1), N, from the first mass moments (no Jacobians needed).

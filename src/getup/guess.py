@@ -53,17 +53,6 @@ def static_consistent(traj: dict[str, np.ndarray], model, cp, modelled: tuple[in
     return {**traj, "u": u, "fc": fc}
 
 
-def law_consistent(traj: dict[str, np.ndarray], model, cp, modelled: tuple[int, ...]
-                   ) -> dict[str, np.ndarray]:
-    """Replace fc of a trajectory by the contact law ``cp`` at its midpoint states.
-
-    A stage that changes the contact law (2S: relaxed, then nominal) starts scheme A from
-    forces that satisfy its own law equalities instead of the previous law's.
-    """
-    fc, _ = _midpoint_law(traj, model, cp, modelled)
-    return {**traj, "fc": fc}
-
-
 def interpolate(traj: dict[str, np.ndarray], N: int, T: float) -> dict[str, np.ndarray]:
     """Linear interpolation of a trajectory onto a grid of N intervals over [0, T].
 

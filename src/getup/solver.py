@@ -146,12 +146,18 @@ class _StopFlag(ca.Callback):
 
 @contextmanager
 def _captured_stdout(lines: list[str], progress: Progress | None):
-    """Route file descriptor 1 (IPOPT's output) into ``lines`` while the block runs."""
+    """Route IPOPT's output into ``lines`` while the block runs.
+
+    CasADi prints through Python's ``sys.stdout`` (which a live display such as rich's may
+    have replaced) and C code prints to file descriptor 1: both are pointed at one pipe.
+    """
     sys.stdout.flush()
     read_fd, write_fd = os.pipe()
     saved = os.dup(1)
     os.dup2(write_fd, 1)
     os.close(write_fd)
+    saved_stream = sys.stdout
+    sys.stdout = open(1, "w", buffering=1, closefd=False)  # closed in the finally block
 
     def reader() -> None:
         with os.fdopen(read_fd, errors="replace") as fh:
@@ -167,7 +173,8 @@ def _captured_stdout(lines: list[str], progress: Progress | None):
     try:
         yield
     finally:
-        sys.stdout.flush()
+        sys.stdout.close()
+        sys.stdout = saved_stream
         os.dup2(saved, 1)
         os.close(saved)
         thread.join(timeout=5.0)

@@ -13,7 +13,9 @@ from .strategy import CONTACTS, FORCES, make_strategy, plan_names
 from .task import load_task, override_keys, task_names
 
 
-def _progress_printer(console, status):
+def _progress_printer(status):
+    """A runner progress callback that shows IPOPT's latest iteration on a live status line."""
+
     def progress(index, stage, it, obj, pr, du):
         status.update(f"stage {index + 1} {stage.name}: iter {it:4d}  objective {obj:11.4e}  "
                       f"inf_pr {pr:8.2e}  inf_du {du:8.2e}")
@@ -21,6 +23,7 @@ def _progress_printer(console, status):
 
 
 def _stage_line(index: int, s: dict) -> str:
+    """The one-line result of a finished stage."""
     return (f"stage {index + 1} {s['name']:13s} N={s['N']:<4d} {s['status']:28s} "
             f"{s['iterations']:5d} it  {s['wall_s']:7.2f} s  objective {s['objective']:.6g}")
 
@@ -51,7 +54,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
           f"N={task.N}, T={task.T:g} s", flush=True)
     with console.status("building the problem ...") as status:
         outcome = run_strategy(task, strategy, load_model(),
-                               progress=_progress_printer(console, status),
+                               progress=_progress_printer(status),
                                on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
     summary = outcome.summary
     logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(outcome.logs)}

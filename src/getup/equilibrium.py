@@ -93,19 +93,16 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     q_nominal = np.asarray(q_nominal, dtype=float)
     y_nominal = balance(model, contacts[0], modelled, q_nominal).heights
     touching = [i for i in modelled if abs(y_nominal[i - 1]) < 0.01]
+    unmodelled = [i for i in range(1, NLINK + 1) if i not in modelled]
     g, lbg, ubg = [], [], []
     cost = ca.sumsqr(q - q_nominal)
     for cp in contacts:
-        u, R, _, y = _balance_exprs(model, cp, modelled, qs)
-        fun = ca.Function("b", [qs], [u, R, y])
-        uq, Rq, yq = fun(q)
-        fq = ca.Function("f", [qs], [_balance_exprs(model, cp, modelled, qs)[2]])(q)
+        uq, Rq, fq, yq = ca.Function("b", [qs], list(_balance_exprs(model, cp, modelled, qs)))(q)
         cost = cost + torque_weight * ca.sumsqr(uq / 100.0)
         g += [Rq[1], uq[0] + (model.a0b - cop_margin) * Rq[1],
               (model.a0f - cop_margin) * Rq[1] - uq[0], uq]
         lbg += [fn_min, 0.0, 0.0, *(-u_max)]
         ubg += [np.inf, np.inf, np.inf, *u_max]
-        unmodelled = [i for i in range(1, NLINK + 1) if i not in modelled]
         g += [yq[i - 1] for i in unmodelled]
         lbg += [clearance] * len(unmodelled)
         ubg += [np.inf] * len(unmodelled)

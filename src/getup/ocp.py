@@ -189,13 +189,26 @@ class Problem:
         u = cat(self.u0.reshape(NLINK, 1), parts["u"])
         return {"q": q, "qd": qd, "u": u, "fc": parts.get("fc")}
 
-    def stage_inputs(self, x) -> ca.MX:
-        """The stage inputs Z (nz, N): rows q0, qd0, q1, qd1, u (5 each) and fc (2|F|)."""
+    def stage_args(self, x) -> dict:
+        """The stage's named inputs over the N intervals (columns), from x (CasADi or NumPy).
+
+        q0, qd0, q1, qd1, u (5, N) and, for scheme A, fc (2|F|, N), in the stage's input order.
+        """
         nd = self.nodes(self.layout.split(x))
-        rows = [nd["q"][:, :-1], nd["qd"][:, :-1], nd["q"][:, 1:], nd["qd"][:, 1:], nd["u"]]
+        args = {"q0": nd["q"][:, :-1], "qd0": nd["qd"][:, :-1], "q1": nd["q"][:, 1:],
+                "qd1": nd["qd"][:, 1:], "u": nd["u"]}
         if nd["fc"] is not None:
-            rows.append(nd["fc"])
-        return ca.vertcat(*rows)
+            args["fc"] = nd["fc"]
+        return args
+
+    def stage_inputs(self, x) -> ca.MX:
+        """The stage inputs stacked, Z (nz, N): rows q0, qd0, q1, qd1, u (5 each), fc (2|F|)."""
+        return ca.vertcat(*self.stage_args(x).values())
+
+    def _du_cost(self, x):
+        """The torque-rate cost term w_du h sum_k |(u_(k+1) - u_k) / h|^2 (MX or SX)."""
+        U = self.nodes(self.layout.split(x))["u"]
+        return self.h * self.task.weights.du * ca.sumsqr((U[:, 1:] - U[:, :-1]) / self.h)
 
     def _selection(self) -> tuple[np.ndarray, np.ndarray]:
         """Which entry of x (or -1) and with which scale feeds each stage input, (nz, N)."""
@@ -211,7 +224,7 @@ class Problem:
 
     def _build(self) -> None:
         N = self.N
-        names = ["q0", "qd0", "q1", "qd1", "u"] + (["fc"] if self.form.forces == "A" else [])
+        names = self.stage.name_in()[:self.stage.n_in()]
         sizes = [self.stage.size1_in(n) for n in names]
         z = ca.SX.sym("z", sum(sizes))
         parts = dict(zip(names, ca.vertsplit(z, np.cumsum([0, *sizes]).tolist())))
@@ -222,15 +235,12 @@ class Problem:
         x = ca.MX.sym("x", self.layout.size)
         Z = self.stage_inputs(x)
         c, cost = (compiled(packed, reverse=True) if self.jit else packed).map(N)(Z)
-        U = self.nodes(self.layout.split(x))["u"]
-        f_du = self.h * self.task.weights.du * ca.sumsqr((U[:, 1:] - U[:, :-1]) / self.h)
-        f = ca.sum2(cost) + f_du
+        f = ca.sum2(cost) + self._du_cost(x)
         g = ca.vec(c)
         self.nlp = {"x": x, "f": f, "g": g}
         xs = ca.SX.sym("x", self.layout.size)
-        Us = self.nodes(self.layout.split(xs))["u"]
-        du = self.h * self.task.weights.du * ca.sumsqr((Us[:, 1:] - Us[:, :-1]) / self.h)
-        H_du = ca.Function("H", [xs], [ca.hessian(du, xs)[0]])(np.zeros(self.layout.size))
+        H_du = ca.Function("H", [xs], [ca.hessian(self._du_cost(xs), xs)[0]])(
+            np.zeros(self.layout.size))
         select, scale = self._selection()
         self.assembly = Assembly(packed, select, scale, self.layout.size, extra_hessian=H_du,
                                  jit=self.jit)
@@ -285,12 +295,9 @@ class Problem:
         Returns t (N+1,), q and qd (N+1, 5), u (N, 5), fc (N, 5, 2) [ft, fn] and
         foot (N, 3) [ft0, fn0, u1 / fn0].
         """
-        nd = self.nodes(self.layout.split(np.asarray(x, dtype=float).ravel()))
-        args = {"q0": nd["q"][:, :-1], "qd0": nd["qd"][:, :-1], "q1": nd["q"][:, 1:],
-                "qd1": nd["qd"][:, 1:], "u": nd["u"]}
-        if nd["fc"] is not None:
-            args["fc"] = nd["fc"]
-        out = self.mapped(**args)
+        x = np.asarray(x, dtype=float).ravel()
+        nd = self.nodes(self.layout.split(x))
+        out = self.mapped(**self.stage_args(x))
         reaction = np.array(out["reaction"])
         forces = np.array(out["forces"]).reshape(2, NLINK, self.N, order="F")
         fn0 = reaction[1]

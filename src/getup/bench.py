@@ -1,8 +1,8 @@
 """``getup bench``: the paper's Table II, every cell (task x strategy x repeat) its own process.
 
 A cell runs ``python -m getup.cli solve TASK ... --out DIR/cells/<name> --force --quiet``
-with ``OMP_NUM_THREADS=1``, then a post-processing process (``python -m getup.bench CELL
-[--report]``, see :func:`post_main`) that re-checks the run folder with
+with ``OMP_NUM_THREADS=1``, then a post-processing process (``python -m getup.bench_post
+CELL [--report]``, see :func:`getup.bench_post.main`) that re-checks the run folder with
 :func:`getup.check.check_run` and writes its ``report.html``; the output of both goes to
 ``DIR/cells/<name>.log``. :func:`run_cells` keeps ``jobs`` cells running at a time (a thread
 pool driving the subprocesses); :func:`getup.bench_table.bench_results` folds them into
@@ -295,7 +295,7 @@ def _run_logged(cmd: list[str], log: Path, timeout: float) -> tuple[int | None, 
 
 def _post_process(cell: Cell, reports: bool, timeout: float) -> dict[str, Any]:
     """Check the cell's run folder (and write its report) in a separate process."""
-    cmd = [sys.executable, "-m", "getup.bench", str(cell.folder)] + (["--report"] * reports)
+    cmd = [sys.executable, "-m", "getup.bench_post", str(cell.folder)] + (["--report"] * reports)
     _, out = _run_logged(cmd, cell.log, timeout)
     facts: dict[str, Any] = {}
     for line in out.splitlines():
@@ -366,37 +366,3 @@ def run_cells(config: BenchConfig, on_done: CellDone | None = None
         return [done[c] for c in cells if c in done], True
     pool.shutdown(wait=True)
     return [done[c] for c in cells], False
-
-
-def post_main(argv: Sequence[str]) -> int:
-    """``python -m getup.bench CELL [--report]``: check a run folder, optionally report it.
-
-    Prints one JSON object a line on stdout: {check_passed, checks_failed, check_s} and,
-    with ``--report``, {report_s} once ``CELL/report.html`` is written. Check lines go to
-    stderr (the cell's log). Returns 0, or 1 if the folder is not a valid run.
-    """
-    from .check import check_run
-
-    try:
-        run = read_run(argv[0])
-    except RunFormatError as exc:
-        print(f"getup bench: {exc}", file=sys.stderr)
-        return 1
-    t0 = time.perf_counter()
-    results = check_run(run)
-    for r in results:
-        print("  " + r.line(), file=sys.stderr)
-    failed = [r.name for r in results if not r.ok]
-    print(json.dumps({"check_passed": not failed, "checks_failed": failed,
-                      "check_s": time.perf_counter() - t0}), flush=True)
-    if "--report" in argv[1:]:
-        from .report import write_report
-
-        t1 = time.perf_counter()
-        write_report([run], run.path / "report.html")
-        print(json.dumps({"report_s": time.perf_counter() - t1}), flush=True)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(post_main(sys.argv[1:]))

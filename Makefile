@@ -9,7 +9,8 @@ OUT     ?= runs
 export OMP_NUM_THREADS := 1
 export MPLBACKEND := Agg
 
-.PHONY: run test bench lint clean
+.PHONY: run test bench grid lint clean
+GRID    ?= 20 30 40 50 60 80 100 150 200
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -46,8 +47,16 @@ test: $(TSTAMP)
 bench: $(STAMP)
 	$(BIN)/getup bench --out bench --repeat 3
 
+## grid: robustness over the grid, A,F+C with 1S, 2S and 3S-E on T1-T4 at each N of GRID;
+## one bench per N in bench-grid/N<n>/ (table.md), about 4 minutes on 2 cores
+grid: $(STAMP)
+	for n in $(GRID); do \
+	  $(BIN)/getup bench --strategies A:F+C:1S,A:F+C:2S,A:F+C:3S-E --set N=$$n \
+	    --out bench-grid/N$$n --no-reports || exit 1; \
+	done
+
 lint: $(TSTAMP)
 	$(BIN)/ruff check src tests
 
 clean:
-	rm -rf $(VENV) runs bench .pytest_cache
+	rm -rf $(VENV) runs bench bench-grid .pytest_cache

@@ -92,20 +92,39 @@ def test_repeats_give_identical_iteration_counts(small):
         assert cell["run"].endswith("-r2")
 
 
-def test_paper_numbers_are_beside_ours(small):
+@pytest.fixture(scope="module")
+def paper_cell(tmp_path_factory) -> tuple[Path, dict]:
+    """One cell of the paper's problem (T4, A:F+C:2S at N = 100; about 1 s), no reports."""
+    out = tmp_path_factory.mktemp("bench-paper")
+    code, results = _bench(out, "--tasks", "T4", "--strategies", "A:F+C:2S", "--no-reports")
+    assert code == 0
+    return out, results
+
+
+def test_paper_numbers_are_beside_ours(paper_cell):
+    out, results = paper_cell
+    (cell,) = results["cells"]
+    assert cell["paper"] == {"status": "solved", "iterations": [175, 27], "seconds": [8, 37]}
+    (row,) = _md_rows(out)
+    assert row.startswith("| T4 | A:F+C:2S |")
+    assert "175+27 = 202" in row and "8+37 = 45" in row
+    its = "+".join(map(str, cell["iterations"])) + f" = {sum(cell['iterations'])}"
+    assert its in row
+    assert cell["success"] and "×" in row  # both solved: the ratios paper/ours are given
+    text = (out / "table.md").read_text()
+    assert "Where the time goes" in text and "The paper's columns are empty" not in text
+
+
+def test_an_overridden_problem_gets_no_paper_numbers(small):
     out, _, results = small
-    two, one = results["cells"]
-    assert two["paper"] == {"status": "solved", "iterations": [47, 129], "seconds": [2, 210]}
-    assert one["paper"] == {"status": "solved", "iterations": [694], "seconds": [1262]}
+    assert [c["paper"] for c in results["cells"]] == [None, None]
     rows = _md_rows(out)
     assert len(rows) == 2
     assert rows[0].startswith("| T3 | A:F+C:2S |") and rows[1].startswith("| T3 | A:F+C:1S |")
-    assert "47+129 = 176" in rows[0] and "2+210 = 212" in rows[0]
-    assert "| 694 | 1262 |" in rows[1]
-    its = "+".join(map(str, two["iterations"])) + f" = {sum(two['iterations'])}"
-    assert its in rows[0]
+    assert "×" not in "".join(rows)  # no ratios against a different problem
     text = (out / "table.md").read_text()
-    assert "Where the time goes" in text and "Two-stage vs one-stage" in text
+    assert "The paper's columns are empty: --set N=20" in text
+    assert "Two-stage vs one-stage" in text
 
 
 def test_table_csv_has_the_same_cells(small):
@@ -115,7 +134,7 @@ def test_table_csv_has_the_same_cells(small):
     assert [(r["task"], r["strategy"]) for r in rows] == [("T3", k) for k in COLUMNS]
     for row, cell in zip(rows, results["cells"]):
         assert row["iterations"] == "+".join(map(str, cell["iterations"]))
-        assert row["paper_iterations"] == "+".join(map(str, cell["paper"]["iterations"]))
+        assert row["paper_iterations"] == ""  # N = 20 is not the paper's problem
         assert row["success"] == str(cell["success"])
 
 

@@ -152,6 +152,15 @@ def _changed(p: dict) -> str:
     return f" (**changed during the bench**, to {end})" if end and end != p.get("git") else ""
 
 
+def _not_the_papers(p: dict) -> str:
+    """Why the paper's columns are empty when the bench changed the problem."""
+    changes = [f"--set {o}" for o in p.get("overrides", [])]
+    if not changes:
+        return ""
+    return (f"The paper's columns are empty: {', '.join(changes)} changes the problem the "
+            "paper solved (T1-T4 at N = 100, T = 5 s), so its numbers are not comparable.\n\n")
+
+
 def md_notes(results: dict) -> str:
     """The text under the table: bench, machine, versions, where the time goes, 2S vs 1S."""
     p, setup = results["provenance"], results.get("paper_setup", {})
@@ -164,6 +173,7 @@ def md_notes(results: dict) -> str:
             "NLP and solving it) `=` the whole run including problem construction, (min-max) "
             "of the whole run when repeat > 1. Ratios paper/ours only where both solve the "
             "cell. Eval share: evaluation time / IPOPT's solve time.\n\n"
+            + _not_the_papers(p)
             + _where_time_goes(results) + "\n" + _reductions(results))
 
 

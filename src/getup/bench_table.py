@@ -22,9 +22,10 @@ from typing import TYPE_CHECKING, Any
 
 from . import __version__
 from .config import ConfigError, build, data_path, read_toml, spec
+from .task import task_names
 
 if TYPE_CHECKING:
-    from .bench import BenchConfig, Execution
+    from .bench import BenchConfig, Execution, TaskRef
 
 BENCH_FORMAT = "getup.bench/1"
 ONE_STAGE, TWO_STAGE = "A:F+C:1S", "A:F+C:2S"
@@ -248,6 +249,15 @@ def two_stage_reductions(cells: Sequence[dict]) -> list[dict[str, Any]]:
     return out
 
 
+def paper_problem(config: BenchConfig, task: TaskRef) -> bool:
+    """Whether a cell solves the paper's problem: a shipped task and no ``--set`` override.
+
+    Otherwise (another N or T, other weights, a user's task file) the paper's numbers are
+    not comparable and the cell gets none.
+    """
+    return not config.overrides and task.arg == task.name and task.name in task_names()
+
+
 def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: float,
                   interrupted: bool = False, git_start: str | None = None) -> dict[str, Any]:
     """The ``getup.bench/1`` results: one cell per (task, column), repeats folded in.
@@ -259,7 +269,8 @@ def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: 
     for e in executions:
         groups.setdefault((e.cell.task.name, e.cell.column.key), []).append(e)
     cells = [cell_record(sorted(groups[(t.name, c.key)], key=lambda e: e.cell.repeat),
-                         data.paper.get((t.name, c.key)), config.out)
+                         data.paper.get((t.name, c.key)) if paper_problem(config, t) else None,
+                         config.out)
              for t in config.tasks for c in config.columns if (t.name, c.key) in groups]
     return {"format": BENCH_FORMAT, "cells": cells, "wall_s": wall_s, "jobs": config.jobs,
             "provenance": provenance(config, executions, git_start), "repeat": config.repeat,

@@ -15,7 +15,7 @@ import sys
 from . import __version__
 from .config import ConfigError
 
-COMMAND_MODULES = ("getup.cli_solve", "getup.cli_viz", "getup.cli_bench")
+COMMAND_MODULES = ("getup.cli_solve", "getup.cli_viz", "getup.cli_bench", "getup.cli_cache")
 """Modules that add sub-commands; one may be absent while it is being written."""
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -145,9 +146,47 @@ def compiled(fun: ca.Function, reverse: bool = False,
     target = cache_dir() / f"{key}.so"
     if target.exists():
         log.debug("jit: %s cache hit %s", fun.name(), target)
+        _mark_used(target)
     else:
         t0 = time.perf_counter()
         _compile(cc, source, target, flags)
         log.info("jit: compiled %s (%d kB of C) in %.2f s -> %s", fun.name(),
                  len(source) // 1024, time.perf_counter() - t0, target)
     return ca.external(fun.name(), str(target))
+
+
+CACHE_ENTRY = re.compile(r"^[0-9a-f]{64}\.so$")
+"""Names of the libraries :func:`compiled` writes (the SHA-256 key); nothing else in the
+cache directory is ever listed or removed."""
+
+
+def _mark_used(target: Path) -> None:
+    """Set the library's modification time to now, so that age means time since last use."""
+    try:
+        os.utime(target)
+    except OSError:
+        pass  # a read-only cache still works; pruning by age is then by build time
+
+
+def cache_entries() -> list[Path]:
+    """The compiled libraries in :func:`cache_dir`, oldest use first."""
+    files = [p for p in cache_dir().iterdir() if CACHE_ENTRY.match(p.name) and p.is_file()]
+    return sorted(files, key=lambda p: p.stat().st_mtime)
+
+
+def prune_cache(older_than_days: float | None = None) -> tuple[int, int]:
+    """Remove compiled libraries unused for more than ``older_than_days`` (None: all).
+
+    Returns
+    -------
+    (files, bytes) removed.
+    """
+    cutoff = None if older_than_days is None else time.time() - older_than_days * 86400.0
+    files = nbytes = 0
+    for path in cache_entries():
+        st = path.stat()
+        if cutoff is not None and st.st_mtime >= cutoff:
+            continue
+        path.unlink(missing_ok=True)
+        files, nbytes = files + 1, nbytes + st.st_size
+    return files, nbytes

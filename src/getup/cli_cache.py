@@ -9,6 +9,7 @@ their size; ``--older-than DAYS`` removes those not used for that long, ``--clea
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 
 from .jit import cache_dir, cache_entries, prune_cache
@@ -29,7 +30,18 @@ def _size(nbytes: int) -> str:
 
 
 def run_cache(args: argparse.Namespace) -> int:
-    """``getup cache [--clear | --older-than DAYS]``; prints one line a fact."""
+    """``getup cache [--clear | --older-than DAYS]``; prints one line a fact.
+
+    Exit 0, or 2 (one line on stderr) when the cache directory cannot be created or read.
+    """
+    try:
+        return _report(args)
+    except (RuntimeError, OSError) as exc:
+        print(f"getup: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def _report(args: argparse.Namespace) -> int:
     if args.clear or args.older_than is not None:
         files, nbytes = prune_cache(None if args.clear else args.older_than)
         print(f"removed {files} compiled libraries ({_size(nbytes)}) from {cache_dir()}")

@@ -232,3 +232,13 @@ def test_a_cache_hit_marks_the_library_used(tmp_path, monkeypatch):
     os.utime(lib, (0.0, 0.0))
     jit.compiled(tiny())  # a cache hit: age now counts from this use
     assert lib.stat().st_mtime > 1e9
+
+
+def test_cache_command_on_an_unusable_directory_exits_2(tmp_path, monkeypatch, capsys):
+    from getup import cli
+
+    blocker = tmp_path / "file"
+    blocker.write_text("a file where the cache directory should be")
+    monkeypatch.setenv("GETUP_CACHE_DIR", str(blocker / "jit"))
+    assert cli.main(["cache"]) == 2
+    assert "cannot create the cache directory" in capsys.readouterr().err

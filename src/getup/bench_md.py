@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from .bench_table import ONE_STAGE, TWO_STAGE, total_wall
+from .bench_targets import targets_markdown
 
 
 def _num(x: float | None) -> str:
@@ -174,7 +175,8 @@ def md_notes(results: dict) -> str:
             "of the whole run when repeat > 1. Ratios paper/ours only where both solve the "
             "cell. Eval share: evaluation time / IPOPT's solve time.\n\n"
             + _not_the_papers(p)
-            + _where_time_goes(results) + "\n" + _reductions(results))
+            + _where_time_goes(results) + "\n" + _reductions(results)
+            + "\n" + targets_markdown(results))
 
 
 def table_markdown(results: dict) -> str:

@@ -28,7 +28,7 @@ def _results(**changes) -> dict:
         for col in PAPER_COLUMNS:
             wall = 10.0 if col == "A:F+C:1S" else 1.0
             cells.append(_cell(t, col, wall=wall))
-        cells.append(_cell(t, "A:F+C:ours", wall=0.5, objective=9.0, paper=False))
+        cells.append(_cell(t, "A:F+C:3S-E", wall=0.5, objective=9.0, paper=False))
     reductions = [{"task": t, "one_stage_s": 10.0, "two_stage_s": 1.0, "reduction": 0.9,
                    "paper_reduction": 0.8, "both_solved": True} for t in TASKS]
     results = {"cells": cells, "wall_s": 100.0, "jobs": 2, "repeat": 2,
@@ -83,3 +83,10 @@ def test_one_repeat_or_missing_cells_are_not_judged():
 def test_a_bench_of_another_problem_has_no_target_section():
     assert target_rows(_results(provenance={"overrides": ["N=20"]})) == []
     assert targets_markdown(_results(provenance={"overrides": ["N=20"]})) == ""
+
+
+def test_a_bench_without_the_papers_cells_has_no_target_section():
+    results = _results()
+    for c in results["cells"]:
+        c["paper"] = None  # e.g. a task file of the user's
+    assert target_rows(results) == []

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .bench_table import ONE_STAGE, TWO_STAGE, total_wall
+from .bench_table import ONE_STAGE, TWO_STAGE, load_bench_data, total_wall
 
 TWO_STAGE_WALL_S = 3.0
 """A, F+C, 2S: wall seconds of the whole run, per task (problem construction included)."""
@@ -122,8 +122,8 @@ def _own_columns(cells: Sequence[dict]) -> list[TargetRow]:
     OBJECTIVE_SLACK above 2S's (a lower objective is a better solution of the same problem).
     """
     two = {c["task"]: c for c in cells if c["column"] == TWO_STAGE}
-    own = dict.fromkeys(c["column"] for c in cells
-                        if c["paper"] is None and c["column"] != TWO_STAGE)
+    papers = {key for _, key in load_bench_data().paper}
+    own = dict.fromkeys(c["column"] for c in cells if c["column"] not in papers)
     rows = []
     for column in own:
         parts, ok = [], bool(two)
@@ -156,8 +156,10 @@ def _determinism(results: dict) -> TargetRow:
 
 
 def target_rows(results: dict) -> list[TargetRow]:
-    """The issue's targets against ``results`` (empty for a bench of another problem)."""
-    if results["provenance"].get("overrides"):
+    """The issue's targets against ``results``; empty for a bench of another problem (with
+    ``--set``, or without any of the paper's cells)."""
+    if results["provenance"].get("overrides") or all(c["paper"] is None
+                                                     for c in results["cells"]):
         return []
     cells = results["cells"]
     wall_row, it_row = _two_stage(cells)

@@ -54,32 +54,28 @@ def _paper_cells(cells: Sequence[dict]) -> TargetRow:
                      measured, _verdict(ok))
 
 
-def _two_stage(cells: Sequence[dict]) -> tuple[TargetRow, TargetRow]:
+def _two_stage_wall(cells: Sequence[dict]) -> TargetRow:
     two = [c for c in cells if c["column"] == TWO_STAGE]
-    walls = [(c["task"], total_wall(c)) for c in two]
-    slow = [t for t, w in walls if not (_solved(two, t) and w is not None and w < TWO_STAGE_WALL_S)]
-    wall_row = TargetRow(
-        f"{TWO_STAGE} under {TWO_STAGE_WALL_S:g} s a task, construction included",
-        _join([f"{t} {w:.2f} s" if w is not None else f"{t} —" for t, w in walls]),
-        _verdict(None if len(two) < 4 else not slow))
-    its = []
-    over = []
-    for c in two:
+    walls = [(c, total_wall(c)) for c in two]
+    slow = [c for c, w in walls if not (c["success"] and w is not None and w < TWO_STAGE_WALL_S)]
+    return TargetRow(f"{TWO_STAGE} under {TWO_STAGE_WALL_S:g} s a task, construction included",
+                     _join([f"{c['task']} {w:.2f} s" if w is not None else f"{c['task']} —"
+                            for c, w in walls]),
+                     _verdict(None if len(two) < 4 else not slow))
+
+
+def _two_stage_iterations(cells: Sequence[dict]) -> TargetRow:
+    its, over = [], []
+    for c in cells:
         paper = c["paper"]
-        if not paper or paper["status"] != "solved":
+        if c["column"] != TWO_STAGE or not paper or paper["status"] != "solved":
             continue
         ours, theirs = c["iterations"][-1], paper["iterations"][-1]
         its.append(f"{c['task']} {ours} ({theirs})")
         if not c["success"] or ours > theirs:
             over.append(c["task"])
-    it_row = TargetRow(f"{TWO_STAGE}: dynamic stage within the paper's iterations (paper's "
-                       "in brackets)", _join(its), _verdict(None if len(its) < 4 else not over))
-    return wall_row, it_row
-
-
-def _solved(cells: Sequence[dict], task: str) -> bool:
-    """Whether the cell of ``task`` among ``cells`` solved."""
-    return any(c["task"] == task and c["success"] for c in cells)
+    return TargetRow(f"{TWO_STAGE}: dynamic stage within the paper's iterations (paper's "
+                     "in brackets)", _join(its), _verdict(None if len(its) < 4 else not over))
 
 
 def _reduction(results: dict) -> TargetRow:
@@ -162,8 +158,8 @@ def target_rows(results: dict) -> list[TargetRow]:
                                                      for c in results["cells"]):
         return []
     cells = results["cells"]
-    wall_row, it_row = _two_stage(cells)
-    return [_paper_cells(cells), wall_row, it_row, _reduction(results), _table_wall(results),
+    return [_paper_cells(cells), _two_stage_wall(cells), _two_stage_iterations(cells),
+            _reduction(results), _table_wall(results),
             _determinism(results), *_own_columns(cells)]
 
 

@@ -216,3 +216,11 @@ def test_parse_column_names_the_bad_field():
                                                                           "A-FC-2S")
     with pytest.raises(ConfigError, match="forces 'B'"):
         parse_column("B:F:1S")
+
+
+def test_paper_exclusions_name_every_change_of_the_problem():
+    from getup.bench_table import paper_exclusions
+
+    assert paper_exclusions(["T1", "T4"], []) == []
+    assert paper_exclusions(["T1", "mine/T1.toml"], ["N=20"]) == ["--set N=20",
+                                                                "task mine/T1.toml"]

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .bench_table import ONE_STAGE, TWO_STAGE, total_wall
+from .bench_table import ONE_STAGE, TWO_STAGE, paper_exclusions, total_wall
 from .bench_targets import targets_markdown
 
 
@@ -155,10 +155,10 @@ def _changed(p: dict) -> str:
 
 def _not_the_papers(p: dict) -> str:
     """Why the paper's columns are empty when the bench changed the problem."""
-    changes = [f"--set {o}" for o in p.get("overrides", [])]
-    if not changes:
+    reasons = paper_exclusions(p.get("tasks", []), p.get("overrides", []))
+    if not reasons:
         return ""
-    return (f"The paper's columns are empty: {', '.join(changes)} changes the problem the "
+    return (f"The paper's columns are empty: {', '.join(reasons)} changes the problem the "
             "paper solved (T1-T4 at N = 100, T = 5 s), so its numbers are not comparable.\n\n")
 
 

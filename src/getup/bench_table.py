@@ -249,13 +249,21 @@ def two_stage_reductions(cells: Sequence[dict]) -> list[dict[str, Any]]:
     return out
 
 
-def paper_problem(config: BenchConfig, task: TaskRef) -> bool:
-    """Whether a cell solves the paper's problem: a shipped task and no ``--set`` override.
+def paper_exclusions(task_args: Sequence[str], overrides: Sequence[str]) -> list[str]:
+    """Why cells of these tasks do not solve the paper's problem; [] when they do.
 
-    Otherwise (another N or T, other weights, a user's task file) the paper's numbers are
-    not comparable and the cell gets none.
+    The paper's problem is a shipped task (T1-T4, named, not a .toml path) with no
+    ``--set`` override; another N or T, other weights or a user's task file make the
+    paper's numbers not comparable.
     """
-    return not config.overrides and task.arg == task.name and task.name in task_names()
+    shipped = task_names()
+    return ([f"--set {o}" for o in overrides]
+            + [f"task {a}" for a in task_args if a not in shipped])
+
+
+def paper_problem(config: BenchConfig, task: TaskRef) -> bool:
+    """Whether a cell of ``task`` solves the paper's problem (:func:`paper_exclusions`)."""
+    return not paper_exclusions([task.arg], config.overrides)
 
 
 def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: float,

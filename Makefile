@@ -43,7 +43,7 @@ test: $(TSTAMP)
 	$(BIN)/python -m pytest -q
 	$(BIN)/ruff check src tests
 
-## bench: reproduce Table II (all 16 cells) and write bench/table.md
+## bench: reproduce Table II (its 16 cells and our column, 20 cells) and write bench/table.md
 bench: $(STAMP)
 	$(BIN)/getup bench --out bench --repeat 3
 

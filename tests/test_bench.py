@@ -11,6 +11,7 @@ import pytest
 from getup import cli
 from getup.bench import make_config, parse_column
 from getup.bench_table import BENCH_FORMAT, load_bench_data
+from getup.check import check_run
 from getup.config import ConfigError
 from getup.runio import read_run
 
@@ -78,7 +79,7 @@ def test_each_cell_run_is_a_valid_run_folder_matching_the_cell(small):
         assert [s["iterations"] for s in run.summary["stages"]] == cell["iterations"]
         assert run.summary["success"] == cell["success"]
         assert run.summary["stages"][-1]["status"] == cell["status"]
-        assert cell["check_passed"] in (True, False)
+        assert cell["check_passed"] is all(r.ok for r in check_run(run))
         assert "getup.cli solve T3" in (out / cell["log"]).read_text()
         assert cell["report"] is None and not (run.path / "report.html").exists()
 

@@ -15,6 +15,7 @@ TASKS = ("T1", "T2", "T3", "T4")
 def _cell(task: str, column: str, *, its=(50, 20), wall=1.0, objective=10.0, paper=True,
           success=True, check=True) -> dict:
     return {"task": task, "column": column, "success": success, "check_passed": check,
+            "status": "Solve_Succeeded" if success else "Infeasible_Problem_Detected",
             "iterations": list(its), "total_wall_s": {"median": wall, "min": wall, "max": wall},
             "objective": [objective], "deterministic": True,
             "paper": ({"status": "solved", "iterations": [100, 30], "seconds": [10.0, 40.0]}
@@ -63,6 +64,21 @@ def test_each_target_can_fail(index, change):
     assert "**not met**" in targets_markdown(results)
 
 
+def test_a_crashed_or_timed_out_cell_is_a_failed_target_not_a_crash():
+    crashed = {"success": False, "check_passed": None, "status": "timeout", "iterations": [],
+               "objective": [], "total_wall_s": {"median": None, "min": None, "max": None}}
+    results = copy.deepcopy(_results())
+    results["cells"][3].update(crashed)  # T1's 2S cell: no stage ran
+    verdicts = _verdicts(results)
+    assert [verdicts[i] for i in (0, 1, 2, 6)] == ["not met"] * 4
+    text = targets_markdown(results)
+    assert "T1 — (30)" in text and "T1: no A:F+C:2S solution to compare with" in text
+    results = copy.deepcopy(_results())
+    results["cells"][4].update(crashed)  # our column's T1 cell
+    assert _verdicts(results)[6] == "not met"
+    assert "T1 timeout" in targets_markdown(results)
+
+
 def test_the_table_wall_is_judged_only_on_a_comparable_bench():
     over = _results(wall_s=200.0)  # more solves than the 16 cells once: not comparable
     assert _verdicts(over)[4] == "not judged"
@@ -90,3 +106,18 @@ def test_a_bench_without_the_papers_cells_has_no_target_section():
     for c in results["cells"]:
         c["paper"] = None  # e.g. a task file of the user's
     assert target_rows(results) == []
+
+
+def test_the_targets_are_data_and_a_bad_value_is_named(tmp_path):
+    from getup.bench_table import load_bench_data
+    from getup.config import ConfigError, data_path
+
+    text = data_path("bench.toml").read_text()
+    assert load_bench_data().targets.two_stage == "A:F+C:2S"
+    bad = tmp_path / "bench.toml"
+    bad.write_text(text.replace("two_stage_wall_s = 3.0", "two_stage_wall_s = -3.0"))
+    with pytest.raises(ConfigError, match=r"bench.toml: targets.two_stage_wall_s"):
+        load_bench_data(bad)
+    bad.write_text(text.replace("[targets]", "[not_targets]"))
+    with pytest.raises(ConfigError, match=r"targets: missing table"):
+        load_bench_data(bad)

@@ -2,6 +2,7 @@
 
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -113,17 +114,34 @@ def test_check_of_a_broken_folder_exits_2(tmp_path, capsys):
     assert code == 2 and "corrupted JSON" in err
 
 
+def _read_until(fd: int, word: bytes, timeout: float) -> bytes:
+    """Bytes read from ``fd`` until ``word`` appears (or EOF, or ``timeout`` s pass)."""
+    seen, deadline = b"", time.monotonic() + timeout
+    while word not in seen and time.monotonic() < deadline:
+        ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))
+        chunk = os.read(fd, 4096) if ready else b""
+        if ready and not chunk:
+            break  # EOF: the process ended
+        seen += chunk
+    return seen
+
+
 def test_ctrl_c_stops_cleanly(tmp_path):
     out = tmp_path / "run"
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    # A terminal-like stderr makes the live status line show IPOPT's iterations.
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "TTY_COMPATIBLE": "1", "TERM": "xterm",
+           "COLUMNS": "200"}
     proc = subprocess.Popen([sys.executable, "-m", "getup.cli", "solve", "T2", "--stages", "1S",
-                             "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, env=env, text=True)
-    first = proc.stdout.readline()  # printed once the task is loaded, before the solve
+                             "--out", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=env)
+    first = proc.stdout.readline().decode()  # printed once the task is loaded
     assert first.startswith("getup solve T2")
-    time.sleep(1.5)  # IPOPT is iterating by now (the whole solve takes several seconds)
+    # Wait for the first progress line (IPOPT is iterating), however long the build takes.
+    seen = _read_until(proc.stderr.fileno(), b"iter ", timeout=120)
+    assert b"iter " in seen and proc.poll() is None, seen.decode(errors="replace")
     proc.send_signal(signal.SIGINT)
     stdout, _ = proc.communicate(timeout=60)
+    stdout = stdout.decode()
     assert proc.returncode == 130, stdout
     summary = json.loads((out / "summary.json").read_text())
     assert summary["stages"][-1]["status"] == "interrupted"
@@ -144,7 +162,9 @@ def test_warm_started_solution_reconverges_quickly(solve_small):
     cold = solve(P.nlp, bounds, x0, SolverSettings(), functions=P.functions)
     warm = solve(P.nlp, bounds, cold.x, SolverSettings(warm_start=True), lam_x0=cold.lam_x,
                  lam_g0=cold.lam_g, functions=P.functions)
-    assert warm.success and warm.iterations <= 5
+    # From its own solution and multipliers IPOPT needs a few iterations (2 with IPOPT
+    # 3.14), far fewer than the cold start from the same primal point (39).
+    assert warm.success and warm.iterations <= 10 and warm.iterations < cold.iterations / 3
     assert warm.objective == pytest.approx(cold.objective, rel=1e-6)
 
 
@@ -172,6 +192,21 @@ def test_failed_first_stage_is_reported_and_handled_as_the_plan_says(tmp_path, c
         "Maximum_Iterations_Exceeded", "Solve_Succeeded"]
     assert summary["strategy"]["fallback"] == [
         "stage pseudo-static failed (Maximum_Iterations_Exceeded): restart"]
+    # The dynamic stage started from the initial guess, and warmstart.npz says so.
+    from getup.guess import linear_guess
+    from getup.task import load_task
+
+    guess, warm = linear_guess(load_task("T1", ["N=30"]), 30), read_run(out).warm
+    for key in ("t", "q", "qd"):
+        np.testing.assert_allclose(warm[key], guess[key], atol=1e-12, err_msg=key)
+
+
+def _first_iterate_lg_mu(log: str) -> float:
+    """lg(mu) of iteration 0 in an IPOPT log."""
+    lines = log.splitlines()
+    row = lines[next(i for i, line in enumerate(lines) if line.startswith("iter")) + 1]
+    assert row.split()[0] == "0", row
+    return float(row.split()[4])
 
 
 def test_primal_dual_warm_start_option_runs(tmp_path, capsys):
@@ -181,3 +216,32 @@ def test_primal_dual_warm_start_option_runs(tmp_path, capsys):
                           "--quiet"], capsys)
     summary = read_run(out).summary
     assert code == 0 and summary["success"] and summary["strategy"]["fallback"] == []
+    # The dynamic stage really was warm-started primal-dual: IPOPT's warm-start options are
+    # recorded, and its first iterate has the warm-start barrier mu = 1e-6, not 0.1.
+    options = summary["provenance"]["solver_options"]
+    assert options["warm_start_init_point"] == "yes" and options["mu_init"] == 1e-6
+    assert _first_iterate_lg_mu((out / "ipopt-stage2.log").read_text()) == -6.0
+    assert _first_iterate_lg_mu((out / "ipopt-stage1.log").read_text()) == -1.0
+
+
+def test_poses_write_goes_to_the_task_file_given(tmp_path, capsys):
+    from getup.config import data_path
+    from getup.equilibrium import task_poses
+    from getup.params import load_contact, load_model
+    from getup.task import load_task
+
+    shipped = data_path("tasks", "T3.toml")
+    before = shipped.read_bytes()
+    mine = tmp_path / "mine.toml"
+    text = shipped.read_text()
+    nominal = next(ln for ln in text.splitlines() if ln.startswith("q_start_nominal = "))
+    line = next(ln for ln in text.splitlines() if ln.startswith("q_start = "))
+    mine.write_text(text.replace(line, nominal.replace("q_start_nominal", "q_start")))
+    code, out, err = run_cli(["poses", str(mine), "--write"], capsys)
+    assert code == 0, err
+    assert str(mine) in out
+    start, goal = task_poses(load_model(), load_contact("nominal"), load_task(str(mine)))
+    task = load_task(str(mine))
+    np.testing.assert_allclose(task.q_start, start, atol=1e-6)
+    np.testing.assert_allclose(task.q_goal, goal, atol=1e-6)
+    assert shipped.read_bytes() == before

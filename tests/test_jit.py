@@ -180,7 +180,8 @@ def test_jit_solve_takes_the_same_iterations(problems):
     ref, new = results
     assert new.iterations == ref.iterations
     assert new.status == ref.status
-    np.testing.assert_array_equal(new.x, ref.x)
+    # Same iterates up to rounding (a compiler may contract a*b+c into one FMA).
+    np.testing.assert_allclose(new.x, ref.x, rtol=1e-8, atol=1e-10)
 
 
 def _fake_library(folder, key_char: str, age_days: float):

@@ -75,7 +75,10 @@ def test_goal_box_and_joint_bounds():
     P = problem(N=10)
     lo = P.layout.split(P.lbx)["q"]
     hi = P.layout.split(P.ubx)["q"]
-    goal = np.asarray(load_task("T1").q_goal)
-    assert np.allclose(hi[:, -1] - lo[:, -1], np.minimum(goal + 0.05, hi[:, 0])
-                       - np.maximum(goal - 0.05, lo[:, 0]))
-    assert np.all(lo[:, :-1] == np.asarray(load_task("T1").bounds.q_min)[:, None])
+    task = load_task("T1")
+    goal, tol, b = np.asarray(task.q_goal), task.goal_tol, task.bounds
+    assert np.allclose(hi[:, -1], np.minimum(goal + tol, b.q_max))
+    assert np.allclose(lo[:, -1], np.maximum(goal - tol, b.q_min))
+    assert np.all(hi[:, -1] - lo[:, -1] <= 2 * tol + 1e-12)
+    assert np.all(lo[:, 1:-1] == np.asarray(b.q_min)[:, None])
+    assert np.all(hi[:, 1:-1] == np.asarray(b.q_max)[:, None])

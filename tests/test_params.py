@@ -67,3 +67,19 @@ def test_contact_sets():
     assert (relaxed.kappa, relaxed.f0, relaxed.xdot_hat) == (5e4, 300.0, 0.1)
     with pytest.raises(ConfigError, match="no contact set 'stiff'"):
         load_contact("stiff")
+
+
+@pytest.mark.parametrize(
+    ("make", "words"),
+    [
+        (lambda p: p.write_bytes(b"g = 9.81\n# caf\xe9\n"), "not UTF-8 text"),
+        (lambda p: p.mkdir(), "is a directory"),
+    ],
+    ids=["latin-1", "directory"],
+)
+def test_unreadable_toml_names_the_file(tmp_path, make, words):
+    path = tmp_path / "model.toml"
+    make(path)
+    with pytest.raises(ConfigError, match=words) as err:
+        load_model(path)
+    assert str(path) in str(err.value) and "\n" not in str(err.value)

@@ -324,3 +324,64 @@ def test_cli_corrupted_run_exits_2(run_dir: Path, tmp_path: Path, capsys, comman
                 "missing-trajectory": "trajectory.npz",
                 "truncated-trajectory": "trajectory"}[kind]
     assert expected in lines[0]
+
+
+@pytest.mark.parametrize("fps", ["inf", "nan", "0", "-5", "0.5", "101", "1e300"])
+def test_cli_animate_rejects_fps_outside_the_range(run_dir: Path, tmp_path: Path, capsys,
+                                                    fps: str) -> None:
+    out = tmp_path / "a.gif"
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["animate", str(run_dir), "--fps", fps, "--out", str(out)])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("getup: error: --fps: ") and len(err.strip().splitlines()) == 1, err
+    assert "allowed range [1, 100]" in err
+    assert not out.exists()
+
+
+def test_cli_animate_help_gives_the_fps_range(capsys) -> None:
+    with pytest.raises(SystemExit):
+        cli.main(["animate", "--help"])
+    assert "frames per second, 1 to 100" in " ".join(capsys.readouterr().out.split())
+
+
+@pytest.mark.parametrize("command", ["plot", "report"])
+def test_cli_unwritable_output_is_a_one_line_error(run_dir: Path, tmp_path: Path, capsys,
+                                                   command: str) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    out = blocker / "sub" / ("r.html" if command == "report" else "figs")
+    with pytest.raises(SystemExit) as exc:
+        cli.main([command, str(run_dir), "--out", str(out)])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"getup: error: could not write {out}") and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1, err
+
+
+def test_cli_unwritable_strip_is_a_one_line_error(run_dir: Path, tmp_path: Path,
+                                                  capsys) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    strip = blocker / "strip.png"
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["plot", str(run_dir), "--out", str(tmp_path / "f"), "--strip", str(strip)])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"getup: error: could not write {strip}"), err
+
+
+def test_contact_threshold_text_matches_the_model() -> None:
+    import inspect
+
+    from getup import viz_common
+    from getup.params import load_model
+
+    model = load_model()
+    source = inspect.getsource(viz_common)
+    text = " ".join(source.split("CONTACT_ON_FRACTION = ")[1].split('"""')[1].split())
+    kg = re.search(r"([\d.]+) kg", text)
+    assert kg and float(kg.group(1)) == pytest.approx(sum(model.m), abs=0.05), text
+    newton = re.search(r"about ([\d.]+) N", text)
+    assert newton and float(newton.group(1)) == pytest.approx(
+        viz_common.CONTACT_ON_FRACTION * model.weight, abs=0.5), text

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .bench_table import ONE_STAGE, TWO_STAGE, paper_exclusions, total_wall
+from .bench_table import load_bench_data, paper_exclusions, total_wall
 from .bench_targets import targets_markdown
 
 
@@ -128,7 +128,9 @@ def _reductions(results: dict) -> str:
     rows = results["two_stage_reductions"]
     if not rows:
         return ""
-    lines = [f"### Two-stage vs one-stage ({TWO_STAGE} against {ONE_STAGE}, whole-run "
+    targets = load_bench_data().targets
+    lines = [f"### Two-stage vs one-stage ({targets.two_stage} against {targets.one_stage}, "
+             "whole-run "
              "seconds)\n", "| task | 1S s | 2S s | reduction | paper's reduction | both solved |",
              "|---|---|---|---|---|---|"]
     lines += [f"| {r['task']} | {_num(r['one_stage_s'])} | {_num(r['two_stage_s'])} | "

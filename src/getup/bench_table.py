@@ -28,8 +28,6 @@ if TYPE_CHECKING:
     from .bench import BenchConfig, Execution, TaskRef
 
 BENCH_FORMAT = "getup.bench/1"
-ONE_STAGE, TWO_STAGE = "A:F+C:1S", "A:F+C:2S"
-"""The columns whose whole-run times give the 2S vs 1S reduction (paper: 78-94 %)."""
 
 
 @dataclass(frozen=True)
@@ -57,12 +55,38 @@ class PaperCell:
 
 
 @dataclass(frozen=True)
+class Targets:
+    """The ``[targets]`` table of bench.toml: what the bench issue asks of this bench.
+
+    Attributes
+    ----------
+    one_stage, two_stage : str
+        The columns whose whole-run times give the two-stage reduction (the paper: 78-94 %).
+    two_stage_wall_s : float
+        Limit on the two-stage column's whole run per task, s.
+    table_wall_s : float
+        Limit on the whole table of the paper's cells, s, with ``table_jobs`` jobs.
+    table_jobs : int
+    objective_slack : float
+        How far above the two-stage objective our own columns may end (relative).
+    """
+
+    one_stage: str = spec()
+    two_stage: str = spec()
+    two_stage_wall_s: float = spec(0.0, 1e6, strict_lo=True, unit="s")
+    table_wall_s: float = spec(0.0, 1e6, strict_lo=True, unit="s")
+    table_jobs: int = spec(1, 1024)
+    objective_slack: float = spec(0.0, 1.0)
+
+
+@dataclass(frozen=True)
 class BenchData:
-    """``getup/data/bench.toml``: the default columns and the paper's numbers."""
+    """``getup/data/bench.toml``: the default columns, the paper's numbers and the targets."""
 
     columns: tuple[str, ...]
     paper: Mapping[tuple[str, str], PaperCell]
     setup: Mapping[str, str]
+    targets: Targets
 
 
 def load_bench_data(path: str | Path | None = None) -> BenchData:
@@ -80,7 +104,10 @@ def load_bench_data(path: str | Path | None = None) -> BenchData:
         raise ConfigError(f"{path.name}: columns: expected a list of strings")
     paper = {(task, key): build(PaperCell, cell, prefix=f"{path.name}: paper.{task}.{key}: ")
              for task, row in table.get("paper", {}).items() for key, cell in row.items()}
-    return BenchData(tuple(columns), paper, dict(table.get("paper_setup", {})))
+    if "targets" not in table:
+        raise ConfigError(f"{path.name}: targets: missing table")
+    targets = build(Targets, table["targets"], prefix=f"{path.name}: targets.")
+    return BenchData(tuple(columns), paper, dict(table.get("paper_setup", {})), targets)
 
 
 def _median(values: Sequence[float]) -> float | None:
@@ -227,15 +254,18 @@ def graph_nodes() -> dict[str, int]:
 
 
 def total_wall(cell: dict) -> float | None:
+    """Median wall seconds of a cell's whole run over its repeats; None if none finished."""
     return cell["total_wall_s"]["median"]
 
 
 def two_stage_reductions(cells: Sequence[dict]) -> list[dict[str, Any]]:
-    """Per task with both A:F+C:1S and A:F+C:2S: 1 - t(2S) / t(1S), ours and the paper's."""
+    """Per task with both target columns (bench.toml's ``[targets]``, A:F+C:1S and A:F+C:2S):
+    1 - t(2S) / t(1S), ours and the paper's."""
+    targets = load_bench_data().targets
     by = {(c["task"], c["column"]): c for c in cells}
     out = []
     for task in dict.fromkeys(c["task"] for c in cells):
-        one, two = by.get((task, ONE_STAGE)), by.get((task, TWO_STAGE))
+        one, two = by.get((task, targets.one_stage)), by.get((task, targets.two_stage))
         if one is None or two is None:
             continue
         t1, t2 = total_wall(one), total_wall(two)

@@ -11,14 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .bench_table import ONE_STAGE, TWO_STAGE, load_bench_data, total_wall
-
-TWO_STAGE_WALL_S = 3.0
-"""A, F+C, 2S: wall seconds of the whole run, per task (problem construction included)."""
-TABLE_WALL_S = 180.0
-"""The whole 16-cell table with two jobs, s."""
-OBJECTIVE_SLACK = 0.01
-"""How far above 2S's final objective our own strategy's may end (relative)."""
+from .bench_table import BenchData, load_bench_data, total_wall
 
 
 @dataclass(frozen=True)
@@ -44,41 +37,50 @@ def _join(parts: Sequence[str]) -> str:
     return ", ".join(parts) if parts else "no such cells in this bench"
 
 
-def _paper_cells(cells: Sequence[dict]) -> TargetRow:
+def _n_tasks(data: BenchData) -> int:
+    """Number of tasks in the paper's table (a target needing every task needs this many)."""
+    return len({task for task, _ in data.paper})
+
+
+def _paper_cells(cells: Sequence[dict], data: BenchData) -> TargetRow:
     paper = [c for c in cells if c["paper"] is not None]
     good = [c for c in paper if c["success"] and c["check_passed"]]
     bad = [f"{c['task']} {c['column']}" for c in paper if c not in good]
     measured = f"{len(good)} of {len(paper)}" + (f" (not: {', '.join(bad)})" if bad else "")
-    ok = None if len(paper) < 16 else not bad
-    return TargetRow("every one of the paper's 16 cells solves and passes `getup check`",
-                     measured, _verdict(ok))
+    ok = None if len(paper) < len(data.paper) else not bad
+    return TargetRow(f"every one of the paper's {len(data.paper)} cells solves and passes "
+                     "`getup check`", measured, _verdict(ok))
 
 
-def _two_stage_wall(cells: Sequence[dict]) -> TargetRow:
-    two = [c for c in cells if c["column"] == TWO_STAGE]
+def _two_stage_wall(cells: Sequence[dict], data: BenchData) -> TargetRow:
+    column, limit = data.targets.two_stage, data.targets.two_stage_wall_s
+    two = [c for c in cells if c["column"] == column]
     walls = [(c, total_wall(c)) for c in two]
-    slow = [c for c, w in walls if not (c["success"] and w is not None and w < TWO_STAGE_WALL_S)]
-    return TargetRow(f"{TWO_STAGE} under {TWO_STAGE_WALL_S:g} s a task, construction included",
+    slow = [c for c, w in walls if not (c["success"] and w is not None and w < limit)]
+    return TargetRow(f"{column} under {limit:g} s a task, construction included",
                      _join([f"{c['task']} {w:.2f} s" if w is not None else f"{c['task']} —"
                             for c, w in walls]),
-                     _verdict(None if len(two) < 4 else not slow))
+                     _verdict(None if len(two) < _n_tasks(data) else not slow))
 
 
-def _two_stage_iterations(cells: Sequence[dict]) -> TargetRow:
+def _two_stage_iterations(cells: Sequence[dict], data: BenchData) -> TargetRow:
+    column = data.targets.two_stage
     its, over = [], []
     for c in cells:
         paper = c["paper"]
-        if c["column"] != TWO_STAGE or not paper or paper["status"] != "solved":
+        if c["column"] != column or not paper or paper["status"] != "solved":
             continue
-        ours, theirs = c["iterations"][-1], paper["iterations"][-1]
-        its.append(f"{c['task']} {ours} ({theirs})")
-        if not c["success"] or ours > theirs:
+        theirs = paper["iterations"][-1]
+        ours = c["iterations"][-1] if c["iterations"] else None  # none: crashed, timed out
+        its.append(f"{c['task']} {'—' if ours is None else ours} ({theirs})")
+        if not c["success"] or ours is None or ours > theirs:
             over.append(c["task"])
-    return TargetRow(f"{TWO_STAGE}: dynamic stage within the paper's iterations (paper's "
-                     "in brackets)", _join(its), _verdict(None if len(its) < 4 else not over))
+    return TargetRow(f"{column}: dynamic stage within the paper's iterations (paper's "
+                     "in brackets)", _join(its),
+                     _verdict(None if len(its) < _n_tasks(data) else not over))
 
 
-def _reduction(results: dict) -> TargetRow:
+def _reduction(results: dict, data: BenchData) -> TargetRow:
     rows = results["two_stage_reductions"]
     parts, short = [], []
     for r in rows:
@@ -88,54 +90,62 @@ def _reduction(results: dict) -> TargetRow:
         parts.append(f"{r['task']} {100 * ours:.0f} % ({100 * paper:.0f} %)")
         if not r["both_solved"] or ours < paper:
             short.append(r["task"])
-    return TargetRow(f"{TWO_STAGE} against {ONE_STAGE}: at least the paper's time reduction "
-                     "(paper's in brackets)", _join(parts),
-                     _verdict(None if len(parts) < 4 else not short))
+    t = data.targets
+    return TargetRow(f"{t.two_stage} against {t.one_stage}: at least the paper's time "
+                     "reduction (paper's in brackets)", _join(parts),
+                     _verdict(None if len(parts) < _n_tasks(data) else not short))
 
 
-def _table_wall(results: dict) -> TargetRow:
-    """Met when all 16 paper cells ran with 2 jobs within the limit; a bench with more
-    solves (other columns, repeats) that went over the limit is not judged."""
+def _table_wall(results: dict, data: BenchData) -> TargetRow:
+    """Met when all the paper's cells ran with ``table_jobs`` jobs within the limit; a bench
+    with more solves (other columns, repeats) that went over the limit is not judged."""
+    limit, n_jobs, n_cells = data.targets.table_wall_s, data.targets.table_jobs, len(data.paper)
     cells, wall, jobs = results["cells"], results["wall_s"], results["jobs"]
     paper = sum(1 for c in cells if c["paper"] is not None)
     extra = len(cells) > paper or results["repeat"] > 1
     measured = (f"{wall:.1f} s for {len(cells)} cells x {results['repeat']} repeats "
                 f"({paper} of them the paper's) with {jobs} jobs")
-    if paper < 16 or jobs != 2:
+    if paper < n_cells or jobs != n_jobs:
         ok = None
-    elif wall < TABLE_WALL_S:
+    elif wall < limit:
         ok = True
     else:
         ok = None if extra else False
-    return TargetRow(f"the 16-cell table under {TABLE_WALL_S:g} s with `--jobs 2`", measured,
-                     _verdict(ok))
+    return TargetRow(f"the {n_cells}-cell table under {limit:g} s with `--jobs {n_jobs}`",
+                     measured, _verdict(ok))
 
 
-def _own_columns(cells: Sequence[dict]) -> list[TargetRow]:
-    """Each column the paper does not have, against A, F+C, 2S task by task.
+def _own_columns(cells: Sequence[dict], data: BenchData) -> list[TargetRow]:
+    """Each column the paper does not have, against the two-stage column task by task.
 
     Kept only if faster on every task, passing the check, with an objective at most
-    OBJECTIVE_SLACK above 2S's (a lower objective is a better solution of the same problem).
+    ``objective_slack`` above 2S's (a lower objective is a better solution of the same
+    problem).
     """
-    two = {c["task"]: c for c in cells if c["column"] == TWO_STAGE}
-    papers = {key for _, key in load_bench_data().paper}
+    column, slack = data.targets.two_stage, data.targets.objective_slack
+    two = {c["task"]: c for c in cells if c["column"] == column}
+    papers = {key for _, key in data.paper}
     own = dict.fromkeys(c["column"] for c in cells if c["column"] not in papers)
     rows = []
-    for column in own:
+    for own_column in own:
         parts, ok = [], bool(two)
-        for c in (c for c in cells if c["column"] == column):
+        for c in (c for c in cells if c["column"] == own_column):
             ref = two.get(c["task"])
             if ref is None or not ref["success"]:
+                parts.append(f"{c['task']}: no {column} solution to compare with")
                 ok = False
                 continue
             ours, theirs = total_wall(c), total_wall(ref)
+            if not (c["success"] and c["objective"] and ours is not None):
+                parts.append(f"{c['task']} {c['status']}")  # crashed, timed out or failed
+                ok = False
+                continue
             rel = c["objective"][-1] / ref["objective"][-1] - 1.0
             parts.append(f"{c['task']} {ours:.2f} s ({theirs:.2f} s), objective {100 * rel:+.1f} %")
-            ok = ok and bool(c["success"] and c["check_passed"] and ours < theirs
-                             and rel <= OBJECTIVE_SLACK)
-        rows.append(TargetRow(f"ours, {column}: faster than {TWO_STAGE} on every task (2S in "
-                              f"brackets), passing the check, objective at most "
-                              f"{100 * OBJECTIVE_SLACK:g} % above 2S's", "; ".join(parts),
+            ok = ok and bool(c["check_passed"] and ours < theirs and rel <= slack)
+        rows.append(TargetRow(f"ours, {own_column}: faster than {column} on every task (2S "
+                              f"in brackets), passing the check, objective at most "
+                              f"{100 * slack:g} % above 2S's", "; ".join(parts),
                               _verdict(ok if parts else None)))
     return rows
 
@@ -157,10 +167,10 @@ def target_rows(results: dict) -> list[TargetRow]:
     if results["provenance"].get("overrides") or all(c["paper"] is None
                                                      for c in results["cells"]):
         return []
-    cells = results["cells"]
-    return [_paper_cells(cells), _two_stage_wall(cells), _two_stage_iterations(cells),
-            _reduction(results), _table_wall(results),
-            _determinism(results), *_own_columns(cells)]
+    cells, data = results["cells"], load_bench_data()
+    return [_paper_cells(cells, data), _two_stage_wall(cells, data),
+            _two_stage_iterations(cells, data), _reduction(results, data),
+            _table_wall(results, data), _determinism(results), *_own_columns(cells, data)]
 
 
 def targets_markdown(results: dict) -> str:

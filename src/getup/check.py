@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .config import ConfigError, build
 from .contact import normal_force, tangential_force
 from .dynamics import reference_terms
 from .kinematics import com_positions, contact_jacobians, joint_positions
@@ -32,6 +33,8 @@ TOL = {
     "rest at start and end": 1e-9,      # rad/s
     "goal box": 1e-6,                   # rad, beyond goal_tol
     "joint bounds": 1e-6,               # rad
+    "rate bounds": 1e-6,                # rad/s, beyond qd_max
+    "torque bounds": 1e-4,              # N m, beyond u_max (IPOPT relaxes bounds by 1e-8)
 }
 
 
@@ -71,10 +74,12 @@ def _reference_functions(model: ModelParams) -> ca.Function:
 def check_run(run: Run) -> list[CheckResult]:
     """All checks of a run folder (see :data:`TOL`)."""
     s, tr = run.summary, run.traj
-    model = ModelParams(**{k: tuple(v) if isinstance(v, list) else v
-                           for k, v in s["model"].items()})
-    cp = ContactParams(**s["contact"])
-    N, T = run.N, float(s["T"])
+    model = build(ModelParams, s["model"], prefix="summary.json: model.")
+    cp = build(ContactParams, s["contact"], prefix="summary.json: contact.")
+    T = s["T"]
+    if isinstance(T, bool) or not isinstance(T, (int, float)) or not T > 0:
+        raise ConfigError(f"summary.json: T: {T!r} is not a positive number of seconds")
+    N, T = run.N, float(T)
     h = T / N
     modelled = tuple(s["active_contacts"])
     stages = s.get("stages") or [{}]
@@ -125,4 +130,10 @@ def check_run(run: Run) -> list[CheckResult]:
     if "q_min" in b:
         over = max(np.max(np.asarray(b["q_min"]) - q), np.max(q - np.asarray(b["q_max"])), 0.0)
         results.append(("joint bounds", over, "rad"))
+    if "qd_max" in b:  # nodes 0, N-1 and N are fixed at rest; the others are bounded
+        results.append(("rate bounds", max(np.abs(qd).max() - float(b["qd_max"]), 0.0),
+                        "rad/s"))
+    if "u_max" in b:
+        results.append(("torque bounds",
+                        max((np.abs(u) - np.asarray(b["u_max"])).max(), 0.0), "N m"))
     return [CheckResult(name, float(worst), TOL[name], unit) for name, worst, unit in results]

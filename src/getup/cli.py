@@ -16,7 +16,8 @@ from . import __version__
 from .config import ConfigError
 
 COMMAND_MODULES = ("getup.cli_solve", "getup.cli_viz", "getup.cli_bench", "getup.cli_cache")
-"""Modules that add sub-commands; one may be absent while it is being written."""
+"""Modules that add sub-commands; every one must be importable (a missing one is a broken
+installation, reported as such, never a silently shorter command list)."""
 
 
 class UsageError(Exception):
@@ -24,7 +25,13 @@ class UsageError(Exception):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every available sub-command."""
+    """The top-level parser with the sub-commands of every module in :data:`COMMAND_MODULES`.
+
+    Raises
+    ------
+    ImportError
+        A module of :data:`COMMAND_MODULES` is missing (a packaging bug).
+    """
     parser = argparse.ArgumentParser(
         prog="getup",
         description="Plan whole-body motions of a planar humanoid with unscheduled contacts.")
@@ -35,7 +42,8 @@ def build_parser() -> argparse.ArgumentParser:
             module = importlib.import_module(name)
         except ModuleNotFoundError as exc:
             if exc.name == name:
-                continue
+                raise ImportError(f"getup: sub-command module {name} is missing: the "
+                                  f"installation is broken (reinstall getup)") from exc
             raise
         module.register(sub)
     return parser

@@ -103,12 +103,19 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_poses(args: argparse.Namespace) -> int:
+    """Print the equilibrium poses; with ``--write``, rewrite them into the task files.
+
+    The files are written only once every task's poses are computed, each to the file
+    :func:`getup.task.load_task` read (a shipped task or the user's .toml path).
+    """
     import numpy as np
 
     from .equilibrium import balance, task_poses
     from .params import load_contact, load_model
+    from .task import task_path, write_poses
 
     model, cp = load_model(), load_contact("nominal")
+    writes = []
     for name in args.tasks or task_names():
         task = load_task(name)
         try:
@@ -120,10 +127,10 @@ def cmd_poses(args: argparse.Namespace) -> int:
             b = balance(model, cp, task.active_contacts, q)
             print(f"{name} {label:5s} q = {np.array2string(q, precision=4)}  fn0 = {b.fn0:6.1f} N"
                   f"  cop = {b.cop:+.3f} m")
-        if args.write:
-            from .task import write_poses
-
-            write_poses(data_path("tasks", f"{name}.toml"), start, goal)
+        writes.append((task_path(name), start, goal))
+    if args.write:
+        for path, start, goal in writes:
+            write_poses(path, start, goal)
     return 0
 
 
@@ -160,6 +167,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=cmd_check)
 
     p = sub.add_parser("poses", help="compute the tasks' static-equilibrium poses")
-    p.add_argument("tasks", nargs="*", help="task names (default all)")
+    p.add_argument("tasks", nargs="*",
+                   help="task names or paths to task .toml files (default all shipped tasks)")
     p.add_argument("--write", action="store_true", help="write the poses into the task files")
     p.set_defaults(handler=cmd_poses)

@@ -1,7 +1,8 @@
 """Sub-commands ``getup plot``, ``getup animate`` and ``getup report`` (read run folders only).
 
-A missing, corrupted or unknown-format run folder is a usage error: one line on stderr
-and exit code 2 (via :class:`getup.cli.UsageError`), no traceback.
+A missing, corrupted or unknown-format run folder, an ``--fps`` outside :data:`FPS_RANGE`
+and an output file that cannot be written are usage errors: one line on stderr and exit
+code 2 (via :class:`getup.cli.UsageError`), no traceback.
 """
 
 from __future__ import annotations
@@ -13,6 +14,9 @@ from .cli import UsageError
 from .runio import Run, RunFormatError, read_run
 
 ANIMATION_FORMATS = ("gif", "mp4", "html")
+FPS_RANGE = (1.0, 100.0)
+"""Allowed ``--fps``, frames per second: a GIF stores frame durations in hundredths of a
+second, so 100 fps is the fastest it can play; below 1 fps it is no longer an animation."""
 
 
 def _read(path: str) -> Run:
@@ -23,15 +27,27 @@ def _read(path: str) -> Run:
         raise UsageError(str(exc)) from None
 
 
+def _cannot_write(path: str | Path, exc: Exception) -> UsageError:
+    """The one-line error for an output file or folder that could not be written."""
+    reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+    return UsageError(f"could not write {path}: {reason}")
+
+
 def cmd_plot(args: argparse.Namespace) -> int:
     """``getup plot RUN [--out DIR] [--strip FILE]``: PNG + SVG figures; prints the paths."""
     from .plots import write_figures, write_frame_strip
 
     run = _read(args.run)
     out = Path(args.out) if args.out else run.path / "figures"
-    paths = write_figures(run, out)
+    try:
+        paths = write_figures(run, out)
+    except OSError as exc:
+        raise _cannot_write(out, exc) from None
     if args.strip:
-        paths.append(write_frame_strip(run, args.strip))
+        try:
+            paths.append(write_frame_strip(run, args.strip))
+        except OSError as exc:
+            raise _cannot_write(args.strip, exc) from None
     for path in paths:
         print(path)
     return 0
@@ -41,14 +57,16 @@ def cmd_animate(args: argparse.Namespace) -> int:
     """``getup animate RUN [--format F] [--fps n] [--out FILE]``; prints the path."""
     from .animate import write_animation
 
-    if args.fps is not None and not args.fps > 0:
-        raise UsageError(f"--fps must be positive, got {args.fps:g}")
+    lo, hi = FPS_RANGE
+    if args.fps is not None and not lo <= args.fps <= hi:
+        raise UsageError(f"--fps: {args.fps:g} is outside the allowed range [{lo:g}, {hi:g}] "
+                         f"frames per second")
     run = _read(args.run)
     out = Path(args.out) if args.out else run.path / f"animation.{args.format}"
     try:
         path = write_animation(run, out, fmt=args.format, fps=args.fps)
     except (RuntimeError, OSError) as exc:
-        raise UsageError(f"could not write {out}: {exc}") from None
+        raise _cannot_write(out, exc) from None
     print(path)
     return 0
 
@@ -62,7 +80,10 @@ def cmd_report(args: argparse.Namespace) -> int:
         out = Path(args.out)
     else:
         out = runs[0].path / "report.html" if len(runs) == 1 else Path("report.html")
-    path = write_report(runs, out)
+    try:
+        path = write_report(runs, out)
+    except OSError as exc:
+        raise _cannot_write(out, exc) from None
     print(path)
     return 0
 
@@ -86,7 +107,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--format", choices=ANIMATION_FORMATS, default="gif",
                    help="file format (default: gif)")
     p.add_argument("--fps", type=float, default=None,
-                   help="frames per second (default: one frame per node, lasting T)")
+                   help=f"frames per second, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default: "
+                        f"one frame per node, lasting T)")
     p.add_argument("--out", metavar="FILE", help="output file (default: RUN/animation.<ext>)")
     p.set_defaults(handler=cmd_animate)
 

@@ -4,8 +4,8 @@ With qd = 0 every friction force vanishes (tanh(0) = 0), so a pose q is a static
 equilibrium when the torques u = G(q) - sum J^T fn(y(q)) are within bounds and the foot
 stays steady. :func:`equilibrium_pose` finds the pose closest to a nominal one that holds
 the foot with a margin (fn0 >= ``fn_min``, centre of pressure at least ``cop_margin`` inside
-the sole) under every contact set the strategies use, with the unmodelled joints clear of
-the ground.
+the sole) under one contact law (the nominal one, see :func:`task_poses`), with the
+unmodelled joints clear of the ground.
 """
 
 from __future__ import annotations

@@ -39,7 +39,8 @@ columns and a two-stage plan of ours with an E pseudo-static stage, N = 100): in
 M g (696.9 N) 17 cells solved and the dynamic stage of the paper's 2S took 348 / 468 / 66 /
 444 iterations on T1-T4; in units of M g / 10, 19 cells and 333 / 53 / 93 / 60; M g / 30,
 all 20 cells and 414 / 111 / 65 / 68; M g / 100, 18 cells (that plan failed on T3 and T4)
-and 309 / 96 / 143 / 79."""
+and 309 / 96 / 143 / 79. These counts are from when the scale was chosen; later changes (the
+guess, the holding torques) moved them, and README's bench table has the current ones."""
 
 
 @dataclass(frozen=True)
@@ -96,8 +97,9 @@ def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Func
 
     Inputs (named): q0, qd0, q1, qd1, u (5 each, physical units) and, for scheme A, fc
     (2|F|,) N. Outputs (named): defect, foot, law, clear (scaled, see module docstring),
-    cost (1,) the interval's share of the objective, reaction (2,) (ft0, fn0) in N, and
-    forces (2, 5) the contact forces at O1..O5 in N.
+    cost (1,) the interval's share of the objective without the torque-rate term (w_du
+    couples two intervals and is added over the whole grid by ``_du_cost``), reaction (2,)
+    (ft0, fn0) in N, and forces (2, 5) the contact forces at O1..O5 in N.
     """
     h = task.T / form.N
     w = task.weights

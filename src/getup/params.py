@@ -82,6 +82,11 @@ def load_model(path: str | Path | None = None) -> ModelParams:
     return build(ModelParams, read_toml(path), prefix=f"{path.name}: ")
 
 
+def contact_set_names(path: str | Path | None = None) -> list[str]:
+    """Names of the contact parameter sets in ``path`` (default: the shipped contact.toml)."""
+    return list(read_toml(data_path("contact.toml") if path is None else Path(path)))
+
+
 def load_contact(name: str = "nominal", path: str | Path | None = None) -> ContactParams:
     """Load the contact parameter set ``name`` (``nominal`` or ``relaxed``) from ``path``."""
     path = data_path("contact.toml") if path is None else Path(path)

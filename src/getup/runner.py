@@ -32,7 +32,11 @@ StageProgress = Callable[[int, Stage, int, float, float, float], None]
 
 @dataclass
 class StageRecord:
-    """One solved stage: its problem, solver result and physical trajectory."""
+    """One solved stage: its problem, solver result, physical trajectory and start point.
+
+    ``start`` is the physical trajectory IPOPT was started from on this stage's grid: the
+    initial guess, or the previous stage's solution interpolated (see :func:`_start_point`).
+    """
 
     stage: Stage
     problem: Problem
@@ -40,6 +44,7 @@ class StageRecord:
     traj: dict[str, np.ndarray]
     build_s: float
     jit: str
+    start: dict[str, np.ndarray] = field(default_factory=dict)
 
     def summary(self) -> dict:
         """The stage's entry in ``summary.json`` (SPEC keys first)."""
@@ -108,7 +113,8 @@ def _warm_multipliers(prev: StageRecord, problem: Problem) -> tuple[np.ndarray, 
 
 
 def _start_point(task: Task, model: ModelParams, stage: Stage, problem: Problem,
-                 prev: StageRecord | None) -> np.ndarray:
+                 prev: StageRecord | None) -> dict[str, np.ndarray]:
+    """The physical start trajectory of a stage: the initial guess if ``prev`` is None."""
     if prev is None:
         guess = linear_guess(task, problem.N)
         if stage.guess == "static":
@@ -117,7 +123,7 @@ def _start_point(task: Task, model: ModelParams, stage: Stage, problem: Problem,
         guess = interpolate(prev.traj, problem.N, task.T)
         if stage.warm_rates == "differentiated" and prev.stage.model == "static":
             guess["qd"] = np.gradient(guess["q"], guess["t"], axis=0)
-    return problem.pack(guess["q"], guess["qd"], guess["u"], guess["fc"])
+    return guess
 
 
 def _build_problem(model: ModelParams, task: Task, form: Formulation,
@@ -170,7 +176,8 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
         form = Formulation(stage.forces or strategy.forces, modelled, stage.model == "dynamic",
                            stage.N or task.N, load_contact(stage.contact), u0)
         problem, jit = _build_problem(model, task, form, stage)
-        x0 = _start_point(task, model, stage, problem, prev)
+        start = _start_point(task, model, stage, problem, prev)
+        x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
         lam_x0 = lam_g0 = None
         if prev is not None and stage.warm_start == "primal-dual":
             lam_x0, lam_g0 = _warm_multipliers(prev, problem)
@@ -185,7 +192,8 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
 
         result = solve(problem.nlp, bounds, x0, settings, lam_x0=lam_x0, lam_g0=lam_g0,
                        progress=stage_progress, functions=problem.functions)
-        record = StageRecord(stage, problem, result, problem.trajectory(result.x), build_s, jit)
+        record = StageRecord(stage, problem, result, problem.trajectory(result.x), build_s, jit,
+                             start)
         records.append(record)
         if on_stage is not None:
             on_stage(index, record.summary())
@@ -209,10 +217,9 @@ def _outcome(task: Task, strategy: Strategy, model: ModelParams, records: list[S
     traj = dict(final.traj)
     traj["P"] = positions_array(model, traj["q"])
     warm = None
-    if len(records) > 1:
-        w = interpolate(records[-2].traj, final.problem.N, task.T)
-        warm = {k: w[k] for k in ("t", "q", "qd", "u")}
-        warm["P"] = positions_array(model, w["q"])
+    if len(records) > 1:  # the start point of the final stage, whatever it was
+        warm = {k: np.asarray(final.start[k]) for k in ("t", "q", "qd", "u")}
+        warm["P"] = positions_array(model, warm["q"])
     stages = [r.summary() for r in records]
     summary = {
         "task": task.name, "q_start": list(task.q_start), "q_goal": list(task.q_goal),

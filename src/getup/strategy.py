@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .config import ConfigError, build, data_path, read_toml, shipped_or_path, spec
+from .params import contact_set_names
 
 FORCES = ("E", "A")
 CONTACTS = ("F", "F+C")
@@ -40,6 +41,8 @@ class Stage:
         on A,F+C,2S at N = 100, differentiating cut the dynamic stage of T4 from 444 to 130
         iterations and of T2 from 468 to 238 (T1 348 -> 371, T3 66 -> 75), but on T1 at
         N = 20-30 it made the dynamic stage locally infeasible where interpolation solved.
+        (These counts are with the foot rows in units of M g; README's tuning log has the
+        times with the current scaling.)
     guess : {'static', 'paper'}
         Initial guess when this stage is first: interpolated q with torques and forces
         consistent with the pseudo-static model ('static'), or u = fc = 0 ('paper').
@@ -117,6 +120,11 @@ def load_plan(name_or_path: str | Path) -> StagePlan:
     plan = build(StagePlan, read_toml(path), prefix=f"{path.name}: ")
     if not plan.stages:
         raise ConfigError(f"{path.name}: stages: at least one stage is needed")
+    known = contact_set_names()
+    for i, stage in enumerate(plan.stages):
+        if stage.contact not in known:
+            raise ConfigError(f"{path.name}: stages[{i}].contact: {stage.contact!r} is not one "
+                              f"of {', '.join(known)} (the sets of contact.toml)")
     return plan
 
 

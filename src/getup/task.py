@@ -106,8 +106,19 @@ def task_names() -> list[str]:
     return sorted(p.stem for p in data_path("tasks").glob("*.toml"))
 
 
+def task_path(name_or_path: str | Path) -> Path:
+    """The file :func:`load_task` reads: a shipped task by name, or the user's .toml path.
+
+    Raises
+    ------
+    ConfigError
+        An unknown task name (the message lists the shipped ones).
+    """
+    return shipped_or_path(name_or_path, "tasks", "task: unknown task")
+
+
 def _task_table(name_or_path: str | Path) -> tuple[dict[str, Any], Path]:
-    path = shipped_or_path(name_or_path, "tasks", "task: unknown task")
+    path = task_path(name_or_path)
     return read_toml(path), path
 
 
@@ -124,18 +135,25 @@ def parse_override(text: str) -> tuple[str, Any]:
 
 
 def apply_overrides(table: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
-    """A copy of the task table with dotted ``key=value`` overrides applied (keys must exist)."""
+    """A copy of the task table with dotted ``key=value`` overrides applied.
+
+    Raises
+    ------
+    ConfigError
+        A key that :func:`override_keys` does not list (the message lists those it does).
+    """
     table = copy.deepcopy(table)
+    keys = override_keys()
     for text in overrides:
         key, value = parse_override(text)
+        if key not in keys:
+            raise ConfigError(f"--set {key}: unknown key (accepted: {', '.join(keys)})")
         node = table
         parts = key.split(".")
         for part in parts[:-1]:
-            if not isinstance(node.get(part), dict):
-                raise ConfigError(f"--set {key}: unknown key (see getup solve --help)")
-            node = node[part]
-        if parts[-1] not in node or isinstance(node[parts[-1]], dict):
-            raise ConfigError(f"--set {key}: unknown key (see getup solve --help)")
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"--set {key}: {part} is not a table in the task file")
         node[parts[-1]] = value
     return table
 

@@ -30,7 +30,8 @@ WARM_COLOR = "#d62728"
 
 CONTACT_ON_FRACTION = 0.05
 """A contact counts as *on* over an interval when its normal force exceeds this fraction
-of the body weight M g (5 %, about 35 N for the nominal 73 kg humanoid)."""
+of the body weight M g (5 %, about 35 N for the nominal 71.0 kg, 696.9 N humanoid of
+Table I)."""
 
 ARROW_LENGTH_PER_WEIGHT = 0.5
 """Force arrows in the animations: a force equal to the body weight M g is 0.5 m long."""

@@ -1,0 +1,70 @@
+"""Bad input at the edges: unreadable task files, ``--set`` keys, missing sub-command modules."""
+
+import pytest
+
+from getup import cli
+from getup.config import ConfigError
+from getup.task import apply_overrides, load_task, override_keys
+
+
+def run_cli(args, capsys):
+    try:
+        code = cli.main(args)
+    except SystemExit as exc:
+        code = exc.code
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+@pytest.mark.parametrize(
+    ("make", "words"),
+    [
+        (lambda p: p.write_bytes(b"name = 'caf\xe9'\n"), "not UTF-8 text"),
+        (lambda p: p.mkdir(), "is a directory"),
+    ],
+    ids=["latin-1", "directory"],
+)
+def test_unreadable_task_file_exits_2(tmp_path, capsys, make, words):
+    path = tmp_path / "mine.toml"
+    make(path)
+    code, _, err = run_cli(["solve", str(path), "--out", str(tmp_path / "run")], capsys)
+    assert code == 2, err
+    assert err.startswith("getup: error: ") and len(err.strip().splitlines()) == 1, err
+    assert str(path) in err and words in err and "Traceback" not in err
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("key", ["name", "description", "q_start_nominal", "q_goal_nominal",
+                                 "weights", "bounds"])
+def test_set_accepts_only_the_listed_keys(key):
+    assert key not in override_keys()
+    with pytest.raises(ConfigError) as err:
+        load_task("T1", [f"{key}=[0.1, 0.2, 0.3, 0.4, 0.5]" if "q_" in key else f"{key}='x'"])
+    message = str(err.value)
+    assert message.startswith(f"--set {key}: unknown key") and "\n" not in message
+    assert all(k in message for k in override_keys())
+
+
+def test_every_listed_key_can_be_set():
+    task = load_task("T1")
+    for key in override_keys():
+        node = task
+        for part in key.split("."):
+            node = getattr(node, part)
+        value = list(node) if isinstance(node, tuple) else node
+        table = apply_overrides({"weights": {}, "bounds": {}}, [f"{key}={value!r}"])
+        for part in key.split("."):
+            table = table[part]
+        assert table == value, key
+
+
+def test_a_missing_command_module_is_an_error(monkeypatch):
+    monkeypatch.setattr(cli, "COMMAND_MODULES", (*cli.COMMAND_MODULES, "getup.cli_gone"))
+    with pytest.raises(ImportError, match=r"getup\.cli_gone"):
+        cli.build_parser()
+
+
+def test_every_command_module_registers():
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    assert {"solve", "tasks", "check", "poses", "plot", "animate", "report"} <= set(sub.choices)

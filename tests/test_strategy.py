@@ -6,6 +6,7 @@ import pytest
 
 from getup.cli import main
 from getup.config import ConfigError
+from getup.runio import read_run
 from getup.strategy import load_plan
 
 PLAN = """name = "bad"
@@ -41,3 +42,55 @@ def test_solve_with_such_a_plan_exits_2_before_solving(tmp_path, capsys):
     assert exit_.value.code == 2
     assert "stages[1].contact" in capsys.readouterr().err
     assert not out.exists()
+
+
+IPOPT_PLAN = """name = "tuned"
+description = "2S with IPOPT options of its own on the pseudo-static stage"
+
+[[stages]]
+name = "pseudo-static"
+model = "static"
+N = 30
+contact = "relaxed"
+[stages.ipopt]
+mu_init = 0.01
+max_soc = 2
+
+[[stages]]
+name = "dynamic"
+model = "dynamic"
+contact = "nominal"
+max_iter = 5
+"""
+
+
+def test_stage_ipopt_options_are_data_and_take_effect(tmp_path):
+    path = tmp_path / "tuned.toml"
+    path.write_text(IPOPT_PLAN)
+    plan = load_plan(path)
+    assert plan.stages[0].ipopt == (("mu_init", 0.01), ("max_soc", 2))
+    assert plan.stages[1].ipopt == ()
+    out = tmp_path / "run"
+    code = main(["solve", "T1", "--set", "N=30", "--stages", str(path), "--out", str(out),
+                 "--quiet"])
+    assert code in (0, 1)  # the dynamic stage may stop at max_iter = 5
+    summary = read_run(out).summary
+    assert summary["stages"][0]["ipopt"] == {"mu_init": 0.01, "max_soc": 2}
+    assert summary["stages"][1]["ipopt"] == {}
+    first = next(line.split() for line in (out / "ipopt-stage1.log").read_text().splitlines()
+                 if line.strip().startswith("0 "))
+    assert first[4] == "-2.0"  # lg(mu) of iteration 0: mu_init = 1e-2, not IPOPT's 0.1
+
+
+@pytest.mark.parametrize("table, message", [
+    ('mu_strategy = "fast"', r"stages\[0\].ipopt.mu_strategy: .*Allowed: monotone, adaptive"),
+    ("mu_init = -1.0", r"stages\[0\].ipopt.mu_init: .*Allowed: 0 <"),
+    ("no_such_option = 1", r"stages\[0\].ipopt.no_such_option: No such IPOPT option"),
+    ("tol = 1e-3", r"stages\[0\].ipopt.tol: set by getup \(use the stage's tol\)"),
+    ("mu_init = [1, 2]", r"stages\[0\].ipopt.mu_init: expected a string or a number"),
+])
+def test_a_bad_ipopt_option_is_refused_by_name_before_any_solve(tmp_path, table, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(IPOPT_PLAN.replace("mu_init = 0.01\nmax_soc = 2", table))
+    with pytest.raises(ConfigError, match=message):
+        load_plan(path)

@@ -25,15 +25,16 @@ class ConfigError(ValueError):
 
 def spec(lo: float | None = None, hi: float | None = None, *, unit: str = "", doc: str = "",
          strict_lo: bool = False, length: int | None = None,
-         choices: tuple[str, ...] | None = None, **kwargs: Any) -> Any:
+         choices: tuple[str, ...] | None = None, options: bool = False, **kwargs: Any) -> Any:
     """Declare a dataclass field with its allowed closed range ``[lo, hi]`` and unit.
 
     ``strict_lo`` turns the lower bound into an open one (``value > lo``); ``length`` fixes
-    the length of a tuple field; ``choices`` lists the allowed strings.
+    the length of a tuple field; ``choices`` lists the allowed strings; ``options`` makes
+    the field a table of scalar options, stored as a tuple of (key, value) pairs.
     Extra keyword arguments (``default`` ...) go to :func:`dataclasses.field`.
     """
     meta = {"lo": lo, "hi": hi, "unit": unit, "doc": doc, "strict_lo": strict_lo,
-            "length": length, "choices": choices}
+            "length": length, "choices": choices, "options": options}
     return dataclasses.field(metadata=meta, **kwargs)
 
 
@@ -60,8 +61,20 @@ def _check_number(name: str, value: Any, meta: Mapping[str, Any]) -> float:
     return value
 
 
+def _options_table(name: str, value: Any) -> tuple[tuple[str, str | int | float], ...]:
+    """A TOML table of scalar options as (key, value) pairs in file order."""
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"{name}: expected a table of options, got {value!r}")
+    for key, item in value.items():
+        if isinstance(item, bool) or not isinstance(item, str | int | float):
+            raise ConfigError(f"{name}.{key}: expected a string or a number, got {item!r}")
+    return tuple(value.items())
+
+
 def _coerce(name: str, value: Any, hint: Any, meta: Mapping[str, Any]) -> Any:
     origin = get_origin(hint)
+    if meta.get("options"):
+        return _options_table(name, value)
     if hint is float:
         return _check_number(name, value, meta)
     if hint is int:

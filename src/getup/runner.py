@@ -56,7 +56,7 @@ class StageRecord:
                 "hessian": self.stage.hessian, "n_variables": self.problem.n_variables,
                 "n_constraints": self.problem.n_constraints,
                 "build_s": self.build_s + r.build_s, "solve_s": r.solve_s, "eval_s": r.eval_s,
-                "jit": self.jit, "timings": r.timings}
+                "jit": self.jit, "ipopt": dict(self.stage.ipopt), "timings": r.timings}
 
 
 @dataclass
@@ -183,7 +183,7 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
             lam_x0, lam_g0 = _warm_multipliers(prev, problem)
         build_s = time.perf_counter() - t0
         settings = SolverSettings(hessian=stage.hessian, max_iter=stage.max_iter, tol=stage.tol,
-                                  warm_start=lam_g0 is not None)
+                                  warm_start=lam_g0 is not None, extra=stage.ipopt)
         bounds = {"lbx": problem.lbx, "ubx": problem.ubx, "lbg": problem.lbg, "ubg": problem.ubg}
 
         def stage_progress(it, obj, pr, du, _i=index, _s=stage):

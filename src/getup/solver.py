@@ -248,6 +248,53 @@ def solve(nlp: Mapping[str, ca.MX], bounds: Mapping[str, np.ndarray], x0: np.nda
         eval_s=eval_s, timings=timings, log="\n".join(lines), options=ipopt)
 
 
+RESERVED_OPTIONS = {
+    "linear_solver": "getup runs MUMPS and records it", "print_level": "getup reads the log",
+    "sb": "getup reads the log", "hessian_approximation": "use the stage's hessian",
+    "max_iter": "use the stage's max_iter", "tol": "use the stage's tol",
+}
+"""IPOPT options a stage plan may not set, and why (getup sets them itself)."""
+
+
+def _option_complaint(lines: list[str]) -> str:
+    """IPOPT's complaint about an option value in one line, with the allowed values."""
+    said = [line.strip() for line in lines if line.strip()]
+    if not said:
+        return ""
+    first = said[0].replace(" Check the option documentation.", "")
+    ranges = [line for line in said if "<" in line and "(" in line]
+    if ranges:
+        return f"{first} Allowed: {ranges[0]} (default in brackets)."
+    if "Valid Settings:" in said:
+        names = [line.split(" (")[0] for line in said[said.index("Valid Settings:") + 1:]
+                 if not line.startswith("Default:")]
+        return f"{first} Allowed: {', '.join(names)}."
+    return first
+
+
+def check_ipopt_options(options: Mapping[str, Any]) -> str | None:
+    """Why IPOPT would refuse ``options`` (one line), or None if it accepts them all.
+
+    Builds and runs a one-variable problem with the options (no iteration), so that option
+    names, types and ranges are checked by IPOPT itself before any real solve.
+    """
+    for name in options:
+        if name in RESERVED_OPTIONS:
+            return f"set by getup ({RESERVED_OPTIONS[name]})"
+    x = ca.SX.sym("x")
+    opts = {"print_time": False, "error_on_fail": False,
+            "ipopt": {**options, "print_level": 0, "sb": "yes", "max_iter": 0}}
+    lines: list[str] = []
+    try:
+        with _captured_stdout(lines, None):
+            solver = ca.nlpsol("check", "ipopt", {"x": x, "f": x**2}, opts)
+            solver(x0=1.0)
+    except RuntimeError as exc:
+        return _option_complaint(lines) or str(exc).strip().splitlines()[-1].split(": ", 1)[-1]
+    status = str(solver.stats().get("return_status", ""))
+    return None if status != "Invalid_Option" else "IPOPT reports an invalid option"
+
+
 @functools.cache
 def ipopt_version() -> str:
     """IPOPT's version as printed in its banner ('unknown' if it cannot be read)."""

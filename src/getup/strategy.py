@@ -9,9 +9,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from .config import ConfigError, build, data_path, read_toml, shipped_or_path, spec
 from .params import contact_set_names
+from .solver import check_ipopt_options
 
 FORCES = ("E", "A")
 CONTACTS = ("F", "F+C")
@@ -54,6 +56,10 @@ class Stage:
     jit : bool
         Compile the stage functions and their derivatives to C (:mod:`getup.jit`, needs a
         C compiler, cached on disk); same derivatives, faster evaluation.
+    ipopt : tuple of (str, value)
+        Further IPOPT options of this stage, from a ``[stages.ipopt]`` table (e.g.
+        ``mu_strategy = "adaptive"``); checked by IPOPT itself when the plan is loaded.
+        getup's own settings (see :data:`getup.solver.RESERVED_OPTIONS`) are refused.
     """
 
     name: str = spec()
@@ -68,6 +74,7 @@ class Stage:
     max_iter: int = spec(1, 100000, default=3000)
     tol: float = spec(0.0, 1.0, strict_lo=True, default=1e-6)
     jit: bool = spec(default=False)
+    ipopt: tuple[tuple[str, Any], ...] = spec(options=True, default=())
 
     def validate(self, prefix: str = "") -> None:
         """A stage grid has 0 (the task's N) or at least 4 intervals."""
@@ -125,6 +132,10 @@ def load_plan(name_or_path: str | Path) -> StagePlan:
         if stage.contact not in known:
             raise ConfigError(f"{path.name}: stages[{i}].contact: {stage.contact!r} is not one "
                               f"of {', '.join(known)} (the sets of contact.toml)")
+        for key, value in stage.ipopt:
+            why = check_ipopt_options({key: value})
+            if why:
+                raise ConfigError(f"{path.name}: stages[{i}].ipopt.{key}: {why}")
     return plan
 
 

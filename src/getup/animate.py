@@ -18,13 +18,15 @@ reaction at the centre of pressure (a body weight is 0.5 m long) and a time stam
 
 from __future__ import annotations
 
+from io import BytesIO
 from pathlib import Path
 
 import imageio_ffmpeg
 import matplotlib
 import numpy as np
-from matplotlib.animation import FFMpegWriter, PillowWriter
+from matplotlib.animation import AbstractMovieWriter, FFMpegWriter
 from matplotlib.patches import FancyArrowPatch
+from PIL import Image
 
 from .player import player_data, player_html, standalone_html
 from .runio import Run
@@ -61,21 +63,35 @@ def _fit_box(xmin: float, xmax: float, ymin: float,
     return xmin, xmax, ymin, ymin + w / box
 
 
-class TimedPillowWriter(PillowWriter):
-    """:class:`PillowWriter` whose GIF frame durations add up to the real playback time.
+class TimedPillowWriter(AbstractMovieWriter):
+    """A GIF writer (Pillow) whose frame durations add up to the real playback time.
 
     GIF durations are whole hundredths of a second; frame k gets
     ``round(100 (k+1) / fps) - round(100 k / fps)`` of them instead of a constant
-    ``int(1000 / fps)`` ms, so the error does not accumulate.
+    ``int(1000 / fps)`` ms, so the error does not accumulate. Built on matplotlib's public
+    :class:`AbstractMovieWriter` interface (setup, grab_frame, finish).
     """
+
+    def setup(self, fig, outfile, dpi=None) -> None:
+        """Start a GIF of ``fig`` at ``outfile``."""
+        super().setup(fig, outfile, dpi=dpi)
+        self.images: list[Image.Image] = []
+
+    def grab_frame(self, **savefig_kwargs) -> None:
+        """Render the figure once as an RGBA frame."""
+        buf = BytesIO()
+        self.fig.savefig(buf, **{**savefig_kwargs, "format": "rgba", "dpi": self.dpi})
+        width, height = self.frame_size
+        self.images.append(Image.frombuffer("RGBA", (width, height), buf.getbuffer(), "raw",
+                                            "RGBA", 0, 1))
 
     def finish(self) -> None:
         """Write the GIF with per-frame durations (ms, multiples of 10)."""
-        n = len(self._frames)
+        n = len(self.images)
         cs = np.round(100.0 * np.arange(n + 1) / self.fps)
         durations = [int(10 * max(1.0, d)) for d in np.diff(cs)]
-        self._frames[0].save(self.outfile, save_all=True, append_images=self._frames[1:],
-                             duration=durations, loop=0)
+        self.images[0].save(self.outfile, save_all=True, append_images=self.images[1:],
+                            duration=durations, loop=0)
 
 
 class _Scene:
@@ -129,7 +145,7 @@ class _Scene:
         self.stamp.set_text(f"t = {self.frames.t[k]:5.2f} s  (frame {k + 1}/{n})")
 
 
-def _movie_writer(fmt: str, fps: float) -> PillowWriter | FFMpegWriter:
+def _movie_writer(fmt: str, fps: float) -> TimedPillowWriter | FFMpegWriter:
     if fmt == "gif":
         return TimedPillowWriter(fps=fps)
     matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
@@ -149,7 +165,7 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
     out_path : str or Path
         The file to write; its folder is created if missing.
     fmt : {"gif", "mp4", "html"}
-        GIF via matplotlib's PillowWriter, MP4 (H.264) via FFMpegWriter with the ffmpeg
+        GIF via Pillow (TimedPillowWriter), MP4 (H.264) via FFMpegWriter with the ffmpeg
         binary of imageio-ffmpeg, or a self-contained HTML page with an SVG player.
     fps : float, optional
         Frame rate. None: N+1 frames, one per node, at (N+1)/T frames per second, so the

@@ -102,12 +102,38 @@ class Assembly:
         self.nz = nz
 
     def jacobian(self, Z: ca.MX) -> ca.MX:
-        """Sparse constraint Jacobian (N nc, n) from the stage inputs Z (nz, N)."""
+        """Sparse constraint Jacobian d c / d x.
+
+        Parameters
+        ----------
+        Z : casadi.MX (nz, N)
+            Stage inputs, column k = z_k.
+
+        Returns
+        -------
+        casadi.MX (N nc, n)
+            Sparse; stage k's row r is row k nc + r.
+        """
         vals = ca.vec(self.jac_stage(Z))[self.jac_keep.tolist()]
         return ca.MX(self.jac_sp, ca.mtimes(self.jac_A, vals))
 
     def hessian(self, Z: ca.MX, lam_f: ca.MX, lam_g: ca.MX) -> ca.MX:
-        """Upper triangle of the Hessian of lam_f f + lam_g^T g, sparse (n, n)."""
+        """Upper triangle of the Hessian of lam_f f + lam_g^T g with respect to x.
+
+        Parameters
+        ----------
+        Z : casadi.MX (nz, N)
+            Stage inputs, column k = z_k.
+        lam_f : casadi.MX (1, 1)
+            Cost multiplier.
+        lam_g : casadi.MX (N nc, 1)
+            Constraint multipliers, stage by stage as the Jacobian rows.
+
+        Returns
+        -------
+        casadi.MX (n, n)
+            Sparse, upper triangle only (plus ``lam_f`` times ``extra_hessian``).
+        """
         lam = ca.reshape(lam_g, self.nc, self.N)
         vals = ca.vec(self.hess_stage(Z, ca.repmat(lam_f, 1, self.N), lam))
         vals = vals[self.hess_keep.tolist()]

@@ -27,21 +27,60 @@ def softplus(z: ca.SX) -> ca.SX:
 
 
 def normal_force(y: ca.SX, cp: ContactParams) -> ca.SX:
-    """Normal contact force fn(y), N, for gap y (m, negative = penetration); elementwise."""
+    """Normal contact force fn(y) (eq. 3), elementwise.
+
+    Parameters
+    ----------
+    y : CasADi, any shape
+        Height of the contact point above the ground, m (negative = penetration).
+    cp : ContactParams
+        Uses kappa (N/m) and f0 (N).
+
+    Returns
+    -------
+    CasADi, shape of ``y``
+        fn >= 0, N.
+    """
     ln2 = math.log(2.0)
     return (cp.f0 / ln2) * softplus(-cp.kappa * ln2 / cp.f0 * y)
 
 
 def tangential_force(y: ca.SX, xdot: ca.SX, cp: ContactParams) -> ca.SX:
-    """Tangential contact force ft(y, xdot), N (opposes sliding); elementwise."""
+    """Tangential contact force ft(y, xdot) = -mu fn(y) tanh(xdot / xdot_hat) (eq. 4), elementwise.
+
+    Parameters
+    ----------
+    y : CasADi, any shape
+        Height of the contact point, m.
+    xdot : CasADi, shape of ``y``
+        Horizontal velocity of the contact point, m/s.
+    cp : ContactParams
+
+    Returns
+    -------
+    CasADi, shape of ``y``
+        ft, N; opposes sliding.
+    """
     return -cp.mu * normal_force(y, cp) * ca.tanh(xdot / cp.xdot_hat)
 
 
 def contact_forces(model: ModelParams, cp: ContactParams, q: ca.SX, qd: ca.SX,
                    active: tuple[int, ...]) -> ca.SX:
-    """Contact forces [ft, fn] at O1..O5, shape (2, 5), N; zero columns for i not in ``active``.
+    """Contact forces at O1..O5 from the contact law.
 
-    ``active`` holds 1-based contact indices (the set F).
+    Parameters
+    ----------
+    model : ModelParams
+    cp : ContactParams
+    q, qd : CasADi (5, 1)
+        Joint angles (rad) and rates (rad/s).
+    active : tuple of int
+        1-based contact points that get forces (the set F).
+
+    Returns
+    -------
+    CasADi (2, 5)
+        Column i-1 is [ft; fn] at O_i, N; zero for i not in ``active``.
     """
     P = joint_positions(model, q)
     v = contact_velocities(model, q, qd)
@@ -56,10 +95,24 @@ def contact_forces(model: ModelParams, cp: ContactParams, q: ca.SX, qd: ca.SX,
 
 
 def generalized_force_abs(model: ModelParams, q: ca.SX, f: ca.SX) -> ca.SX:
-    """Generalised contact force on the absolute angles, (5, 1), N m.
+    """Generalised contact force on the absolute angles.
 
-    Q_abs[k] = a_k (-sin theta_k, cos theta_k) . sum_(i >= k) f_i for forces f (2, 5) at O1..O5;
-    the force on the relative angles is T^T Q_abs (see :func:`getup.dynamics.rcumsum`).
+    Q_abs[k] = a_k (-sin theta_k, cos theta_k) . sum_(i >= k) f_i (0-based: f_i = f[:, i]
+    acts at O_(i+1)); the force on the relative angles is T^T Q_abs
+    (see :func:`getup.dynamics.rcumsum`).
+
+    Parameters
+    ----------
+    model : ModelParams
+    q : CasADi (5, 1)
+        Joint angles, rad.
+    f : CasADi (2, 5)
+        Forces on the body at O1..O5, column i-1 = (fx, fy) = [ft; fn] at O_i, N.
+
+    Returns
+    -------
+    CasADi (5, 1)
+        Q_abs, N m.
     """
     theta = absolute_angles(q)
     out = [None] * NLINK
@@ -72,6 +125,20 @@ def generalized_force_abs(model: ModelParams, q: ca.SX, f: ca.SX) -> ca.SX:
 
 
 def generalized_force_reference(model: ModelParams, q: ca.SX, f: ca.SX) -> ca.SX:
-    """sum_i J_i(q)^T f_i (5, 1), N m, with Jacobians by automatic differentiation."""
+    """Reference generalised contact force sum_i J_i(q)^T f_i, with AD Jacobians.
+
+    Parameters
+    ----------
+    model : ModelParams
+    q : CasADi SX symbol (5, 1)
+        Joint angles, rad (differentiated, so a symbol).
+    f : CasADi (2, 5)
+        Forces on the body at O1..O5, column i-1 = (fx, fy) = [ft; fn] at O_i, N.
+
+    Returns
+    -------
+    CasADi SX (5, 1)
+        Generalised force on the relative angles q, N m.
+    """
     J = contact_jacobians(model, q)
     return sum((J[i].T @ f[:, i] for i in range(NLINK)), ca.SX.zeros(NLINK, 1))

@@ -52,7 +52,10 @@ def mass_moments(model: ModelParams) -> np.ndarray:
 
 
 def rcumsum(v: ca.SX) -> ca.SX:
-    """Reverse cumulative sum of a column, i.e. T^T v: out[j] = sum_(i >= j) v[i]."""
+    """Reverse cumulative sum of a CasADi column (n, 1), i.e. T^T v: out[j] = sum_(i >= j) v[i].
+
+    The result is (n, 1), in the units of ``v``.
+    """
     n = v.shape[0]
     out = [v[n - 1]]
     for i in range(n - 2, -1, -1):
@@ -92,13 +95,41 @@ def _abs_matrices(model: ModelParams, theta: ca.SX) -> tuple[ca.SX, ca.SX]:
 
 
 def compressed_gravity_abs(model: ModelParams, theta: ca.SX) -> ca.SX:
-    """Gravity in absolute coordinates, G_abs (5, 1), N m."""
+    """Gravity in absolute coordinates, G_abs[i] = g s_i cos(theta_i).
+
+    Parameters
+    ----------
+    model : ModelParams
+    theta : CasADi (5, 1)
+        Absolute link angles, rad.
+
+    Returns
+    -------
+    CasADi (5, 1)
+        G_abs, N m.
+    """
     s = mass_moments(model)
     return ca.vertcat(*[model.g * s[i] * ca.cos(theta[i]) for i in range(NLINK)])
 
 
 def compressed_terms(model: ModelParams, q: ca.SX, qd: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
-    """(a) The paper's form: B (5, 5), C (5, 5) and G (5, 1) at (q, qd)."""
+    """(a) The paper's compressed form of B, C and G, in relative coordinates.
+
+    Parameters
+    ----------
+    model : ModelParams
+    q, qd : CasADi (5, 1)
+        Joint angles (rad) and rates (rad/s).
+
+    Returns
+    -------
+    B : CasADi (5, 5)
+        Mass matrix, kg m^2.
+    C : CasADi (5, 5)
+        Coriolis/centrifugal matrix (C qd is the velocity term), kg m^2/s.
+    G : CasADi (5, 1)
+        Gravity torques, N m.
+    """
     theta = absolute_angles(q)
     thetad = ca.cumsum(qd)
     B_abs, S = _abs_matrices(model, theta)
@@ -108,12 +139,28 @@ def compressed_terms(model: ModelParams, q: ca.SX, qd: ca.SX) -> tuple[ca.SX, ca
 
 def compressed_residual(model: ModelParams, q: ca.SX, qd: ca.SX, dqd: ca.SX,
                         Q_abs: ca.SX, scale: ca.SX | float = 1.0) -> ca.SX:
-    """T^T [B_abs dthetad + scale (S thetad^2 + G_abs - Q_abs)], shape (5, 1), N m (times s).
+    """T^T [B_abs dthetad + scale (S thetad^2 + G_abs - Q_abs)], the EoM residual without u.
 
     With ``dqd = qdd`` and ``scale = 1`` this is B qdd + C qd + G - Q_ext; with
     ``dqd = qd_(k+1) - qd_k`` and ``scale = h`` it is the midpoint defect (6b) without the
-    joint torques. ``Q_abs`` (5, 1) are the external generalised forces on theta (contacts).
-    The whole residual is assembled in absolute angles and mapped by one T^T.
+    joint torques. The whole residual is assembled in absolute angles and mapped by one T^T.
+
+    Parameters
+    ----------
+    model : ModelParams
+    q, qd : CasADi (5, 1)
+        Joint angles (rad) and rates (rad/s).
+    dqd : CasADi (5, 1)
+        qdd (rad/s^2), or the rate increment qd_(k+1) - qd_k (rad/s).
+    Q_abs : CasADi (5, 1)
+        External generalised forces on theta (contacts), N m.
+    scale : CasADi scalar or float
+        1, or the interval length h (s).
+
+    Returns
+    -------
+    CasADi (5, 1)
+        N m with ``scale = 1``; N m s with ``scale = h``.
     """
     theta = absolute_angles(q)
     thetad = ca.cumsum(qd)
@@ -123,7 +170,21 @@ def compressed_residual(model: ModelParams, q: ca.SX, qd: ca.SX, dqd: ca.SX,
 
 
 def pseudo_static_residual(model: ModelParams, q: ca.SX, Q_abs: ca.SX) -> ca.SX:
-    """The pseudo-static model G(q) - Q_ext(q, qd) in relative coordinates (5, 1), N m."""
+    """The pseudo-static residual G(q) - Q_ext in relative coordinates (the torques u to hold q).
+
+    Parameters
+    ----------
+    model : ModelParams
+    q : CasADi (5, 1)
+        Joint angles, rad.
+    Q_abs : CasADi (5, 1)
+        External generalised forces on theta (contacts), N m.
+
+    Returns
+    -------
+    CasADi (5, 1)
+        T^T (G_abs - Q_abs), N m.
+    """
     theta = absolute_angles(q)
     return rcumsum(compressed_gravity_abs(model, theta) - Q_abs)
 
@@ -134,6 +195,17 @@ def reference_terms(model: ModelParams, q: ca.SX, qd: ca.SX) -> tuple[ca.SX, ca.
     Kinetic energy K = sum_l (m_l |v_l|^2 + i_l thetad_l^2) / 2 with v_l = d COM_l/dq qd;
     potential V = g sum_l m_l y_COM_l; B = d^2 K / d qd^2; C from the Christoffel symbols
     of B; G = dV/dq.
+
+    Parameters
+    ----------
+    model : ModelParams
+    q, qd : CasADi SX or MX symbols (5, 1)
+        Joint angles (rad) and rates (rad/s); symbols, since they are differentiated.
+
+    Returns
+    -------
+    B, C, G : CasADi (5, 5), (5, 5), (5, 1)
+        As in :func:`compressed_terms`: kg m^2, kg m^2/s, N m.
     """
     com = com_positions(model, q)
     thetad = ca.cumsum(qd)
@@ -155,7 +227,11 @@ def reference_terms(model: ModelParams, q: ca.SX, qd: ca.SX) -> tuple[ca.SX, ca.
 
 
 def terms_function(model: ModelParams, form: str = "compressed") -> ca.Function:
-    """SX Function ``dyn(q, qd) -> (B, C, G)`` for ``form`` 'compressed' (a) or 'reference' (b)."""
+    """SX Function ``dyn(q, qd) -> (B, C, G)`` for ``form`` 'compressed' (a) or 'reference' (b).
+
+    Inputs q (5, 1) rad, qd (5, 1) rad/s; outputs B (5, 5) kg m^2, C (5, 5) kg m^2/s,
+    G (5, 1) N m. Raises ValueError for any other ``form``.
+    """
     builders = {"compressed": compressed_terms, "reference": reference_terms}
     if form not in builders:
         raise ValueError(f"form: {form!r} is not one of {', '.join(builders)}")
@@ -166,7 +242,10 @@ def terms_function(model: ModelParams, form: str = "compressed") -> ca.Function:
 
 
 def energy_function(model: ModelParams) -> ca.Function:
-    """SX Function ``energy(q, qd) -> (K, V)``: kinetic and potential energy, J."""
+    """SX Function ``energy(q, qd) -> (K, V)``: kinetic and potential energy, J.
+
+    Inputs q (5, 1) rad, qd (5, 1) rad/s; V is measured from y = 0.
+    """
     q = ca.SX.sym("q", NLINK)
     qd = ca.SX.sym("qd", NLINK)
     B, _, _ = compressed_terms(model, q, qd)

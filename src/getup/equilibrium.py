@@ -50,6 +50,7 @@ class Balance:
 
 
 def _balance_exprs(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...], q: ca.SX):
+    """At pose q (5, 1) with qd = 0: u (5, 1) N m, R = (ft0, fn0) N, f (2, 5) N, y (5, 1) m."""
     f = contact_forces(model, cp, q, ca.DM.zeros(NLINK), modelled)
     u = pseudo_static_residual(model, q, generalized_force_abs(model, q, f))
     R = foot_reaction(model, q, ca.DM.zeros(NLINK), None, f)
@@ -58,7 +59,23 @@ def _balance_exprs(model: ModelParams, cp: ContactParams, modelled: tuple[int, .
 
 def balance(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...],
             q: np.ndarray) -> Balance:
-    """Evaluate the static balance of pose ``q`` (5,) rad."""
+    """Evaluate the static balance (qd = 0, so no friction) of pose ``q``.
+
+    Parameters
+    ----------
+    model : ModelParams
+    cp : ContactParams
+        Contact law.
+    modelled : tuple of int
+        1-based contact points that get forces (the set F).
+    q : ndarray (5,)
+        Joint angles, rad.
+
+    Returns
+    -------
+    Balance
+        Holding torques, foot reaction, centre of pressure, contact forces and heights.
+    """
     qs = ca.SX.sym("q", NLINK)
     fun = ca.Function("bal", [qs], list(_balance_exprs(model, cp, modelled, qs)))
     u, R, f, y = (np.array(v) for v in fun(np.asarray(q, dtype=float)))
@@ -73,15 +90,47 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
                      cop_margin: float = 0.02, clearance: float = 0.02,
                      fc_min: float = 30.0, reach: float = 0.2,
                      torque_weight: float = 1e-2) -> np.ndarray:
-    """The static equilibrium pose nearest to ``q_nominal``.
+    """The static equilibrium pose nearest to ``q_nominal``, solved with IPOPT.
 
-    Minimises |q - q_nominal|^2 + torque_weight |u / 100 N m|^2 subject to, for every
-    contact law in ``contacts``: fn0 >= fn_min (N), the centre of pressure inside
-    [-a0b + cop_margin, a0f - cop_margin] (m), |u| <= u_max; unmodelled joints at least
-    ``clearance`` (m) above the ground, so that modelling them (scheme F) changes little;
-    modelled joints that touch the ground in the nominal pose (|y| < 1 cm) keep touching,
-    each carrying at least ``fc_min`` (N); and q stays within ``reach`` (rad) of the
-    nominal pose, so that a pose far from the intended one is an error, not an answer.
+    Minimises |q - q_nominal|^2 + torque_weight |u / 100 N m|^2 (the torque term once per
+    contact law) subject to, for every contact law in ``contacts``: fn0 >= fn_min, the
+    centre of pressure inside [-a0b + cop_margin, a0f - cop_margin], |u| <= u_max;
+    unmodelled joints at least ``clearance`` above the ground, so that modelling them
+    (scheme F) changes little; modelled joints that touch the ground in the nominal pose
+    (|y| < 1 cm under ``contacts[0]``) keep touching, each with fn >= ``fc_min``; and
+    q_min <= q <= q_max, |q - q_nominal| <= ``reach``, so that a pose far from the
+    intended one is an error, not an answer.
+
+    Parameters
+    ----------
+    model : ModelParams
+    contacts : list of ContactParams
+        Contact laws the pose must balance under, all at once.
+    modelled : tuple of int
+        1-based contact points that get forces (the set F).
+    q_nominal : ndarray (5,)
+        Nominal pose, rad; also the initial guess.
+    q_min, q_max : ndarray (5,)
+        Joint bounds, rad.
+    u_max : ndarray (5,)
+        Torque bounds, N m.
+    fn_min : float
+        Least foot normal force fn0, N.
+    cop_margin : float
+        Least distance of the centre of pressure from heel and toe, m.
+    clearance : float
+        Least height of the unmodelled joints, m.
+    fc_min : float
+        Least normal force at each touching modelled joint, N.
+    reach : float
+        Largest |q_j - q_nominal_j|, rad.
+    torque_weight : float
+        Weight of the torque term (dimensionless; torques scaled by 100 N m).
+
+    Returns
+    -------
+    ndarray (5,)
+        The equilibrium pose, rad.
 
     Raises
     ------
@@ -128,6 +177,25 @@ def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray,
     so one pose cannot balance the foot under two laws at once (measured: the relaxed law
     moves the centre of pressure of a nominal equilibrium off the sole), and the pose is the
     equilibrium of the law the final stage uses.
+
+    Parameters
+    ----------
+    model : ModelParams
+    cp : ContactParams
+        Contact law of the final stage.
+    task : Task
+        Supplies ``active_contacts``, ``q_start_nominal``, ``q_goal_nominal`` (rad) and
+        ``bounds`` (q_min, q_max rad; u_max N m).
+
+    Returns
+    -------
+    q_start, q_goal : ndarray (5,)
+        Equilibrium poses from :func:`equilibrium_pose` with its default margins, rad.
+
+    Raises
+    ------
+    RuntimeError
+        If either pose cannot be found.
     """
     b = task.bounds
     args = (np.asarray(b.q_min), np.asarray(b.q_max), np.asarray(b.u_max))

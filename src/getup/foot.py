@@ -21,9 +21,21 @@ from .params import NLINK, ModelParams
 
 
 def momentum_rate(model: ModelParams, q: ca.SX, qd: ca.SX, qdd: ca.SX) -> ca.SX:
-    """sum_l m_l a_COM_l (2, 1), N, from the first mass moments (no Jacobians needed).
+    """Rate of linear momentum sum_l m_l a_COM_l, from the first mass moments (no Jacobians).
 
-    a = sum_i s_i (thetadd_i (-sin theta_i, cos theta_i) - thetad_i^2 (cos theta_i, sin theta_i)).
+    sum_l m_l a_COM_l = sum_i s_i (thetadd_i (-sin theta_i, cos theta_i)
+    - thetad_i^2 (cos theta_i, sin theta_i)).
+
+    Parameters
+    ----------
+    model : ModelParams
+    q, qd, qdd : CasADi (5, 1)
+        Joint angles (rad), rates (rad/s) and accelerations (rad/s^2).
+
+    Returns
+    -------
+    CasADi (2, 1)
+        (x, y) components, N.
     """
     theta = absolute_angles(q)
     thetad = ca.cumsum(qd)
@@ -45,11 +57,17 @@ def foot_reaction(model: ModelParams, q: ca.SX, qd: ca.SX, qdd: ca.SX | None,
 
     Parameters
     ----------
-    q, qd, qdd : (5, 1)
+    model : ModelParams
+    q, qd, qdd : CasADi (5, 1)
         Configuration (rad), rates (rad/s), accelerations (rad/s^2); ``qdd=None`` drops the
         inertial term (pseudo-static model).
-    f : (2, 5)
-        Contact forces [ft, fn] at O1..O5, N.
+    f : CasADi (2, 5)
+        Contact forces [ft; fn] at O1..O5 (columns), N.
+
+    Returns
+    -------
+    CasADi (2, 1)
+        (ft0, fn0), the force of the ground on the foot, N.
     """
     total = ca.vertcat(ca.sum2(f[0, :]), ca.sum2(f[1, :]))
     static = ca.vertcat(0.0, model.weight) - total
@@ -59,6 +77,23 @@ def foot_reaction(model: ModelParams, q: ca.SX, qd: ca.SX, qdd: ca.SX | None,
 
 
 def foot_constraints(model: ModelParams, mu: float, reaction: ca.SX, u1: ca.SX) -> ca.SX:
-    """The four steady-foot inequalities g >= 0 (4, 1), N (see module docstring)."""
+    """The four steady-foot inequalities g >= 0 (see module docstring).
+
+    Parameters
+    ----------
+    model : ModelParams
+        Uses a0b and a0f (sole extents, m).
+    mu : float
+        Friction coefficient of the foot on the ground.
+    reaction : CasADi (2, 1)
+        Foot reaction (ft0, fn0), N.
+    u1 : CasADi scalar
+        Ankle torque u_1, N m.
+
+    Returns
+    -------
+    CasADi (4, 1)
+        mu fn0 - ft0, mu fn0 + ft0 (N); u_1 + a0b fn0, a0f fn0 - u_1 (N m).
+    """
     ft0, fn0 = reaction[0], reaction[1]
     return ca.vertcat(mu * fn0 - ft0, mu * fn0 + ft0, u1 + model.a0b * fn0, model.a0f * fn0 - u1)

@@ -16,9 +16,21 @@ from .task import Task
 
 
 def linear_guess(task: Task, N: int) -> dict[str, np.ndarray]:
-    """The paper's guess: q linear from start to goal, qd constant, u and fc zero.
+    """The paper's initial guess: q linear from start to goal, qd constant, u and fc zero.
 
-    The fixed rates qd_0, qd_(N-1) and qd_N are zero, as in the problem.
+    Parameters
+    ----------
+    task : Task
+        Supplies ``q_start`` and ``q_goal`` (5 values, rad) and the horizon ``T``, s.
+    N : int
+        Number of intervals.
+
+    Returns
+    -------
+    dict of str to ndarray
+        t (N+1,) s, uniform on [0, T]; q (N+1, 5) rad; qd (N+1, 5) rad/s, equal to
+        (q_goal - q_start) / T except the fixed rates qd_0 = qd_(N-1) = qd_N = 0;
+        u (N, 5) N m and fc (N, 5, 2) N, all zero.
     """
     t = np.linspace(0.0, task.T, N + 1)
     q0, q1 = np.asarray(task.q_start), np.asarray(task.q_goal)
@@ -48,16 +60,49 @@ def static_consistent(traj: dict[str, np.ndarray], model, cp, modelled: tuple[in
 
     On each interval, fc = contact law at the midpoint state and u = G(qbar) - J^T fc (the
     model (8) is algebraic in u), so that the guess satisfies (8) exactly.
+
+    Parameters
+    ----------
+    traj : dict of str to ndarray
+        Trajectory with q (N+1, 5) rad, qd (N+1, 5) rad/s and u (N, 5) (only its length is
+        read); other keys are kept.
+    model : ModelParams
+    cp : ContactParams
+        Contact law.
+    modelled : tuple of int
+        1-based contact points that get forces (the set F); the others get fc = 0.
+
+    Returns
+    -------
+    dict of str to ndarray
+        A copy of ``traj`` with u (N, 5), N m, and fc (N, 5, 2) [ft, fn], N, replaced.
     """
     fc, u = _midpoint_law(traj, model, cp, modelled)
     return {**traj, "u": u, "fc": fc}
 
 
 def interpolate(traj: dict[str, np.ndarray], N: int, T: float) -> dict[str, np.ndarray]:
-    """Linear interpolation of a trajectory onto a grid of N intervals over [0, T].
+    """Linear interpolation of a trajectory onto a uniform grid of N intervals over [0, T].
 
     Nodes (q, qd) interpolate node to node; interval values (u, fc) interpolate between
-    interval midpoints (held constant before the first and after the last midpoint).
+    interval midpoints. Beyond the source's first and last node (or midpoint) values are
+    held constant.
+
+    Parameters
+    ----------
+    traj : dict of str to ndarray
+        Source on any grid of M intervals: t (M+1,) s, q (M+1, 5) rad, qd (M+1, 5) rad/s,
+        u (M, 5) N m and optionally fc (M, 5, 2) N. Other keys are ignored.
+    N : int
+        Number of intervals of the new grid.
+    T : float
+        Horizon of the new grid, s.
+
+    Returns
+    -------
+    dict of str to ndarray
+        t (N+1,) s, q (N+1, 5) rad, qd (N+1, 5) rad/s, u (N, 5) N m and, if ``traj`` has
+        it, fc (N, 5, 2) N.
     """
     t_new = np.linspace(0.0, T, N + 1)
     mid_new = 0.5 * (t_new[1:] + t_new[:-1])

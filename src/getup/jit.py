@@ -67,8 +67,17 @@ def find_compiler() -> str | None:
 def c_source(fun: ca.Function, reverse: bool = False) -> str:
     """Self-contained C source of ``fun`` (no header), exporting the symbol ``fun.name()``.
 
-    With ``reverse``, also ``fun.reverse(1)`` as ``adj1_<name>``, the symbol that
-    :func:`casadi.external` looks up for a reverse-mode derivative.
+    Parameters
+    ----------
+    fun : casadi.Function
+    reverse : bool
+        Also export ``fun.reverse(1)`` as ``adj1_<name>``, the symbol that
+        :func:`casadi.external` looks up for a reverse-mode derivative.
+
+    Returns
+    -------
+    str
+        The C source.
     """
     gen = ca.CodeGenerator(f"{fun.name()}.c", {"with_header": False})
     gen.add(fun)
@@ -175,11 +184,19 @@ def cache_entries() -> list[Path]:
 
 
 def prune_cache(older_than_days: float | None = None) -> tuple[int, int]:
-    """Remove compiled libraries unused for more than ``older_than_days`` (None: all).
+    """Remove the compiled libraries of :func:`cache_dir` unused for over ``older_than_days``.
+
+    Parameters
+    ----------
+    older_than_days : float or None
+        Age since last use, days, beyond which a library is removed; None removes all.
 
     Returns
     -------
-    (files, bytes) removed.
+    files : int
+        Number of libraries removed.
+    nbytes : int
+        Their total size, bytes.
     """
     cutoff = None if older_than_days is None else time.time() - older_than_days * 86400.0
     files = nbytes = 0

@@ -46,7 +46,22 @@ class Block:
 
 
 class Layout:
-    """An ordered set of :class:`Block`; maps between the flat vector and named matrices."""
+    """An ordered set of :class:`Block`; maps between the flat vector and named matrices.
+
+    Parameters
+    ----------
+    blocks : list of Block
+        In their order in x.
+
+    Attributes
+    ----------
+    blocks : tuple of Block
+    offsets : dict of str to int
+        Index in x of each block's first entry.
+    size : int
+        Length of x.
+    by_name : dict of str to Block
+    """
 
     def __init__(self, blocks: list[Block]) -> None:
         self.blocks = tuple(blocks)
@@ -68,7 +83,20 @@ class Layout:
         return np.concatenate([np.tile(np.asarray(b.scale), b.cols) for b in self.blocks])
 
     def split(self, x, *, physical: bool = True) -> dict:
-        """Named (rows, cols) matrices of ``x`` (CasADi or NumPy), in physical units by default."""
+        """Named (rows, cols) matrices of ``x``.
+
+        Parameters
+        ----------
+        x : ndarray (size,) or CasADi (size, 1)
+            The decision vector (scaled).
+        physical : bool
+            Multiply each row by its scale (physical units); else return scaled values.
+
+        Returns
+        -------
+        dict of str to ndarray or CasADi
+            One (rows, cols) matrix per block, of the kind of ``x``.
+        """
         out = {}
         for b in self.blocks:
             start = self.offsets[b.name]
@@ -82,7 +110,25 @@ class Layout:
         return out
 
     def join(self, values: Mapping[str, np.ndarray], *, physical: bool = True) -> np.ndarray:
-        """Flat x (size,) from named physical matrices; every block must be given."""
+        """Flat x from named matrices; the inverse of :meth:`split`.
+
+        Parameters
+        ----------
+        values : mapping of str to array_like
+            One (rows, cols) matrix per block; every block must be given.
+        physical : bool
+            ``values`` are in physical units (divided by the scales); else already scaled.
+
+        Returns
+        -------
+        ndarray (size,)
+            The scaled decision vector.
+
+        Raises
+        ------
+        ValueError
+            If a matrix has the wrong shape.
+        """
         parts = []
         for b in self.blocks:
             mat = np.asarray(values[b.name], dtype=float)

@@ -12,6 +12,10 @@ from pathlib import Path
 from .config import ConfigError, build, data_path, read_toml, spec
 
 NLINK = 5
+JOINT_NAMES = ("ankle", "knee", "hip", "shoulder", "elbow")
+"""Name of joint j = 1..5 (index j - 1); q_j and u_j belong to it."""
+CONTACT_NAMES = ("knee", "hip", "shoulder", "elbow", "hand")
+"""Name of contact point i = 1..5 (index i - 1), the joint position O_i."""
 """Number of links / joints / contact points of the humanoid."""
 
 

@@ -14,12 +14,12 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from .params import JOINT_NAMES
 from .runio import Run
 from .viz_common import (
     CONTACT_NAMES,
     CONTACT_ON_FRACTION,
     FINAL_COLOR,
-    JOINT_NAMES,
     WARM_COLOR,
     active_contacts,
     body_weight,

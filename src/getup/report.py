@@ -22,12 +22,12 @@ import matplotlib
 import numpy as np
 
 from . import __version__
+from .params import JOINT_NAMES
 from .player import player_data, player_html, standalone_html
 from .plots import DPI, make_figures
 from .runio import Run
 from .viz_common import (
     CONTACT_NAMES,
-    JOINT_NAMES,
     active_contacts,
     contact_on,
     foot_geometry,

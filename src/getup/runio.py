@@ -45,6 +45,7 @@ class Run:
     Attributes
     ----------
     path : Path
+        The run folder.
     summary : dict
         ``summary.json`` as parsed.
     traj : dict of str to ndarray
@@ -91,6 +92,16 @@ def _load_npz(path: Path, keys: tuple[str, ...], N: int) -> dict[str, np.ndarray
 def read_run(path: str | Path) -> Run:
     """Read and validate a run folder.
 
+    Parameters
+    ----------
+    path : str or Path
+        The run folder.
+
+    Returns
+    -------
+    Run
+        Its summary and arrays (shapes and SI units as in :class:`Run`).
+
     Raises
     ------
     RunFormatError
@@ -130,15 +141,39 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     """Write a run folder atomically.
 
     The files go to a temporary sibling folder that is renamed to ``path`` at the end, so
-    a reader never sees a half-written run. An existing ``path`` is replaced only with
-    ``force``. ``texts`` maps further file names to text contents (e.g. IPOPT logs).
+    a reader never sees a half-written run.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run folder; its parent is created if needed.
+    summary : dict
+        ``summary.json``: every key of :data:`SUMMARY_KEYS` (``format`` defaults to
+        :data:`FORMAT`); NumPy values and paths are converted to JSON.
+    traj : dict of str to array_like
+        ``trajectory.npz``, SI units, N = ``summary["N"]``: t (N+1,) s, q (N+1, 5) rad,
+        qd (N+1, 5) rad/s, u (N, 5) N m, P (N+1, 6, 2) m, fc (N, 5, 2) N,
+        foot (N, 3) [ft0 N, fn0 N, u_1/fn0 m]. Only these keys are written.
+    warm : dict of str to array_like, optional
+        ``warmstart.npz`` (two-stage runs): t, q, qd, u, P of the same shapes and units;
+        only these keys are written.
+    force : bool
+        Replace an existing ``path``.
+    texts : dict of str to str, optional
+        Further files, name to text contents (e.g. IPOPT logs).
+
+    Returns
+    -------
+    Path
+        ``path``.
 
     Raises
     ------
     FileExistsError
         ``path`` exists and ``force`` is false.
     RunFormatError
-        The arrays do not have the SPEC shapes (nothing is written).
+        The summary misses a key, or the arrays do not have the SPEC shapes or hold
+        non-finite values (nothing is written).
     """
     path = Path(path)
     summary = {"format": FORMAT, **summary}
@@ -165,7 +200,12 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
         if path.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))
             os.replace(path, old / "run")
-            os.replace(tmp, path)
+            try:
+                os.replace(tmp, path)
+            except OSError:
+                os.replace(old / "run", path)  # put the previous run back, then report
+                shutil.rmtree(old, ignore_errors=True)
+                raise
             shutil.rmtree(old, ignore_errors=True)
         else:
             os.replace(tmp, path)

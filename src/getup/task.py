@@ -17,9 +17,7 @@ from typing import Any
 import tomllib
 
 from .config import ConfigError, build, data_path, read_toml, shipped_or_path, spec
-from .params import NLINK
-
-JOINT_NAMES = ("ankle", "knee", "hip", "shoulder", "elbow")
+from .params import JOINT_NAMES, NLINK
 
 
 @dataclass(frozen=True)

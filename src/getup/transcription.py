@@ -25,7 +25,34 @@ fc_k (2, 5) as [ft; fn] columns at O1..O5 (N), interval h (s)."""
 
 def midpoint_defect_expr(model: ModelParams, q0, qd0, q1, qd1, u, fc, h, *,
                          dynamic: bool = True) -> ca.SX:
-    """The defect (10, 1): rows 0-4 (6a), rad; rows 5-9 (6b) or (8), N m s."""
+    """Implicit-midpoint defect of one interval k: (6a) stacked on (6b), or on (8).
+
+    Inputs are CasADi expressions (SX or MX); the result has the same type.
+
+    Parameters
+    ----------
+    model : ModelParams
+    q0, qd0 : CasADi (5, 1)
+        Joint angles (rad) and rates (rad/s) at node k.
+    q1, qd1 : CasADi (5, 1)
+        The same at node k+1.
+    u : CasADi (5, 1)
+        Joint torques u_k on the interval, N m.
+    fc : CasADi (2, 5)
+        Contact forces on the interval, column i-1 = [ft; fn] at O_i, N (zero columns for
+        i not in F). The run folder stores interval k transposed, as fc[k] (5, 2).
+    h : CasADi scalar or float
+        Interval length, s.
+    dynamic : bool
+        True: full model (6b); False: pseudo-static model (8).
+
+    Returns
+    -------
+    CasADi (10, 1)
+        Rows 0-4: (6a) q1 - q0 - h qdbar, rad. Rows 5-9: (6b)
+        B(qbar) (qd1 - qd0) + h (C qdbar + G - Q), or (8) h (G(qbar) - Q), N m s;
+        Q = u + sum_i J_i(qbar)^T fc_i, with qbar, qdbar the midpoint means.
+    """
     qbar = 0.5 * (q0 + q1)
     qdbar = 0.5 * (qd0 + qd1)
     kin = q1 - q0 - h * qdbar
@@ -40,7 +67,17 @@ def midpoint_defect_expr(model: ModelParams, q0, qd0, q1, qd1, u, fc, h, *,
 def defect_function(model: ModelParams, *, dynamic: bool = True) -> ca.Function:
     """SX Function ``defect(q0, qd0, q1, qd1, u, fc, h) -> (defect,)`` (see DEFECT_INPUTS).
 
-    ``dynamic=False`` gives the pseudo-static model (8).
+    Parameters
+    ----------
+    model : ModelParams
+    dynamic : bool
+        True: full model (6b); False: pseudo-static model (8).
+
+    Returns
+    -------
+    casadi.Function
+        Inputs q0, qd0, q1, qd1 (5, 1) rad and rad/s, u (5, 1) N m, fc (2, 5) N, h (1, 1) s;
+        output ``defect`` (10, 1) as in :func:`midpoint_defect_expr`.
     """
     syms = [ca.SX.sym("q0", NLINK), ca.SX.sym("qd0", NLINK), ca.SX.sym("q1", NLINK),
             ca.SX.sym("qd1", NLINK), ca.SX.sym("u", NLINK), ca.SX.sym("fc", 2, NLINK),
@@ -52,9 +89,23 @@ def defect_function(model: ModelParams, *, dynamic: bool = True) -> ca.Function:
 
 def embedded_defect_function(model: ModelParams, cp: ContactParams, active: tuple[int, ...],
                              *, dynamic: bool = True) -> ca.Function:
-    """Scheme E: ``defect(q0, qd0, q1, qd1, u, h)`` with the contact law inside Q.
+    """Scheme E: SX Function ``defect(q0, qd0, q1, qd1, u, h)`` with the contact law inside Q.
 
-    The contact forces of the points in ``active`` are evaluated at the midpoint state.
+    Parameters
+    ----------
+    model : ModelParams
+    cp : ContactParams
+        Contact law, evaluated at the midpoint state (qbar, qdbar).
+    active : tuple of int
+        1-based contact points that get forces (the set F).
+    dynamic : bool
+        True: full model (6b); False: pseudo-static model (8).
+
+    Returns
+    -------
+    casadi.Function
+        Inputs q0, qd0, q1, qd1 (5, 1) rad and rad/s, u (5, 1) N m, h (1, 1) s; output
+        ``defect`` (10, 1) as in :func:`midpoint_defect_expr`.
     """
     syms = [ca.SX.sym("q0", NLINK), ca.SX.sym("qd0", NLINK), ca.SX.sym("q1", NLINK),
             ca.SX.sym("qd1", NLINK), ca.SX.sym("u", NLINK), ca.SX.sym("h")]

@@ -14,13 +14,11 @@ from typing import Any
 
 import numpy as np
 
+from .params import CONTACT_NAMES as CONTACT_POINTS
 from .runio import Run
 
-JOINT_NAMES = ("ankle", "knee", "hip", "shoulder", "elbow")
-"""Name of joint j = 1..5 (index j - 1); q_j and u_j belong to it."""
-
-CONTACT_NAMES = {1: "knee", 2: "hip", 3: "shoulder", 4: "elbow", 5: "hand"}
-"""Contact point i = 1..5 is the joint position O_i."""
+CONTACT_NAMES = dict(enumerate(CONTACT_POINTS, start=1))
+"""Contact point i = 1..5 (the joint position O_i) by its number."""
 
 FINAL_COLOR = "#5aaee6"
 """Light blue of the final solution (paper Fig. 5)."""

@@ -41,3 +41,20 @@ def test_prone_pose_rests_on_knee_elbow_and_hand():
     assert np.all(b.forces[1, [0, 3, 4]] >= 30.0 - 0.1)  # knee, elbow, hand each >= 30 N
     P_x_knee = MODEL.a[0] * np.cos(task.q_start[0])
     assert P_x_knee > MODEL.a0f  # body ahead of the toes
+
+
+def test_pose_margins_are_task_data(tmp_path):
+    from getup.config import ConfigError, data_path
+
+    text = data_path("tasks/T3.toml").read_text()
+    mine = tmp_path / "T3-firm.toml"
+    mine.write_text(text + "\n[poses]\nfn_min = 150.0\ncop_margin = 0.04\n")
+    task = load_task(str(mine))
+    assert task.poses.fn_min == 150.0 and task.poses.clearance == 0.02  # others default
+    start, _ = task_poses(MODEL, NOMINAL, task)
+    b = balance(MODEL, NOMINAL, task.active_contacts, start)
+    assert b.fn0 >= 150.0 - 1e-4  # IPOPT meets the bound to its tolerance
+    assert -MODEL.a0b + 0.04 - 1e-5 <= b.cop <= MODEL.a0f - 0.04 + 1e-5
+    mine.write_text(text + "\n[poses]\nfn_min = -1.0\n")
+    with pytest.raises(ConfigError, match=r"poses\.fn_min: -1 is outside the allowed range"):
+        load_task(str(mine))

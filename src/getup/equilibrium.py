@@ -21,6 +21,10 @@ from .foot import foot_reaction
 from .kinematics import joint_positions
 from .params import NLINK, ContactParams, ModelParams
 from .solver import SolverSettings, solve
+from .task import PoseMargins
+
+DEFAULT_MARGINS = PoseMargins()
+"""The margins of a task file without a ``[poses]`` table."""
 
 
 @dataclass(frozen=True)
@@ -86,10 +90,8 @@ def balance(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...],
 
 def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
                      modelled: tuple[int, ...], q_nominal: np.ndarray, q_min: np.ndarray,
-                     q_max: np.ndarray, u_max: np.ndarray, *, fn_min: float = 70.0,
-                     cop_margin: float = 0.02, clearance: float = 0.02,
-                     fc_min: float = 30.0, reach: float = 0.2,
-                     torque_weight: float = 1e-2) -> np.ndarray:
+                     q_max: np.ndarray, u_max: np.ndarray,
+                     margins: PoseMargins = DEFAULT_MARGINS) -> np.ndarray:
     """The static equilibrium pose nearest to ``q_nominal``, solved with IPOPT.
 
     Minimises |q - q_nominal|^2 + torque_weight |u / 100 N m|^2 (the torque term once per
@@ -114,18 +116,9 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
         Joint bounds, rad.
     u_max : ndarray (5,)
         Torque bounds, N m.
-    fn_min : float
-        Least foot normal force fn0, N.
-    cop_margin : float
-        Least distance of the centre of pressure from heel and toe, m.
-    clearance : float
-        Least height of the unmodelled joints, m.
-    fc_min : float
-        Least normal force at each touching modelled joint, N.
-    reach : float
-        Largest |q_j - q_nominal_j|, rad.
-    torque_weight : float
-        Weight of the torque term (dimensionless; torques scaled by 100 N m).
+    margins : PoseMargins
+        fn_min (N), cop_margin (m), clearance (m), fc_min (N), reach (rad) and
+        torque_weight of the constraints above (a task's ``[poses]`` table).
 
     Returns
     -------
@@ -137,6 +130,7 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     RuntimeError
         If IPOPT finds no such pose.
     """
+    fn_min, cop_margin, fc_min = margins.fn_min, margins.cop_margin, margins.fc_min
     q = ca.MX.sym("q", NLINK)
     qs = ca.SX.sym("q", NLINK)
     q_nominal = np.asarray(q_nominal, dtype=float)
@@ -147,20 +141,20 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     cost = ca.sumsqr(q - q_nominal)
     for cp in contacts:
         uq, Rq, fq, yq = ca.Function("b", [qs], list(_balance_exprs(model, cp, modelled, qs)))(q)
-        cost = cost + torque_weight * ca.sumsqr(uq / 100.0)
+        cost = cost + margins.torque_weight * ca.sumsqr(uq / 100.0)
         g += [Rq[1], uq[0] + (model.a0b - cop_margin) * Rq[1],
               (model.a0f - cop_margin) * Rq[1] - uq[0], uq]
         lbg += [fn_min, 0.0, 0.0, *(-u_max)]
         ubg += [np.inf, np.inf, np.inf, *u_max]
         g += [yq[i - 1] for i in unmodelled]
-        lbg += [clearance] * len(unmodelled)
+        lbg += [margins.clearance] * len(unmodelled)
         ubg += [np.inf] * len(unmodelled)
         g += [fq[1, i - 1] for i in touching]
         lbg += [fc_min] * len(touching)
         ubg += [np.inf] * len(touching)
     nlp = {"x": q, "f": cost, "g": ca.vertcat(*g)}
-    bounds = {"lbx": np.maximum(q_min, q_nominal - reach),
-              "ubx": np.minimum(q_max, q_nominal + reach), "lbg": np.array(lbg),
+    bounds = {"lbx": np.maximum(q_min, q_nominal - margins.reach),
+              "ubx": np.minimum(q_max, q_nominal + margins.reach), "lbg": np.array(lbg),
               "ubg": np.array(ubg)}
     res = solve(nlp, bounds, q_nominal,
                 SolverSettings(tol=1e-10, max_iter=500))
@@ -184,13 +178,13 @@ def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray,
     cp : ContactParams
         Contact law of the final stage.
     task : Task
-        Supplies ``active_contacts``, ``q_start_nominal``, ``q_goal_nominal`` (rad) and
-        ``bounds`` (q_min, q_max rad; u_max N m).
+        Supplies ``active_contacts``, ``q_start_nominal``, ``q_goal_nominal`` (rad),
+        ``bounds`` (q_min, q_max rad; u_max N m) and ``poses`` (the margins).
 
     Returns
     -------
     q_start, q_goal : ndarray (5,)
-        Equilibrium poses from :func:`equilibrium_pose` with its default margins, rad.
+        Equilibrium poses from :func:`equilibrium_pose` with the task's margins, rad.
 
     Raises
     ------
@@ -199,6 +193,8 @@ def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray,
     """
     b = task.bounds
     args = (np.asarray(b.q_min), np.asarray(b.q_max), np.asarray(b.u_max))
-    start = equilibrium_pose(model, [cp], task.active_contacts, task.q_start_nominal, *args)
-    goal = equilibrium_pose(model, [cp], task.active_contacts, task.q_goal_nominal, *args)
+    start = equilibrium_pose(model, [cp], task.active_contacts, task.q_start_nominal, *args,
+                             task.poses)
+    goal = equilibrium_pose(model, [cp], task.active_contacts, task.q_goal_nominal, *args,
+                            task.poses)
     return start, goal

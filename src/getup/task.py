@@ -51,6 +51,34 @@ class Bounds:
 
 
 @dataclass(frozen=True)
+class PoseMargins:
+    """Margins of the static equilibrium solve of ``getup poses`` (the ``[poses]`` table).
+
+    Attributes
+    ----------
+    fn_min : float
+        Least foot normal force fn0, N (70 N is about a tenth of the body's weight).
+    cop_margin : float
+        Least distance of the centre of pressure from heel and toe, m.
+    clearance : float
+        Least height of the unmodelled joints above the ground, m.
+    fc_min : float
+        Least normal force at each modelled joint that touches in the nominal pose, N.
+    reach : float
+        Largest change of any joint angle from the nominal pose, rad.
+    torque_weight : float
+        Weight of the holding torques (scaled by 100 N m) against |q - q_nominal|^2, -.
+    """
+
+    fn_min: float = spec(0.0, 1e5, unit="N", default=70.0)
+    cop_margin: float = spec(0.0, 1.0, unit="m", default=0.02)
+    clearance: float = spec(0.0, 1.0, unit="m", default=0.02)
+    fc_min: float = spec(0.0, 1e5, unit="N", default=30.0)
+    reach: float = spec(0.0, 3.2, unit="rad", strict_lo=True, default=0.2)
+    torque_weight: float = spec(0.0, 1e6, default=1e-2)
+
+
+@dataclass(frozen=True)
 class Task:
     """One planning task.
 
@@ -72,6 +100,8 @@ class Task:
         Half-width of the box around q_goal that q_N must reach, rad.
     weights : Weights
     bounds : Bounds
+    poses : PoseMargins
+        Margins of ``getup poses``; the defaults unless the file has a ``[poses]`` table.
     """
 
     name: str = spec()
@@ -86,6 +116,7 @@ class Task:
     goal_tol: float = spec(0.0, 1.0, unit="rad", strict_lo=True)
     weights: Weights = dataclasses.field()
     bounds: Bounds = dataclasses.field()
+    poses: PoseMargins = dataclasses.field(default_factory=PoseMargins)
 
     def validate(self, prefix: str = "") -> None:
         """Contacts are distinct; both poses lie inside the joint bounds."""

@@ -194,7 +194,8 @@ def override_keys() -> list[str]:
     for f in dataclasses.fields(Task):
         if f.name in subs:
             keys += [f"{f.name}.{g.name}" for g in dataclasses.fields(subs[f.name])]
-        elif f.name not in ("name", "description", "q_start_nominal", "q_goal_nominal"):
+        elif f.name not in ("name", "description", "q_start_nominal", "q_goal_nominal",
+                            "poses"):  # labels, and what only `getup poses` reads
             keys.append(f.name)
     return keys
 

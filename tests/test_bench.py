@@ -185,6 +185,7 @@ def test_a_cell_report_is_written_and_linked(tmp_path):
     (["--set", "nope=1"], "--set nope"),
     (["--repeat", "0"], "--repeat"),
     (["--jobs", "0"], "--jobs"),
+    (["--model", "no/such/model.toml"], "model.toml"),
 ])
 def test_bad_input_exits_2_before_any_solve(tmp_path, capsys, args, field):
     out = tmp_path / "bench"
@@ -225,3 +226,17 @@ def test_paper_exclusions_name_every_change_of_the_problem():
     assert paper_exclusions(["T1", "T4"], []) == []
     assert paper_exclusions(["T1", "mine/T1.toml"], ["N=20"]) == ["--set N=20",
                                                                 "task mine/T1.toml"]
+    assert paper_exclusions(["T1"], [], "/x/heavy.toml") == ["--model /x/heavy.toml"]
+
+
+def test_a_bench_model_goes_to_every_cell_and_leaves_the_paper_out():
+    from getup.bench import Cell, solve_command
+    from getup.bench_table import paper_problem
+    from getup.config import data_path
+
+    config = make_config("T1", "A:F+C:1S", out="unused", model=str(data_path("model.toml")))
+    assert Path(config.model).is_absolute()
+    cell = Cell(config.tasks[0], config.columns[0], 1, Path("unused"))
+    assert solve_command(cell, config.overrides, config.model)[-2:] == ["--model", config.model]
+    assert not paper_problem(config, config.tasks[0])
+    assert paper_problem(make_config("T1", "A:F+C:1S", out="unused"), config.tasks[0])

@@ -68,3 +68,33 @@ def test_every_command_module_registers():
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
     assert {"solve", "tasks", "check", "poses", "plot", "animate", "report"} <= set(sub.choices)
+
+
+def test_solve_with_a_model_of_ones_own(tmp_path, capsys):
+    from getup.config import data_path
+    from getup.runio import read_run
+
+    text = data_path("model.toml").read_text()
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text(text.replace("m = [6.32, 20.7, 36.8, 3.96, 3.26]",
+                                  "m = [6.64, 21.7, 38.6, 4.16, 3.42]"))
+    out = tmp_path / "run"
+    code = cli.main(["solve", "T1", "--set", "N=30", "--stages", "1S", "--model", str(heavy),
+                     "--out", str(out), "--quiet"])
+    assert code in (0, 1)
+    assert read_run(out).summary["model"]["m"] == [6.64, 21.7, 38.6, 4.16, 3.42]
+    heavy.write_text(text.replace("g = 9.81", "g = -9.81"))
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["solve", "T1", "--model", str(heavy), "--out", str(tmp_path / "bad")])
+    assert exit_.value.code == 2
+    assert "heavy.toml: g" in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()
+
+
+def test_poses_write_with_a_model_refuses_shipped_tasks(capsys):
+    from getup.config import data_path
+
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["poses", "T1", "--write", "--model", str(data_path("model.toml"))])
+    assert exit_.value.code == 2
+    assert "copy it to a .toml of yours" in capsys.readouterr().err

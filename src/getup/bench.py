@@ -28,6 +28,7 @@ from typing import Any
 
 from .bench_table import load_bench_data
 from .config import ConfigError
+from .params import load_model
 from .runio import RunFormatError, read_run
 from .strategy import CONTACTS, FORCES, load_plan, plan_names
 from .task import load_task, task_names
@@ -124,6 +125,8 @@ class BenchConfig:
         Runs of each cell.
     overrides : tuple of str
         ``--set KEY=VALUE`` for every solve.
+    model : str or None
+        ``--model`` TOML for every solve (None: the shipped model).
     timeout : float
         Wall-time limit of one cell's solve process, s.
     reports : bool
@@ -138,6 +141,7 @@ class BenchConfig:
     overrides: tuple[str, ...] = ()
     timeout: float = 900.0
     reports: bool = True
+    model: str | None = None
 
 
 def _split(text: str | None) -> list[str]:
@@ -154,7 +158,8 @@ def _unique(items: Sequence[Any], what: str) -> None:
 
 def make_config(tasks: str | None = None, strategies: str | None = None, *, out: str | Path,
                 jobs: int | None = None, repeat: int = 1, overrides: Sequence[str] = (),
-                timeout: float = 900.0, reports: bool = True) -> BenchConfig:
+                timeout: float = 900.0, reports: bool = True,
+                model: str | None = None) -> BenchConfig:
     """Validate the whole bench before anything runs.
 
     Parameters
@@ -165,7 +170,8 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     Raises
     ------
     ConfigError
-        Unknown task, bad strategy or stage plan, bad ``--set``, or bad numbers.
+        Unknown task, bad strategy or stage plan, bad ``--set``, a bad ``--model`` file,
+        or bad numbers.
     """
     if jobs is not None and jobs < 1:
         raise ConfigError(f"--jobs: must be at least 1, got {jobs}")
@@ -173,6 +179,9 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
         raise ConfigError(f"--repeat: must be at least 1, got {repeat}")
     if not timeout > 0:
         raise ConfigError(f"--timeout: must be positive, got {timeout:g}")
+    if model is not None:
+        load_model(model)  # a bad file fails here, before any cell runs
+        model = str(Path(model).resolve())  # the cells run in other folders
     task_args = _split(tasks) if tasks is not None else task_names()
     columns = [parse_column(c) for c in (_split(strategies) if strategies is not None
                                          else load_bench_data().columns)]
@@ -182,7 +191,7 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     _unique([r.name for r in refs], "--tasks")
     _unique([c.slug for c in columns], "--strategies")
     return BenchConfig(tuple(refs), tuple(columns), Path(out), jobs or os.cpu_count() or 1,
-                       repeat, tuple(overrides), float(timeout), reports)
+                       repeat, tuple(overrides), float(timeout), reports, model)
 
 
 @dataclass(frozen=True)
@@ -252,7 +261,7 @@ def cell_env() -> dict[str, str]:
     return {**os.environ, "OMP_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
 
 
-def solve_command(cell: Cell, overrides: Sequence[str]) -> list[str]:
+def solve_command(cell: Cell, overrides: Sequence[str], model: str | None = None) -> list[str]:
     """The ``getup solve`` command line of a cell."""
     c = cell.column
     cmd = [sys.executable, "-m", "getup.cli", "solve", cell.task.arg, "--forces", c.forces,
@@ -260,6 +269,8 @@ def solve_command(cell: Cell, overrides: Sequence[str]) -> list[str]:
            "--force", "--quiet"]
     for kv in overrides:
         cmd += ["--set", kv]
+    if model is not None:
+        cmd += ["--model", model]
     return cmd
 
 
@@ -315,7 +326,8 @@ def run_cell(cell: Cell, config: BenchConfig) -> Execution:
     cell.folder.parent.mkdir(parents=True, exist_ok=True)
     cell.log.write_text("")
     t0 = time.perf_counter()
-    code, _ = _run_logged(solve_command(cell, config.overrides), cell.log, config.timeout)
+    command = solve_command(cell, config.overrides, config.model)
+    code, _ = _run_logged(command, cell.log, config.timeout)
     process_s = time.perf_counter() - t0
     try:
         summary, problem = read_run(cell.folder).summary, ""

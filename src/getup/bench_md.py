@@ -157,7 +157,7 @@ def _changed(p: dict) -> str:
 
 def _not_the_papers(p: dict) -> str:
     """Why the paper's columns are empty when the bench changed the problem."""
-    reasons = paper_exclusions(p.get("tasks", []), p.get("overrides", []))
+    reasons = paper_exclusions(p.get("tasks", []), p.get("overrides", []), p.get("model"))
     if not reasons:
         return ""
     return (f"The paper's columns are empty: {', '.join(reasons)} changes the problem the "

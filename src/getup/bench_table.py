@@ -230,7 +230,7 @@ def provenance(config: BenchConfig, executions: Sequence[Execution],
             "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "command": shlex.join(["getup", *sys.argv[1:]]),
             "tasks": [t.arg for t in config.tasks], "strategies": [c.key for c in config.columns],
-            "repeat": config.repeat, "overrides": list(config.overrides),
+            "repeat": config.repeat, "overrides": list(config.overrides), "model": config.model,
             "timeout_s": config.timeout, "reports": config.reports,
             "git": git_start or end, "git_end": end}
 
@@ -279,21 +279,23 @@ def two_stage_reductions(cells: Sequence[dict]) -> list[dict[str, Any]]:
     return out
 
 
-def paper_exclusions(task_args: Sequence[str], overrides: Sequence[str]) -> list[str]:
+def paper_exclusions(task_args: Sequence[str], overrides: Sequence[str],
+                     model: str | None = None) -> list[str]:
     """Why cells of these tasks do not solve the paper's problem; [] when they do.
 
-    The paper's problem is a shipped task (T1-T4, named, not a .toml path) with no
-    ``--set`` override; another N or T, other weights or a user's task file make the
-    paper's numbers not comparable.
+    The paper's problem is a shipped task (T1-T4, named, not a .toml path) of the shipped
+    model with no ``--set`` override; another N or T, other weights, a user's task file or
+    another body make the paper's numbers not comparable.
     """
     shipped = task_names()
     return ([f"--set {o}" for o in overrides]
-            + [f"task {a}" for a in task_args if a not in shipped])
+            + [f"task {a}" for a in task_args if a not in shipped]
+            + ([f"--model {model}"] if model is not None else []))
 
 
 def paper_problem(config: BenchConfig, task: TaskRef) -> bool:
     """Whether a cell of ``task`` solves the paper's problem (:func:`paper_exclusions`)."""
-    return not paper_exclusions([task.arg], config.overrides)
+    return not paper_exclusions([task.arg], config.overrides, config.model)
 
 
 def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: float,

@@ -164,8 +164,9 @@ def _determinism(results: dict) -> TargetRow:
 def target_rows(results: dict) -> list[TargetRow]:
     """The issue's targets against ``results``; empty for a bench of another problem (with
     ``--set``, or without any of the paper's cells)."""
-    if results["provenance"].get("overrides") or all(c["paper"] is None
-                                                     for c in results["cells"]):
+    prov = results["provenance"]
+    if prov.get("overrides") or prov.get("model") or all(c["paper"] is None
+                                                         for c in results["cells"]):
         return []
     cells, data = results["cells"], load_bench_data()
     return [_paper_cells(cells, data), _two_stage_wall(cells, data),

@@ -44,7 +44,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     config = make_config(args.tasks, args.strategies, out=args.out, jobs=args.jobs,
                          repeat=args.repeat, overrides=args.set or [], timeout=args.timeout,
-                         reports=not args.no_reports)
+                         reports=not args.no_reports, model=args.model)
     n = len(config.tasks) * len(config.columns) * config.repeat
     console = Console(stderr=True)
     console.print(f"getup bench: {n} cells ({', '.join(t.name for t in config.tasks)} x "
@@ -98,4 +98,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="wall-time limit of one cell's solve, s (default 900)")
     p.add_argument("--no-reports", action="store_true",
                    help="do not write each cell's report.html")
+    p.add_argument("--model", metavar="TOML",
+                   help="body model of every cell (as getup solve --model; default the shipped "
+                        "Table I model); the paper's columns then stay empty")
     p.set_defaults(handler=cmd_bench)

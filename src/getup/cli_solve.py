@@ -12,6 +12,9 @@ from .runio import RunFormatError, read_run, write_run
 from .strategy import CONTACTS, FORCES, make_strategy, plan_names
 from .task import load_task, override_keys, task_names
 
+MODEL_HELP = ("body model: a TOML file with the fields of src/getup/data/model.toml (Table I, "
+              "h0, the sole, g); default that file")
+
 
 def _progress_printer(status):
     """A runner progress callback that shows IPOPT's latest iteration on a live status line."""
@@ -30,8 +33,10 @@ def _stage_line(index: int, s: dict) -> str:
 
 def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages: str = "2S",
               overrides: list[str] | None = None, out: str | None = None, force: bool = False,
-              quiet: bool = False) -> int:
+              quiet: bool = False, model_path: str | None = None) -> int:
     """Solve a task and write its run folder; returns the exit code (0, 1 or 130).
+
+    ``model_path`` is a model TOML of the user's (default: the shipped Table I model).
 
     Raises
     ------
@@ -43,6 +48,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     from .params import load_model
     from .runner import run_strategy
 
+    model = load_model(model_path)
     task = load_task(task_arg, overrides)
     strategy = make_strategy(forces, contacts, stages)
     folder = Path(out) if out else Path("runs") / (
@@ -53,7 +59,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
           f"N={task.N}, T={task.T:g} s", flush=True)
     with console.status("building the problem ...") as status:
-        outcome = run_strategy(task, strategy, load_model(),
+        outcome = run_strategy(task, strategy, model,
                                progress=_progress_printer(status),
                                on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
     summary = outcome.summary
@@ -73,7 +79,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if args.T is not None:
         overrides.append(f"T={args.T}")
     return run_solve(args.task, forces=args.forces, contacts=args.contacts, stages=args.stages,
-                     overrides=overrides, out=args.out, force=args.force, quiet=args.quiet)
+                     overrides=overrides, out=args.out, force=args.force, quiet=args.quiet,
+                     model_path=args.model)
 
 
 def cmd_tasks(args: argparse.Namespace) -> int:
@@ -114,7 +121,12 @@ def cmd_poses(args: argparse.Namespace) -> int:
     from .params import load_contact, load_model
     from .task import task_path, write_poses
 
-    model, cp = load_model(), load_contact("nominal")
+    model, cp = load_model(args.model), load_contact("nominal")
+    shipped = [t for t in args.tasks or task_names() if t in task_names()]
+    if args.write and args.model and shipped:
+        raise UsageError(f"--write with --model would rewrite the shipped task {shipped[0]} "
+                         f"with another body's poses: copy it to a .toml of yours and give its "
+                         f"path")
     writes = []
     for name in args.tasks or task_names():
         task = load_task(name)
@@ -157,6 +169,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", help="run folder (default runs/TASK-FORCES-CONTACTS-STAGES)")
     p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
     p.add_argument("--quiet", action="store_true", help="no live progress")
+    p.add_argument("--model", metavar="TOML", help=MODEL_HELP)
     p.set_defaults(handler=cmd_solve)
 
     p = sub.add_parser("tasks", help="list the shipped tasks and stage plans")
@@ -170,4 +183,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("tasks", nargs="*",
                    help="task names or paths to task .toml files (default all shipped tasks)")
     p.add_argument("--write", action="store_true", help="write the poses into the task files")
+    p.add_argument("--model", metavar="TOML", help=MODEL_HELP)
     p.set_defaults(handler=cmd_poses)

@@ -11,13 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
+from getup.params import load_model
 from getup.runio import write_run
 
-A = np.array([0.473, 0.422, 0.532, 0.282, 0.355])
-C = [0.208, 0.173, 0.179, 0.119, 0.174]
-M = [6.32, 20.7, 36.8, 3.96, 3.26]
-INERTIA = [0.0855, 0.399, 1.92, 0.0227, 0.0434]
-H0, A0F, A0B, G = 0.08, 0.2, 0.058, 9.81
+_MODEL = load_model()  # the shipped Table I body
+A = np.array(_MODEL.a)
+C, M, INERTIA = list(_MODEL.c), list(_MODEL.m), list(_MODEL.I)
+H0, A0F, A0B, G = _MODEL.h0, _MODEL.a0f, _MODEL.a0b, _MODEL.g
 Q_START = np.array([0.5, 2.4, -2.3, -1.2, 0.4])
 Q_GOAL = np.array([np.pi / 2, 0.0, 0.0, -np.pi, 0.0])
 

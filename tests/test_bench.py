@@ -229,13 +229,15 @@ def test_paper_exclusions_name_every_change_of_the_problem():
     assert paper_exclusions(["T1"], [], "/x/heavy.toml") == ["--model /x/heavy.toml"]
 
 
-def test_a_bench_model_goes_to_every_cell_and_leaves_the_paper_out():
+def test_a_bench_model_goes_to_every_cell_and_leaves_the_paper_out(tmp_path, monkeypatch):
     from getup.bench import Cell, solve_command
     from getup.bench_table import paper_problem
     from getup.config import data_path
 
-    config = make_config("T1", "A:F+C:1S", out="unused", model=str(data_path("model.toml")))
-    assert Path(config.model).is_absolute()
+    (tmp_path / "body.toml").write_text(data_path("model.toml").read_text())
+    monkeypatch.chdir(tmp_path)
+    config = make_config("T1", "A:F+C:1S", out="unused", model="body.toml")
+    assert config.model == str(tmp_path.resolve() / "body.toml")
     cell = Cell(config.tasks[0], config.columns[0], 1, Path("unused"))
     assert solve_command(cell, config.overrides, config.model)[-2:] == ["--model", config.model]
     assert not paper_problem(config, config.tasks[0])

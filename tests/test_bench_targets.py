@@ -6,6 +6,7 @@ import copy
 
 import pytest
 
+from getup.bench_table import two_stage_reductions
 from getup.bench_targets import target_rows, targets_markdown
 
 PAPER_COLUMNS = ("E:F:1S", "A:F:1S", "A:F+C:1S", "A:F+C:2S")
@@ -73,10 +74,19 @@ def test_a_crashed_or_timed_out_cell_is_a_failed_target_not_a_crash():
     assert [verdicts[i] for i in (0, 1, 2, 6)] == ["not met"] * 4
     text = targets_markdown(results)
     assert "T1 — (30)" in text and "T1: no A:F+C:2S solution to compare with" in text
+    results["two_stage_reductions"] = two_stage_reductions(results["cells"])
+    assert _verdicts(results)[3] == "not met"  # no 2S time on T1: the reduction is short
+    assert "T1 — (" in targets_markdown(results)
     results = copy.deepcopy(_results())
     results["cells"][4].update(crashed)  # our column's T1 cell
     assert _verdicts(results)[6] == "not met"
     assert "T1 timeout" in targets_markdown(results)
+
+
+def test_our_column_without_any_2s_cell_is_not_judged():
+    results = copy.deepcopy(_results())
+    results["cells"] = [c for c in results["cells"] if c["column"] != "A:F+C:2S"]
+    assert _verdicts(results)[-1] == "not judged"
 
 
 def test_the_table_wall_is_judged_only_on_a_comparable_bench():
@@ -117,6 +127,9 @@ def test_the_targets_are_data_and_a_bad_value_is_named(tmp_path):
     bad = tmp_path / "bench.toml"
     bad.write_text(text.replace("two_stage_wall_s = 3.0", "two_stage_wall_s = -3.0"))
     with pytest.raises(ConfigError, match=r"bench.toml: targets.two_stage_wall_s"):
+        load_bench_data(bad)
+    bad.write_text(text.replace('two_stage = "A:F+C:2S"', 'two_stage = "A:F+C:2s"'))
+    with pytest.raises(ConfigError, match=r"targets.two_stage: 'A:F\+C:2s' is not a column"):
         load_bench_data(bad)
     bad.write_text(text.replace("[targets]", "[not_targets]"))
     with pytest.raises(ConfigError, match=r"targets: missing table"):

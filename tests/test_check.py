@@ -37,6 +37,16 @@ def test_rate_and_torque_bounds_are_checked(solve_small):
     assert not _verdicts(tight_u)["torque bounds"]
     tight_qd = _with_summary(run, **{"bounds.qd_max": 0.9 * qd_peak})
     assert not _verdicts(tight_qd)["rate bounds"]
+    # IPOPT's bound relaxation (1e-8 of a scaled bound) is not a violation; 1e-3 N m is.
+    assert _verdicts(_with_summary(run, **{"bounds.u_max": list(u_peak - 4e-6)}))["torque bounds"]
+    assert not _verdicts(_with_summary(run, **{"bounds.u_max": list(u_peak - 1e-3)}))[
+        "torque bounds"]
+    # Interval 0's fixed holding torques are reported on their own row.
+    u_max = np.asarray(run.summary["bounds"]["u_max"])
+    traj = {k: v.copy() for k, v in run.traj.items()}
+    traj["u"][0, 0] = u_max[0] + 1.0
+    verdicts = _verdicts(dataclasses.replace(run, traj=traj))
+    assert not verdicts["start torques"] and verdicts["torque bounds"]
 
 
 @pytest.mark.parametrize("key, value, message", [

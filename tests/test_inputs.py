@@ -91,10 +91,12 @@ def test_solve_with_a_model_of_ones_own(tmp_path, capsys):
     assert not (tmp_path / "bad").exists()
 
 
-def test_poses_write_with_a_model_refuses_shipped_tasks(capsys):
+@pytest.mark.parametrize("given", ["T1", "path"])
+def test_poses_write_with_a_model_refuses_shipped_tasks(capsys, given):
     from getup.config import data_path
 
+    task = "T1" if given == "T1" else str(data_path("tasks/T1.toml"))
     with pytest.raises(SystemExit) as exit_:
-        cli.main(["poses", "T1", "--write", "--model", str(data_path("model.toml"))])
+        cli.main(["poses", task, "--write", "--model", str(data_path("model.toml"))])
     assert exit_.value.code == 2
     assert "copy it to a .toml of yours" in capsys.readouterr().err

@@ -43,6 +43,14 @@ def test_prone_pose_rests_on_knee_elbow_and_hand():
     assert P_x_knee > MODEL.a0f  # body ahead of the toes
 
 
+def test_default_pose_margins_are_the_documented_ones():
+    from getup.task import PoseMargins
+
+    assert PoseMargins() == PoseMargins(fn_min=70.0, cop_margin=0.02, clearance=0.02,
+                                        fc_min=30.0, reach=0.2, torque_weight=1e-2)
+    assert load_task("T1").poses == PoseMargins()
+
+
 def test_pose_margins_are_task_data(tmp_path):
     from getup.config import ConfigError, data_path
 

@@ -88,6 +88,11 @@ def test_stage_ipopt_options_are_data_and_take_effect(tmp_path):
     ("no_such_option = 1", r"stages\[0\].ipopt.no_such_option: No such IPOPT option"),
     ("tol = 1e-3", r"stages\[0\].ipopt.tol: set by getup \(use the stage's tol\)"),
     ("mu_init = [1, 2]", r"stages\[0\].ipopt.mu_init: expected a string or a number"),
+    ("max_soc = 1e20", r"stages\[0\].ipopt.max_soc: IPOPT would use 0, not 1e\+20"),
+    ("acceptable_iter = 15.5", r"acceptable_iter: IPOPT would use 15, not 15.5"),
+    ("mu_init = nan", r"mu_init: nan is not a finite number"),
+    ('mu_init = "1e-3"', r"mu_init: type mismatch: IPOPT expects another type than a string"),
+    ('output_file = "ipopt.out"', r"output_file: set by getup"),
 ])
 def test_a_bad_ipopt_option_is_refused_by_name_before_any_solve(tmp_path, table, message):
     path = tmp_path / "bad.toml"

@@ -107,6 +107,11 @@ def load_bench_data(path: str | Path | None = None) -> BenchData:
     if "targets" not in table:
         raise ConfigError(f"{path.name}: targets: missing table")
     targets = build(Targets, table["targets"], prefix=f"{path.name}: targets.")
+    keys = sorted({key for _, key in paper})
+    for name in ("one_stage", "two_stage"):
+        if getattr(targets, name) not in keys:
+            raise ConfigError(f"{path.name}: targets.{name}: {getattr(targets, name)!r} is not "
+                              f"a column of the paper's table ({', '.join(keys)})")
     return BenchData(tuple(columns), paper, dict(table.get("paper_setup", {})), targets)
 
 
@@ -235,8 +240,9 @@ def provenance(config: BenchConfig, executions: Sequence[Execution],
             "git": git_start or end, "git_end": end}
 
 
-def graph_nodes() -> dict[str, int]:
-    """Expression-graph nodes of one interval's dynamics (CasADi SX ``n_nodes``).
+def graph_nodes(model_path: str | None = None) -> dict[str, int]:
+    """Expression-graph nodes of one interval's dynamics (CasADi SX ``n_nodes``), for the
+    body of ``model_path`` (default the shipped one).
 
     ``defect_full`` / ``defect_static``: the midpoint defect (6) with the full dynamics and
     with the pseudo-static model (8); ``terms_compressed`` / ``terms_reference``: B, C, G in
@@ -246,7 +252,7 @@ def graph_nodes() -> dict[str, int]:
     from .params import load_model
     from .transcription import defect_function
 
-    model = load_model()
+    model = load_model(model_path)
     return {"defect_full": defect_function(model, dynamic=True).n_nodes(),
             "defect_static": defect_function(model, dynamic=False).n_nodes(),
             "terms_compressed": terms_function(model, "compressed").n_nodes(),
@@ -315,4 +321,5 @@ def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: 
     return {"format": BENCH_FORMAT, "cells": cells, "wall_s": wall_s, "jobs": config.jobs,
             "provenance": provenance(config, executions, git_start), "repeat": config.repeat,
             "interrupted": interrupted, "paper_setup": dict(data.setup),
-            "graph_nodes": graph_nodes(), "two_stage_reductions": two_stage_reductions(cells)}
+            "graph_nodes": graph_nodes(config.model),
+            "two_stage_reductions": two_stage_reductions(cells)}

@@ -85,7 +85,11 @@ def _reduction(results: dict, data: BenchData) -> TargetRow:
     parts, short = [], []
     for r in rows:
         ours, paper = r["reduction"], r["paper_reduction"]
-        if ours is None or paper is None:
+        if paper is None:  # not the paper's problem
+            continue
+        if ours is None:  # a cell crashed or timed out: no time to compare
+            parts.append(f"{r['task']} — ({100 * paper:.0f} %)")
+            short.append(r["task"])
             continue
         parts.append(f"{r['task']} {100 * ours:.0f} % ({100 * paper:.0f} %)")
         if not r["both_solved"] or ours < paper:
@@ -128,25 +132,29 @@ def _own_columns(cells: Sequence[dict], data: BenchData) -> list[TargetRow]:
     own = dict.fromkeys(c["column"] for c in cells if c["column"] not in papers)
     rows = []
     for own_column in own:
-        parts, ok = [], bool(two)
+        parts, failed, missing = [], False, False
         for c in (c for c in cells if c["column"] == own_column):
             ref = two.get(c["task"])
-            if ref is None or not ref["success"]:
+            if ref is None:  # no 2S cell of this task in the bench: nothing to compare
+                missing = True
+                continue
+            if not ref["success"]:
                 parts.append(f"{c['task']}: no {column} solution to compare with")
-                ok = False
+                failed = True
                 continue
             ours, theirs = total_wall(c), total_wall(ref)
             if not (c["success"] and c["objective"] and ours is not None):
                 parts.append(f"{c['task']} {c['status']}")  # crashed, timed out or failed
-                ok = False
+                failed = True
                 continue
             rel = c["objective"][-1] / ref["objective"][-1] - 1.0
             parts.append(f"{c['task']} {ours:.2f} s ({theirs:.2f} s), objective {100 * rel:+.1f} %")
-            ok = ok and bool(c["check_passed"] and ours < theirs and rel <= slack)
+            failed = failed or not (c["check_passed"] and ours < theirs and rel <= slack)
+        ok = False if failed else (None if missing or not parts else True)
         rows.append(TargetRow(f"ours, {own_column}: faster than {column} on every task (2S "
                               f"in brackets), passing the check, objective at most "
                               f"{100 * slack:g} % above 2S's", "; ".join(parts),
-                              _verdict(ok if parts else None)))
+                              _verdict(ok)))
     return rows
 
 

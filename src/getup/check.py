@@ -17,6 +17,7 @@ from .config import ConfigError, build
 from .contact import normal_force, tangential_force
 from .dynamics import reference_terms
 from .kinematics import com_positions, contact_jacobians, joint_positions
+from .ocp import QD_SCALE, U_SCALE
 from .params import NLINK, ContactParams, ModelParams
 from .runio import Run
 
@@ -33,9 +34,14 @@ TOL = {
     "rest at start and end": 1e-9,      # rad/s
     "goal box": 1e-6,                   # rad, beyond goal_tol
     "joint bounds": 1e-6,               # rad
-    "rate bounds": 1e-6,                # rad/s, beyond qd_max
-    "torque bounds": 1e-4,              # N m, beyond u_max (IPOPT relaxes bounds by 1e-8)
+    "rate bounds": 1e-6,                # rad/s beyond qd_max, times max(1, qd_max / 2 rad/s)
+    "torque bounds": 1e-5,              # N m beyond u_max, times max(1, u_max / 100 N m)
+    "start torques": 1e-6,              # N m beyond u_max of the fixed interval-0 torques
 }
+"""Worst allowed value of each check. IPOPT relaxes a bound by 1e-8 max(1, |bound|) in the
+scaled variables (rates in units of 2 rad/s, torques of 100 N m, see :mod:`getup.ocp`), so
+the two bound rows scale with the bound (:func:`_bound_tolerances`), 50 and 10 times above
+that relaxation."""
 
 
 @dataclass(frozen=True)
@@ -133,7 +139,20 @@ def check_run(run: Run) -> list[CheckResult]:
     if "qd_max" in b:  # nodes 0, N-1 and N are fixed at rest; the others are bounded
         results.append(("rate bounds", max(np.abs(qd).max() - float(b["qd_max"]), 0.0),
                         "rad/s"))
-    if "u_max" in b:
-        results.append(("torque bounds",
-                        max((np.abs(u) - np.asarray(b["u_max"])).max(), 0.0), "N m"))
-    return [CheckResult(name, float(worst), TOL[name], unit) for name, worst, unit in results]
+    if "u_max" in b:  # interval 0 holds the start pose with fixed torques, not variables
+        over = np.abs(u) - np.asarray(b["u_max"])
+        results.append(("torque bounds", max(over[1:].max(initial=0.0), 0.0), "N m"))
+        results.append(("start torques", max(over[0].max(), 0.0), "N m"))
+    tols = {**TOL, **_bound_tolerances(b)}
+    return [CheckResult(name, float(worst), tols[name], unit) for name, worst, unit in results]
+
+
+def _bound_tolerances(bounds: dict) -> dict[str, float]:
+    """The rate and torque rows' tolerances for these bounds (see :data:`TOL`)."""
+    out = {}
+    if "qd_max" in bounds:
+        out["rate bounds"] = TOL["rate bounds"] * max(1.0, float(bounds["qd_max"]) / QD_SCALE)
+    if "u_max" in bounds:
+        out["torque bounds"] = TOL["torque bounds"] * max(
+            1.0, float(np.max(bounds["u_max"])) / U_SCALE)
+    return out

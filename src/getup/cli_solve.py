@@ -122,7 +122,9 @@ def cmd_poses(args: argparse.Namespace) -> int:
     from .task import task_path, write_poses
 
     model, cp = load_model(args.model), load_contact("nominal")
-    shipped = [t for t in args.tasks or task_names() if t in task_names()]
+    tasks_dir = data_path("tasks").resolve()
+    shipped = [t for t in args.tasks or task_names()
+               if task_path(t).resolve().parent == tasks_dir]
     if args.write and args.model and shipped:
         raise UsageError(f"--write with --model would rewrite the shipped task {shipped[0]} "
                          f"with another body's poses: copy it to a .toml of yours and give its "

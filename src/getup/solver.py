@@ -11,6 +11,7 @@ a ``progress`` callback; Ctrl-C asks IPOPT to stop at the end of the current ite
 from __future__ import annotations
 
 import functools
+import math
 import os
 import re
 import signal
@@ -252,8 +253,15 @@ RESERVED_OPTIONS = {
     "linear_solver": "getup runs MUMPS and records it", "print_level": "getup reads the log",
     "sb": "getup reads the log", "hessian_approximation": "use the stage's hessian",
     "max_iter": "use the stage's max_iter", "tol": "use the stage's tol",
+    "output_file": "getup keeps each stage's log in the run folder",
+    "file_print_level": "getup keeps each stage's log in the run folder",
+    "print_user_options": "getup reads the log",
 }
-"""IPOPT options a stage plan may not set, and why (getup sets them itself)."""
+"""IPOPT options a stage plan may not set, and why (getup sets them itself). A plan's value
+of the other options getup sets (``acceptable_tol``, ``acceptable_iter``, and the warm-start
+options of a primal-dual stage, see :meth:`SolverSettings.ipopt_options`) wins over getup's."""
+
+_USER_OPTION = re.compile(r"^\s*(\S+) = (\S+)\s+(yes|no)\s*$")
 
 
 def _option_complaint(lines: list[str]) -> str:
@@ -272,27 +280,58 @@ def _option_complaint(lines: list[str]) -> str:
     return first
 
 
-def check_ipopt_options(options: Mapping[str, Any]) -> str | None:
-    """Why IPOPT would refuse ``options`` (one line), or None if it accepts them all.
+def _same_value(given: Any, echoed: str) -> bool:
+    """Whether IPOPT's echo of an option is the value given (numbers to 1e-6 relative)."""
+    if isinstance(given, str):
+        return given.lower() == echoed.lower()
+    try:
+        used = float(echoed)
+    except ValueError:
+        return False
+    return abs(used - given) <= 1e-6 * max(abs(given), 1e-300)
 
-    Builds and runs a one-variable problem with the options (no iteration), so that option
-    names, types and ranges are checked by IPOPT itself before any real solve.
-    """
-    for name in options:
-        if name in RESERVED_OPTIONS:
-            return f"set by getup ({RESERVED_OPTIONS[name]})"
+
+def _try_options(options: Mapping[str, Any]) -> tuple[str | None, list[str]]:
+    """Run IPOPT on a one-variable problem with ``options``; (complaint or None, its log)."""
     x = ca.SX.sym("x")
     opts = {"print_time": False, "error_on_fail": False,
-            "ipopt": {**options, "print_level": 0, "sb": "yes", "max_iter": 0}}
+            "ipopt": {**options, "print_level": 3, "sb": "yes", "max_iter": 0,
+                      "print_user_options": "yes"}}
     lines: list[str] = []
     try:
         with _captured_stdout(lines, None):
             solver = ca.nlpsol("check", "ipopt", {"x": x, "f": x**2}, opts)
             solver(x0=1.0)
     except RuntimeError as exc:
-        return _option_complaint(lines) or str(exc).strip().splitlines()[-1].split(": ", 1)[-1]
+        last = str(exc).strip().splitlines()[-1].split(": ", 1)[-1]
+        if last == "type mismatch":
+            kind = "a string" if all(isinstance(v, str) for v in options.values()) else "a number"
+            last = f"type mismatch: IPOPT expects another type than {kind} here"
+        return _option_complaint(lines) or last, lines
     status = str(solver.stats().get("return_status", ""))
-    return None if status != "Invalid_Option" else "IPOPT reports an invalid option"
+    return ("IPOPT reports an invalid option" if status == "Invalid_Option" else None), lines
+
+
+def check_ipopt_options(options: Mapping[str, Any]) -> str | None:
+    """Why IPOPT would refuse ``options`` (one line), or None if it takes them as given.
+
+    Builds and runs a one-variable problem with the options (no iteration), so that option
+    names, types and ranges are checked by IPOPT itself before any real solve; a value IPOPT
+    would change (a fraction for an integer option, a number beyond its type) is refused too.
+    """
+    for name, value in options.items():
+        if name in RESERVED_OPTIONS:
+            return f"set by getup ({RESERVED_OPTIONS[name]})"
+        if isinstance(value, float) and not math.isfinite(value):
+            return f"{value!r} is not a finite number"
+    complaint, lines = _try_options(options)
+    if complaint:
+        return complaint
+    echoed = {m.group(1): m.group(2) for m in map(_USER_OPTION.match, lines) if m}
+    for name, value in options.items():
+        if name in echoed and not _same_value(value, echoed[name]):
+            return f"IPOPT would use {echoed[name]}, not {value!r}"
+    return None
 
 
 @functools.cache

@@ -11,18 +11,9 @@ import time
 import numpy as np
 import pytest
 
-from getup.cli import main
+from cli_helpers import run_cli
 from getup.runio import read_run
 from getup.solver import SolverSettings, solve
-
-
-def run_cli(args, capsys):
-    try:
-        code = main(args)
-    except SystemExit as exc:
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 @pytest.mark.parametrize(

@@ -2,18 +2,10 @@
 
 import pytest
 
+from cli_helpers import run_cli
 from getup import cli
 from getup.config import ConfigError
 from getup.task import apply_overrides, load_task, override_keys
-
-
-def run_cli(args, capsys):
-    try:
-        code = cli.main(args)
-    except SystemExit as exc:
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 @pytest.mark.parametrize(

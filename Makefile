@@ -41,7 +41,7 @@ run: $(STAMP)
 ## test: install the test extras and run the fast suite, then ruff
 test: $(TSTAMP)
 	$(BIN)/python -m pytest -q
-	$(BIN)/ruff check src tests
+	$(BIN)/ruff check src tests examples
 
 ## bench: reproduce Table II (its 16 cells and our column, 20 cells) and write bench/table.md
 bench: $(STAMP)
@@ -56,7 +56,7 @@ grid: $(STAMP)
 	done
 
 lint: $(TSTAMP)
-	$(BIN)/ruff check src tests
+	$(BIN)/ruff check src tests examples
 
 clean:
 	rm -rf $(VENV) runs bench bench-grid .pytest_cache

@@ -264,10 +264,11 @@ def total_wall(cell: dict) -> float | None:
     return cell["total_wall_s"]["median"]
 
 
-def two_stage_reductions(cells: Sequence[dict]) -> list[dict[str, Any]]:
+def two_stage_reductions(cells: Sequence[dict],
+                         targets: Targets | None = None) -> list[dict[str, Any]]:
     """Per task with both target columns (bench.toml's ``[targets]``, A:F+C:1S and A:F+C:2S):
     1 - t(2S) / t(1S), ours and the paper's."""
-    targets = load_bench_data().targets
+    targets = targets or load_bench_data().targets
     by = {(c["task"], c["column"]): c for c in cells}
     out = []
     for task in dict.fromkeys(c["task"] for c in cells):
@@ -322,4 +323,4 @@ def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: 
             "provenance": provenance(config, executions, git_start), "repeat": config.repeat,
             "interrupted": interrupted, "paper_setup": dict(data.setup),
             "graph_nodes": graph_nodes(config.model),
-            "two_stage_reductions": two_stage_reductions(cells)}
+            "two_stage_reductions": two_stage_reductions(cells, data.targets)}

@@ -122,16 +122,16 @@ def cmd_poses(args: argparse.Namespace) -> int:
     from .task import task_path, write_poses
 
     model, cp = load_model(args.model), load_contact("nominal")
+    paths = {name: task_path(name) for name in args.tasks or task_names()}
     tasks_dir = data_path("tasks").resolve()
-    shipped = [t for t in args.tasks or task_names()
-               if task_path(t).resolve().parent == tasks_dir]
+    shipped = [name for name, path in paths.items() if path.resolve().parent == tasks_dir]
     if args.write and args.model and shipped:
         raise UsageError(f"--write with --model would rewrite the shipped task {shipped[0]} "
                          f"with another body's poses: copy it to a .toml of yours and give its "
                          f"path")
     writes = []
-    for name in args.tasks or task_names():
-        task = load_task(name)
+    for name, path in paths.items():
+        task = load_task(path)
         try:
             start, goal = task_poses(model, cp, task)
         except RuntimeError as exc:
@@ -141,7 +141,7 @@ def cmd_poses(args: argparse.Namespace) -> int:
             b = balance(model, cp, task.active_contacts, q)
             print(f"{name} {label:5s} q = {np.array2string(q, precision=4)}  fn0 = {b.fn0:6.1f} N"
                   f"  cop = {b.cop:+.3f} m")
-        writes.append((task_path(name), start, goal))
+        writes.append((path, start, goal))
     if args.write:
         for path, start, goal in writes:
             write_poses(path, start, goal)

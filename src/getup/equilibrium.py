@@ -130,7 +130,6 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     RuntimeError
         If IPOPT finds no such pose.
     """
-    fn_min, cop_margin, fc_min = margins.fn_min, margins.cop_margin, margins.fc_min
     q = ca.MX.sym("q", NLINK)
     qs = ca.SX.sym("q", NLINK)
     q_nominal = np.asarray(q_nominal, dtype=float)
@@ -142,15 +141,15 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     for cp in contacts:
         uq, Rq, fq, yq = ca.Function("b", [qs], list(_balance_exprs(model, cp, modelled, qs)))(q)
         cost = cost + margins.torque_weight * ca.sumsqr(uq / 100.0)
-        g += [Rq[1], uq[0] + (model.a0b - cop_margin) * Rq[1],
-              (model.a0f - cop_margin) * Rq[1] - uq[0], uq]
-        lbg += [fn_min, 0.0, 0.0, *(-u_max)]
+        g += [Rq[1], uq[0] + (model.a0b - margins.cop_margin) * Rq[1],
+              (model.a0f - margins.cop_margin) * Rq[1] - uq[0], uq]
+        lbg += [margins.fn_min, 0.0, 0.0, *(-u_max)]
         ubg += [np.inf, np.inf, np.inf, *u_max]
         g += [yq[i - 1] for i in unmodelled]
         lbg += [margins.clearance] * len(unmodelled)
         ubg += [np.inf] * len(unmodelled)
         g += [fq[1, i - 1] for i in touching]
-        lbg += [fc_min] * len(touching)
+        lbg += [margins.fc_min] * len(touching)
         ubg += [np.inf] * len(touching)
     nlp = {"x": q, "f": cost, "g": ca.vertcat(*g)}
     bounds = {"lbx": np.maximum(q_min, q_nominal - margins.reach),

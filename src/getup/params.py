@@ -12,11 +12,11 @@ from pathlib import Path
 from .config import ConfigError, build, data_path, read_toml, spec
 
 NLINK = 5
+"""Number of links / joints / contact points of the humanoid."""
 JOINT_NAMES = ("ankle", "knee", "hip", "shoulder", "elbow")
 """Name of joint j = 1..5 (index j - 1); q_j and u_j belong to it."""
 CONTACT_NAMES = ("knee", "hip", "shoulder", "elbow", "hand")
 """Name of contact point i = 1..5 (index i - 1), the joint position O_i."""
-"""Number of links / joints / contact points of the humanoid."""
 
 
 @dataclass(frozen=True)
@@ -86,14 +86,18 @@ def load_model(path: str | Path | None = None) -> ModelParams:
     return build(ModelParams, read_toml(path), prefix=f"{path.name}: ")
 
 
+def _contact_file(path: str | Path | None) -> Path:
+    return data_path("contact.toml") if path is None else Path(path)
+
+
 def contact_set_names(path: str | Path | None = None) -> list[str]:
     """Names of the contact parameter sets in ``path`` (default: the shipped contact.toml)."""
-    return list(read_toml(data_path("contact.toml") if path is None else Path(path)))
+    return list(read_toml(_contact_file(path)))
 
 
 def load_contact(name: str = "nominal", path: str | Path | None = None) -> ContactParams:
     """Load the contact parameter set ``name`` (``nominal`` or ``relaxed``) from ``path``."""
-    path = data_path("contact.toml") if path is None else Path(path)
+    path = _contact_file(path)
     table = read_toml(path)
     if name not in table:
         raise ConfigError(f"{path.name}: no contact set {name!r} (have: {', '.join(table)})")

@@ -17,9 +17,6 @@ import casadi as ca
 from .kinematics import absolute_angles, contact_jacobians, contact_velocities, joint_positions
 from .params import NLINK, ContactParams, ModelParams
 
-CONTACT_NAMES = ("knee", "hip", "shoulder", "elbow", "hand")
-"""Contact point i (1-based) is joint O_i."""
-
 
 def softplus(z: ca.SX) -> ca.SX:
     """log(1 + exp(z)) without overflow for large |z| (each branch only sees exp(-|z|))."""

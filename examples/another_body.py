@@ -44,7 +44,9 @@ def main(task_name: str = "T3", N: int = 40, out: str = "runs/example-heavy") ->
     folder.parent.mkdir(parents=True, exist_ok=True)
     model = load_model(scaled_model(folder.with_suffix(".model.toml")))
     task_file = folder.with_suffix(".task.toml")
-    task_file.write_text(data_path("tasks", f"{task_name}.toml").read_text())
+    shipped = data_path("tasks", f"{task_name}.toml").read_text()
+    task_file.write_text(re.sub(r'^name = ".*"', f'name = "{task_name}-heavy"', shipped,
+                                count=1, flags=re.M))  # a task of its own needs its own name
     start, goal = task_poses(model, load_contact("nominal"), load_task(str(task_file)))
     write_poses(task_file, start, goal)
     print(f"body {sum(model.m):.2f} kg; new start pose {start.round(4)}")

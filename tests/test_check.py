@@ -58,3 +58,15 @@ def test_a_tampered_summary_names_the_field(solve_small, key, value, message):
     run = read_run(solve_small("T1", "A", "F+C", "2S", N=30)[1])
     with pytest.raises(ConfigError, match=message):
         check_run(_with_summary(run, **{key: value}))
+
+
+def test_a_multi_stage_run_without_its_warm_start_fails_the_check(tmp_path):
+    from viz_fixtures import make_run
+
+    rows = {r.name: r for r in check_run(read_run(make_run(tmp_path / "a", warm=False)))}
+    assert not rows["warm start file"].ok
+    rows = {r.name: r for r in check_run(read_run(make_run(tmp_path / "b")))}
+    assert rows["warm start file"].ok
+    one = {r.name for r in check_run(read_run(make_run(tmp_path / "c", warm=False,
+                                                       stages="1S")))}
+    assert "warm start file" not in one

@@ -224,7 +224,7 @@ def test_poses_write_goes_to_the_task_file_given(tmp_path, capsys):
     shipped = data_path("tasks", "T3.toml")
     before = shipped.read_bytes()
     mine = tmp_path / "mine.toml"
-    text = shipped.read_text()
+    text = shipped.read_text().replace('name = "T3"', 'name = "mine"')
     nominal = next(ln for ln in text.splitlines() if ln.startswith("q_start_nominal = "))
     line = next(ln for ln in text.splitlines() if ln.startswith("q_start = "))
     mine.write_text(text.replace(line, nominal.replace("q_start_nominal", "q_start")))

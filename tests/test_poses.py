@@ -54,7 +54,7 @@ def test_default_pose_margins_are_the_documented_ones():
 def test_pose_margins_are_task_data(tmp_path):
     from getup.config import ConfigError, data_path
 
-    text = data_path("tasks/T3.toml").read_text()
+    text = data_path("tasks/T3.toml").read_text().replace('name = "T3"', 'name = "T3-firm"')
     mine = tmp_path / "T3-firm.toml"
     mine.write_text(text + "\n[poses]\nfn_min = 150.0\ncop_margin = 0.04\n")
     task = load_task(str(mine))
@@ -66,3 +66,19 @@ def test_pose_margins_are_task_data(tmp_path):
     mine.write_text(text + "\n[poses]\nfn_min = -1.0\n")
     with pytest.raises(ConfigError, match=r"poses\.fn_min: -1 is outside the allowed range"):
         load_task(str(mine))
+
+
+def test_unbalanced_says_why_a_pose_does_not_hold_a_body():
+    import dataclasses
+
+    from getup.equilibrium import unbalanced
+
+    task = load_task("T3")
+    mods = tuple(task.active_contacts)
+    assert unbalanced(MODEL, NOMINAL, mods, task.q_start, task.bounds.u_max) is None
+    heavy = dataclasses.replace(MODEL, m=tuple(1.05 * m for m in MODEL.m),
+                                I=tuple(1.05 * i for i in MODEL.I))
+    why = unbalanced(heavy, NOMINAL, mods, task.q_start, task.bounds.u_max)
+    assert why is not None and "centre of pressure" in why
+    weak = np.full(5, 1.0)  # 1 N m holds nothing
+    assert "needs" in unbalanced(MODEL, NOMINAL, mods, task.q_start, weak)

@@ -99,3 +99,11 @@ def test_a_bad_ipopt_option_is_refused_by_name_before_any_solve(tmp_path, table,
     path.write_text(IPOPT_PLAN.replace("mu_init = 0.01\nmax_soc = 2", table))
     with pytest.raises(ConfigError, match=message):
         load_plan(path)
+
+
+def test_a_plan_needs_no_description(tmp_path):
+    path = tmp_path / "plain.toml"
+    path.write_text('name = "plain"\n\n[[stages]]\nname = "only"\nmodel = "dynamic"\n'
+                    'contact = "nominal"\n')
+    plan = load_plan(path)
+    assert plan.description == "" and plan.on_failure == "continue"

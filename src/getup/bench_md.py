@@ -134,7 +134,8 @@ def _reductions(results: dict) -> str:
              "seconds)\n", "| task | 1S s | 2S s | reduction | paper's reduction | both solved |",
              "|---|---|---|---|---|---|"]
     lines += [f"| {r['task']} | {_num(r['one_stage_s'])} | {_num(r['two_stage_s'])} | "
-              f"{_pct(r['reduction'])} | {_pct(r['paper_reduction'])} | "
+              f"{_pct(r['reduction'] if r['both_solved'] else None)} | "
+              f"{_pct(r['paper_reduction'])} | "
               f"{'yes' if r['both_solved'] else 'no'} |" for r in rows]
     return "\n".join(lines) + "\n"
 
@@ -145,7 +146,8 @@ def _bench_paragraph(results: dict) -> str:
     return (f"Bench: {n} cells (tasks × strategies = {len(p['tasks'])} × "
             f"{len(p['strategies'])}, repeat {results['repeat']}), wall time "
             f"{results['wall_s']:.1f} s with "
-            f"{results['jobs']} jobs (each solve its own process, OMP_NUM_THREADS=1){stop}; "
+            f"{results['jobs']} job{'' if results['jobs'] == 1 else 's'} (each solve its own "
+            f"process, OMP_NUM_THREADS=1){stop}; "
             f"`{p['command']}`, source {p.get('git') or 'unknown'}{_changed(p)}.\n\n")
 
 

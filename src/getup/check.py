@@ -37,6 +37,7 @@ TOL = {
     "rate bounds": 1e-6,                # rad/s beyond qd_max, times max(1, qd_max / 2 rad/s)
     "torque bounds": 1e-5,              # N m beyond u_max, times max(1, u_max / 100 N m)
     "start torques": 1e-6,              # N m beyond u_max of the fixed interval-0 torques
+    "warm start file": 0.0,             # warmstart.npz missing from a multi-stage run (SPEC)
 }
 """Worst allowed value of each check. IPOPT relaxes a bound by 1e-8 max(1, |bound|) in the
 scaled variables (rates in units of 2 rad/s, torques of 100 N m, see :mod:`getup.ocp`), so
@@ -143,6 +144,8 @@ def check_run(run: Run) -> list[CheckResult]:
         over = np.abs(u) - np.asarray(b["u_max"])
         results.append(("torque bounds", max(over[1:].max(initial=0.0), 0.0), "N m"))
         results.append(("start torques", max(over[0].max(), 0.0), "N m"))
+    if len(stages) > 1:
+        results.append(("warm start file", float(run.warm is None), "files"))
     tols = {**TOL, **_bound_tolerances(b)}
     return [CheckResult(name, float(worst), tols[name], unit) for name, worst, unit in results]
 

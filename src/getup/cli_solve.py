@@ -8,7 +8,7 @@ from pathlib import Path
 
 from .cli import UsageError
 from .config import data_path
-from .runio import RunFormatError, read_run, write_run
+from .runio import RunDestinationError, RunFormatError, check_destination, read_run, write_run
 from .strategy import CONTACTS, FORCES, make_strategy, plan_names
 from .task import load_task, override_keys, task_names
 
@@ -27,8 +27,26 @@ def _progress_printer(status):
 
 def _stage_line(index: int, s: dict) -> str:
     """The one-line result of a finished stage."""
-    return (f"stage {index + 1} {s['name']:13s} N={s['N']:<4d} {s['status']:28s} "
+    return (f"stage {index + 1} {s['name']:14s} N={s['N']:<4d} {s['status']:28s} "
             f"{s['iterations']:5d} it  {s['wall_s']:7.2f} s  objective {s['objective']:.6g}")
+
+
+def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str | None) -> None:
+    """Say on stderr when a pose of the task does not balance this body (the solve is then
+    likely infeasible from its first interval), and how to fix it."""
+    from .equilibrium import unbalanced
+    from .params import load_contact
+    from .runner import modelled_contacts
+
+    law = load_contact(strategy.plan.stages[-1].contact)
+    modelled = modelled_contacts(task, strategy.contacts)
+    for key in ("q_start", "q_goal"):
+        why = unbalanced(model, law, modelled, getattr(task, key), task.bounds.u_max)
+        if why:
+            fix = f"getup poses {task_arg}" + (f" --model {model_path}" if model_path else "")
+            print(f"getup: warning: {key} is not a static equilibrium of this body: {why}; "
+                  f"`{fix} --write` recomputes the poses (of a copy, for a shipped task)",
+                  file=sys.stderr)
 
 
 def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages: str = "2S",
@@ -53,8 +71,11 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     strategy = make_strategy(forces, contacts, stages)
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
-    if folder.exists() and not force:
-        raise UsageError(f"{folder} exists (use --force to overwrite)")
+    try:
+        check_destination(folder, force=force)
+    except RunDestinationError as exc:
+        raise UsageError(str(exc)) from None
+    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path)
     console = Console(stderr=True, quiet=quiet)
     print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
           f"N={task.N}, T={task.T:g} s", flush=True)
@@ -64,7 +85,10 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
                                on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
     summary = outcome.summary
     logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(outcome.logs)}
-    write_run(folder, summary, outcome.traj, outcome.warm, force=force, texts=logs)
+    try:
+        write_run(folder, summary, outcome.traj, outcome.warm, force=force, texts=logs)
+    except (OSError, RunDestinationError) as exc:
+        raise UsageError(f"{folder}: the run folder could not be written ({exc})") from None
     word = "interrupted" if outcome.interrupted else ("solved" if outcome.success else "FAILED")
     print(f"{word}: {summary['iterations']} iterations, {summary['wall_s']:.2f} s -> {folder}")
     if outcome.interrupted:

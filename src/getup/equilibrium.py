@@ -197,3 +197,25 @@ def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray,
     goal = equilibrium_pose(model, [cp], task.active_contacts, task.q_goal_nominal, *args,
                             task.poses)
     return start, goal
+
+
+def unbalanced(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...],
+               q: np.ndarray, u_max: np.ndarray) -> str | None:
+    """Why pose ``q`` is not a static equilibrium of ``model`` under ``cp``, or None.
+
+    The checks are those the first interval of a solve must pass with the pose held still:
+    the foot pressed down (fn0 > 0), the centre of pressure on the sole, the holding
+    torques within ``u_max`` (N m). A task's poses fail them after a change of body
+    (``--model``) until ``getup poses --write`` recomputes them.
+    """
+    b = balance(model, cp, modelled, np.asarray(q, dtype=float))
+    if b.fn0 <= 0.0:
+        return f"the foot is pulled off the ground (fn0 = {b.fn0:.0f} N)"
+    if not -model.a0b <= b.cop <= model.a0f:
+        return (f"the centre of pressure is {b.cop:+.3f} m, off the sole "
+                f"[{-model.a0b:g}, {model.a0f:g}] m")
+    over = np.abs(b.u) > np.asarray(u_max)
+    if over.any():
+        j = int(np.argmax(over))
+        return f"joint {j + 1} needs {b.u[j]:.0f} N m to hold it (u_max {u_max[j]:g})"
+    return None

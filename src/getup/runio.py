@@ -32,6 +32,54 @@ class RunFormatError(ValueError):
     """A run folder that is missing, corrupted or of a format this reader does not know."""
 
 
+class RunDestinationError(ValueError):
+    """A place where a run folder cannot (or may not) be written; see :func:`check_destination`."""
+
+
+def check_destination(path: str | Path, *, force: bool = False) -> None:
+    """Refuse a run-folder destination before any work is done.
+
+    ``path`` may not exist yet (its missing parents are created when the run is written);
+    an existing ``path`` is replaced only with ``force`` and only if it is a run folder
+    (it holds ``summary.json``) or empty, never another folder or a file. The current
+    directory and its parents cannot be replaced.
+
+    Raises
+    ------
+    RunDestinationError
+        Naming the destination and what is wrong with it.
+    """
+    path = Path(path)
+    target, here = path.resolve(), Path.cwd().resolve()
+    if target == here or target in here.parents:
+        raise RunDestinationError(f"{path}: is the current directory or one of its parents "
+                                  f"(give a folder of its own)")
+    if path.exists() or path.is_symlink():
+        if not path.is_dir() or path.is_symlink():
+            raise RunDestinationError(f"{path}: exists and is not a folder")
+        if not force:
+            raise RunDestinationError(f"{path} exists (use --force to overwrite)")
+        if any(path.iterdir()) and not (path / "summary.json").is_file():
+            raise RunDestinationError(f"{path}: exists and is not a run folder (no summary.json);"
+                                      f" --force only replaces run folders")
+    ancestor = target.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise RunDestinationError(f"{path}: {ancestor} is a file, not a folder")
+    try:  # the real test: a folder can be made there (os.access says yes to root anywhere)
+        os.rmdir(tempfile.mkdtemp(prefix=".getup-probe.", dir=ancestor))
+    except OSError as exc:
+        raise RunDestinationError(f"{path}: cannot write in {ancestor} ({exc.strerror})") from None
+
+
+def _umask_mode() -> int:
+    """The mode a new folder gets from the process umask (mkdtemp always makes 0o700)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o777 & ~mask
+
+
 def expected_shapes(N: int) -> dict[str, tuple[int, ...]]:
     """Shapes of the ``trajectory.npz`` arrays for ``N`` intervals (SPEC table)."""
     return {"t": (N + 1,), "q": (N + 1, NJ), "qd": (N + 1, NJ), "u": (N, NJ),
@@ -158,7 +206,7 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
         ``warmstart.npz`` (two-stage runs): t, q, qd, u, P of the same shapes and units;
         only these keys are written.
     force : bool
-        Replace an existing ``path``.
+        Replace an existing run folder ``path`` (see :func:`check_destination`).
     texts : dict of str to str, optional
         Further files, name to text contents (e.g. IPOPT logs).
 
@@ -169,8 +217,8 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
 
     Raises
     ------
-    FileExistsError
-        ``path`` exists and ``force`` is false.
+    RunDestinationError
+        ``path`` exists and ``force`` is false, or it is not a place for a run folder.
     RunFormatError
         The summary misses a key, or the arrays do not have the SPEC shapes or hold
         non-finite values (nothing is written).
@@ -186,11 +234,11 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     if warm is not None:
         warm = {k: np.asarray(warm[k], dtype=float) for k in WARMSTART_KEYS}
         _check_arrays("warmstart", warm, WARMSTART_KEYS, N)
-    if path.exists() and not force:
-        raise FileExistsError(f"{path} exists (use --force to overwrite)")
+    check_destination(path, force=force)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
     try:
+        tmp.chmod(_umask_mode())
         np.savez(tmp / "trajectory.npz", **{k: traj[k] for k in TRAJECTORY_KEYS})
         if warm is not None:
             np.savez(tmp / "warmstart.npz", **warm)

@@ -89,12 +89,13 @@ class StagePlan:
 
     ``on_failure``: 'continue' warm-starts the next stage from the failed stage's last
     iterate (recorded in the summary); 'restart' drops it and starts the next stage from the
-    initial guess (a fallback, recorded); 'stop' ends the run.
+    initial guess (a fallback, recorded); 'stop' ends the run. ``description`` is optional
+    (free text, default empty).
     """
 
     name: str = spec()
-    description: str = spec()
     stages: tuple[Stage, ...] = spec()
+    description: str = spec(default="")
     on_failure: str = spec(choices=("continue", "restart", "stop"), default="continue")
 
 

@@ -169,14 +169,19 @@ def apply_overrides(table: dict[str, Any], overrides: list[str]) -> dict[str, An
     Raises
     ------
     ConfigError
-        A key that :func:`override_keys` does not list (the message lists those it does).
+        A key that :func:`override_keys` does not list (the message lists those it does), or
+        a key given twice.
     """
     table = copy.deepcopy(table)
     keys = override_keys()
+    seen: set[str] = set()
     for text in overrides:
         key, value = parse_override(text)
         if key not in keys:
             raise ConfigError(f"--set {key}: unknown key (accepted: {', '.join(keys)})")
+        if key in seen:
+            raise ConfigError(f"--set {key}: given twice (--N and --T set N and T too)")
+        seen.add(key)
         node = table
         parts = key.split(".")
         for part in parts[:-1]:
@@ -200,18 +205,40 @@ def override_keys() -> list[str]:
     return keys
 
 
+def _from_command_line(exc: ConfigError, path: Path, overrides: list[str]) -> ConfigError:
+    """``exc`` said of the command line if its field was set there, not in the file."""
+    text, prefix = str(exc), f"{path.name}: "
+    if text.startswith(prefix):
+        rest = text[len(prefix):]
+        field = rest.split(":", 1)[0].split("[", 1)[0]
+        if field in {parse_override(o)[0] for o in overrides}:
+            return ConfigError(f"{rest} (given on the command line)")
+    return exc
+
+
 def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> Task:
     """Load a shipped task by name (``T1``) or a user's task file by path, with overrides.
 
     Raises
     ------
     ConfigError
-        Unknown task, malformed TOML, unknown ``--set`` key, or a value out of range.
+        Unknown task, malformed TOML, unknown or repeated ``--set`` key, a value out of range
+        (said of the command line when an override gave it), or a user's task file that
+        takes a shipped task's name.
     """
     table, path = _task_table(name_or_path)
     if overrides:
         table = apply_overrides(table, overrides)
-    return build(Task, table, prefix=f"{path.name}: ")
+    try:
+        task = build(Task, table, prefix=f"{path.name}: ")
+    except ConfigError as exc:
+        raise _from_command_line(exc, path, overrides or []) from None
+    shipped = data_path("tasks", f"{task.name}.toml")
+    if task.name in task_names() and path.resolve() != shipped.resolve():
+        raise ConfigError(f"{path.name}: name: {task.name!r} is the name of a shipped task "
+                          f"(run folders, bench rows and the paper's columns go by it); give "
+                          f"this task a name of its own")
+    return task
 
 
 def write_poses(path: str | Path, q_start, q_goal) -> None:

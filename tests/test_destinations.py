@@ -1,0 +1,81 @@
+"""Where a run folder may go, and command-line values: refused before any solve, exit 2."""
+
+import os
+
+import pytest
+
+from cli_helpers import run_cli
+from getup.config import ConfigError, data_path
+from getup.runio import RunDestinationError, check_destination, read_run, write_run
+from getup.task import load_task
+from viz_fixtures import make_run
+
+
+def test_force_replaces_only_run_folders(tmp_path, capsys):
+    precious = tmp_path / "precious"
+    precious.mkdir()
+    (precious / "thesis.tex").write_text("data")
+    code, _, err = run_cli(["solve", "T4", "--N", "30", "--out", str(precious), "--force"],
+                           capsys)
+    assert code == 2 and "is not a run folder" in err
+    assert (precious / "thesis.tex").read_text() == "data"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    check_destination(empty, force=True)  # an empty folder may be used
+
+
+@pytest.mark.parametrize("where", ["file", "under-file", "cwd", "parent"])
+def test_impossible_destinations_are_refused(tmp_path, monkeypatch, capsys, where):
+    (tmp_path / "afile").write_text("x")
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    out = {"file": str(tmp_path / "afile"), "under-file": str(tmp_path / "afile" / "run"),
+           "cwd": ".", "parent": ".."}[where]
+    code, stdout, err = run_cli(["solve", "T4", "--N", "30", "--out", out, "--force"], capsys)
+    assert code == 2 and err.startswith("getup: error: ")
+    assert "stage 1" not in stdout  # refused before the solve
+    assert sorted(os.listdir(tmp_path)) == ["afile", "work"] and not os.listdir(work)
+
+
+def test_write_run_replaces_runs_not_other_folders(tmp_path):
+    run = make_run(tmp_path / "run")
+    got = read_run(run)
+    write_run(run, got.summary, got.traj, got.warm, force=True)  # a run folder: replaced
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("keep")
+    with pytest.raises(RunDestinationError, match="is not a run folder"):
+        write_run(other, got.summary, got.traj, got.warm, force=True)
+    assert (other / "notes.txt").read_text() == "keep"
+
+
+def test_run_folders_follow_the_umask(tmp_path):
+    mask = os.umask(0o022)
+    try:
+        run = make_run(tmp_path / "run")
+    finally:
+        os.umask(mask)
+    assert run.stat().st_mode & 0o777 == 0o755
+
+
+def test_a_key_given_twice_is_refused(capsys):
+    code, _, err = run_cli(["solve", "T1", "--N", "30", "--set", "N=-3"], capsys)
+    assert code == 2 and "--set N: given twice" in err
+
+
+def test_command_line_values_are_blamed_on_the_command_line():
+    with pytest.raises(ConfigError, match=r"^N: -3 is outside .* \(given on the command line\)"):
+        load_task("T1", ["N=-3"])
+    with pytest.raises(ConfigError, match=r"^bounds\.u_max: .*given on the command line"):
+        load_task("T1", ["bounds.u_max=[1, 2]"])
+
+
+def test_a_copy_must_not_take_a_shipped_name(tmp_path):
+    mine = tmp_path / "my_task.toml"
+    mine.write_text(data_path("tasks", "T1.toml").read_text())
+    with pytest.raises(ConfigError, match="name: 'T1' is the name of a shipped task"):
+        load_task(str(mine))
+    mine.write_text(mine.read_text().replace('name = "T1"', 'name = "mine"'))
+    assert load_task(str(mine)).name == "mine"
+    assert load_task(str(data_path("tasks", "T1.toml"))).name == "T1"  # the shipped file itself

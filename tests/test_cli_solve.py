@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from cli_helpers import run_cli
+from getup.check import check_run
 from getup.runio import read_run
 from getup.solver import SolverSettings, solve
 
@@ -236,3 +237,39 @@ def test_poses_write_goes_to_the_task_file_given(tmp_path, capsys):
     np.testing.assert_allclose(task.q_start, start, atol=1e-6)
     np.testing.assert_allclose(task.q_goal, goal, atol=1e-6)
     assert shipped.read_bytes() == before
+
+
+def test_ctrl_c_while_a_later_stage_builds_keeps_the_solved_stages(tmp_path, monkeypatch,
+                                                                    capsys):
+    import getup.runner as runner
+
+    real = runner._build_problem
+    calls = []
+
+    def build(*args):
+        calls.append(1)
+        if len(calls) == 2:  # the dynamic stage of 2S
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(runner, "_build_problem", build)
+    out = tmp_path / "run"
+    code, stdout, _ = run_cli(["solve", "T4", "--N", "30", "--out", str(out), "--quiet"], capsys)
+    assert code == 130 and "interrupted" in stdout
+    run = read_run(out)
+    assert run.summary["interrupted"] == "while building stage 2 (dynamic)"
+    assert [s["name"] for s in run.summary["stages"]] == ["pseudo-static"]
+    assert run.summary["success"] is False and run.warm is None
+    assert all(r.ok for r in check_run(run))  # the pseudo-static solution, checked as such
+
+
+def test_ctrl_c_before_any_stage_solved_writes_nothing(tmp_path, monkeypatch, capsys):
+    import getup.runner as runner
+
+    def build(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(runner, "_build_problem", build)
+    out = tmp_path / "run"
+    code, _, err = run_cli(["solve", "T4", "--N", "30", "--out", str(out), "--quiet"], capsys)
+    assert code == 130 and "interrupted" in err and not out.exists()

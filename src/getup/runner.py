@@ -74,7 +74,10 @@ class RunOutcome:
 
     @property
     def interrupted(self) -> bool:
-        return any(s["status"] == "interrupted" for s in self.summary["stages"])
+        """Ctrl-C inside IPOPT (a stage's status) or while a later stage was being built
+        (``summary["interrupted"]`` says which; the finished stages are kept)."""
+        return "interrupted" in self.summary or any(
+            s["status"] == "interrupted" for s in self.summary["stages"])
 
 
 def modelled_contacts(task: Task, contacts: str) -> tuple[int, ...]:
@@ -162,6 +165,11 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
         Live IPOPT iterations, see :data:`StageProgress`.
     on_stage : callable, optional
         Called with (stage_index, stage summary dict) after each stage.
+
+    A Ctrl-C inside IPOPT ends the run after that iteration (the stage's status is
+    'interrupted'); one while a later stage is built ends it with the stages already
+    solved, ``summary["interrupted"]`` saying where. Before the first stage has solved,
+    the KeyboardInterrupt propagates.
     """
     t_run = time.perf_counter()
     modelled = modelled_contacts(task, strategy.contacts)
@@ -171,16 +179,23 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
     records: list[StageRecord] = []
     fallback: list[str] = []
     prev: StageRecord | None = None
+    stopped = None
     for index, stage in enumerate(plan.stages):
         t0 = time.perf_counter()
         form = Formulation(stage.forces or strategy.forces, modelled, stage.model == "dynamic",
                            stage.N or task.N, load_contact(stage.contact), u0)
-        problem, jit = _build_problem(model, task, form, stage)
-        start = _start_point(task, model, stage, problem, prev)
-        x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
-        lam_x0 = lam_g0 = None
-        if prev is not None and stage.warm_start == "primal-dual":
-            lam_x0, lam_g0 = _warm_multipliers(prev, problem)
+        try:
+            problem, jit = _build_problem(model, task, form, stage)
+            start = _start_point(task, model, stage, problem, prev)
+            x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
+            lam_x0 = lam_g0 = None
+            if prev is not None and stage.warm_start == "primal-dual":
+                lam_x0, lam_g0 = _warm_multipliers(prev, problem)
+        except KeyboardInterrupt:
+            if not records:
+                raise  # nothing solved yet: nothing to write
+            stopped = f"while building stage {index + 1} ({stage.name})"
+            break
         build_s = time.perf_counter() - t0
         settings = SolverSettings(hessian=stage.hessian, max_iter=stage.max_iter, tol=stage.tol,
                                   warm_start=lam_g0 is not None, extra=stage.ipopt)
@@ -207,11 +222,12 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
             prev = None if plan.on_failure == "restart" else record
         else:
             prev = record
-    return _outcome(task, strategy, model, records, fallback, time.perf_counter() - t_run)
+    return _outcome(task, strategy, model, records, fallback, time.perf_counter() - t_run,
+                    stopped)
 
 
 def _outcome(task: Task, strategy: Strategy, model: ModelParams, records: list[StageRecord],
-             fallback: list[str], wall_s: float) -> RunOutcome:
+             fallback: list[str], wall_s: float, stopped: str | None = None) -> RunOutcome:
     final = records[-1]
     completed = len(records) == len(strategy.plan.stages)
     traj = dict(final.traj)
@@ -234,4 +250,6 @@ def _outcome(task: Task, strategy: Strategy, model: ModelParams, records: list[S
         "wall_s": wall_s, "n_variables": final.problem.n_variables,
         "provenance": provenance(final.result.options),
     }
+    if stopped:
+        summary["interrupted"] = stopped
     return RunOutcome(summary=summary, traj=traj, warm=warm, logs=[r.result.log for r in records])

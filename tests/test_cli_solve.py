@@ -239,25 +239,29 @@ def test_poses_write_goes_to_the_task_file_given(tmp_path, capsys):
     assert shipped.read_bytes() == before
 
 
+@pytest.mark.parametrize("where", ["problem", "solver"])
 def test_ctrl_c_while_a_later_stage_builds_keeps_the_solved_stages(tmp_path, monkeypatch,
-                                                                    capsys):
+                                                                    capsys, where):
+    import casadi as ca
+
     import getup.runner as runner
 
-    real = runner._build_problem
+    target, name = (runner, "_build_problem") if where == "problem" else (ca, "nlpsol")
+    real = getattr(target, name)
     calls = []
 
-    def build(*args):
+    def second_call_interrupted(*args, **kwargs):
         calls.append(1)
         if len(calls) == 2:  # the dynamic stage of 2S
             raise KeyboardInterrupt
-        return real(*args)
+        return real(*args, **kwargs)
 
-    monkeypatch.setattr(runner, "_build_problem", build)
+    monkeypatch.setattr(target, name, second_call_interrupted)
     out = tmp_path / "run"
     code, stdout, _ = run_cli(["solve", "T4", "--N", "30", "--out", str(out), "--quiet"], capsys)
     assert code == 130 and "interrupted" in stdout
     run = read_run(out)
-    assert run.summary["interrupted"] == "while building stage 2 (dynamic)"
+    assert run.summary["interrupted"] == "at stage 2 (dynamic), outside IPOPT's iterations"
     assert [s["name"] for s in run.summary["stages"]] == ["pseudo-static"]
     assert run.summary["success"] is False and run.warm is None
     assert all(r.ok for r in check_run(run))  # the pseudo-static solution, checked as such
@@ -273,3 +277,25 @@ def test_ctrl_c_before_any_stage_solved_writes_nothing(tmp_path, monkeypatch, ca
     out = tmp_path / "run"
     code, _, err = run_cli(["solve", "T4", "--N", "30", "--out", str(out), "--quiet"], capsys)
     assert code == 130 and "interrupted" in err and not out.exists()
+
+
+def test_a_run_that_cannot_be_written_after_the_solve_is_saved_beside(tmp_path, monkeypatch,
+                                                                      capsys):
+    import getup.cli_solve as cs
+    from getup.runio import RunDestinationError
+
+    real, calls = cs.write_run, []
+
+    def taken_meanwhile(folder, *args, **kwargs):
+        calls.append(folder)
+        if len(calls) == 1:
+            raise RunDestinationError(f"{folder}: exists and is not a run folder")
+        return real(folder, *args, **kwargs)
+
+    monkeypatch.setattr(cs, "write_run", taken_meanwhile)
+    out = tmp_path / "run"
+    code, _, err = run_cli(["solve", "T4", "--N", "30", "--out", str(out), "--quiet"], capsys)
+    assert code == 1 and "could not be written after the solve" in err
+    spare = calls[1]
+    assert spare.parent == tmp_path and spare.name.startswith("run-unsaved-")
+    assert str(spare) in err and read_run(spare).summary["success"] is True

@@ -24,8 +24,11 @@ def test_force_replaces_only_run_folders(tmp_path, capsys):
     check_destination(empty, force=True)  # an empty folder may be used
 
 
-@pytest.mark.parametrize("where", ["file", "under-file", "cwd", "parent"])
-def test_impossible_destinations_are_refused(tmp_path, monkeypatch, capsys, where):
+@pytest.mark.parametrize(("where", "said"), [("file", "exists and is not a folder"),
+                                             ("under-file", "is a file, not a folder"),
+                                             ("cwd", "is the current directory"),
+                                             ("parent", "is the current directory")])
+def test_impossible_destinations_are_refused(tmp_path, monkeypatch, capsys, where, said):
     (tmp_path / "afile").write_text("x")
     work = tmp_path / "work"
     work.mkdir()
@@ -33,7 +36,7 @@ def test_impossible_destinations_are_refused(tmp_path, monkeypatch, capsys, wher
     out = {"file": str(tmp_path / "afile"), "under-file": str(tmp_path / "afile" / "run"),
            "cwd": ".", "parent": ".."}[where]
     code, stdout, err = run_cli(["solve", "T4", "--N", "30", "--out", out, "--force"], capsys)
-    assert code == 2 and err.startswith("getup: error: ")
+    assert code == 2 and err.startswith("getup: error: ") and said in err
     assert "stage 1" not in stdout  # refused before the solve
     assert sorted(os.listdir(tmp_path)) == ["afile", "work"] and not os.listdir(work)
 
@@ -79,3 +82,30 @@ def test_a_copy_must_not_take_a_shipped_name(tmp_path):
     mine.write_text(mine.read_text().replace('name = "T1"', 'name = "mine"'))
     assert load_task(str(mine)).name == "mine"
     assert load_task(str(data_path("tasks", "T1.toml"))).name == "T1"  # the shipped file itself
+
+
+def test_dot_dot_is_resolved_before_the_checks(tmp_path, monkeypatch, capsys):
+    precious = tmp_path / "precious"
+    precious.mkdir()
+    (precious / "thesis.tex").write_text("data")
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run_cli(["solve", "T4", "--N", "30", "--out", "nope/../precious"], capsys)
+    assert code == 2 and "exists" in err
+    assert (precious / "thesis.tex").read_text() == "data" and not (tmp_path / "nope").exists()
+
+
+def test_a_folder_holding_an_input_is_not_replaced(tmp_path, capsys):
+    run = make_run(tmp_path / "runA")
+    mine = run / "mine.toml"
+    mine.write_text(data_path("tasks", "T4.toml").read_text().replace('name = "T4"',
+                                                                       'name = "mine"'))
+    code, _, err = run_cli(["solve", str(mine), "--N", "30", "--out", str(run), "--force"],
+                           capsys)
+    assert code == 2 and "an input of this run" in err and mine.exists()
+
+
+def test_a_symlink_to_a_run_folder_replaces_the_folder(tmp_path):
+    run = make_run(tmp_path / "runA")
+    link = tmp_path / "linkA"
+    link.symlink_to(run)
+    assert check_destination(link, force=True) == run.resolve()

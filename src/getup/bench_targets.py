@@ -87,12 +87,12 @@ def _reduction(results: dict, data: BenchData) -> TargetRow:
         ours, paper = r["reduction"], r["paper_reduction"]
         if paper is None:  # not the paper's problem
             continue
-        if ours is None:  # a cell crashed or timed out: no time to compare
+        if ours is None or not r["both_solved"]:  # crashed, timed out or failed: no time
             parts.append(f"{r['task']} — ({100 * paper:.0f} %)")
             short.append(r["task"])
             continue
         parts.append(f"{r['task']} {100 * ours:.0f} % ({100 * paper:.0f} %)")
-        if not r["both_solved"] or ours < paper:
+        if ours < paper:
             short.append(r["task"])
     t = data.targets
     return TargetRow(f"{t.two_stage} against {t.one_stage}: at least the paper's time "

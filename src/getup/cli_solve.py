@@ -43,16 +43,30 @@ def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str
     for key in ("q_start", "q_goal"):
         why = unbalanced(model, law, modelled, getattr(task, key), task.bounds.u_max)
         if why:
-            fix = f"getup poses {task_arg}" + (f" --model {model_path}" if model_path else "")
             print(f"getup: warning: {key} is not a static equilibrium of this body: {why}; "
-                  f"`{fix} --write` recomputes the poses (of a copy, for a shipped task)",
-                  file=sys.stderr)
+                  f"{_poses_recipe(task_arg, model_path)}", file=sys.stderr)
+
+
+def _poses_recipe(task_arg: str, model_path: str | None) -> str:
+    """How to recompute a task's poses for this body, as a user would type it."""
+    from .task import task_path
+
+    path = task_path(task_arg)
+    model = f" --model {model_path}" if model_path else ""
+    if path.resolve().parent == data_path("tasks").resolve():  # a shipped task: copy it
+        return (f"copy {path} to a file of yours (say mine.toml), change its `name`, then run "
+                f"`getup poses mine.toml{model} --write`")
+    return f"`getup poses {task_arg}{model} --write` recomputes the poses"
 
 
 def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages: str = "2S",
               overrides: list[str] | None = None, out: str | None = None, force: bool = False,
               quiet: bool = False, model_path: str | None = None) -> int:
     """Solve a task and write its run folder; returns the exit code (0, 1 or 130).
+
+    The destination is checked before the solve (:func:`getup.runio.check_destination`).
+    If it cannot be written once the solve is done (it changed meanwhile), the run goes to
+    a new ``<name>-unsaved-*`` folder beside it, the message says where, and the code is 1.
 
     ``model_path`` is a model TOML of the user's (default: the shipped Table I model).
 
@@ -72,7 +86,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
     try:
-        check_destination(folder, force=force)
+        check_destination(folder, force=force, inputs=_input_files(task_arg, stages, model_path))
     except RunDestinationError as exc:
         raise UsageError(str(exc)) from None
     _warn_unbalanced_poses(model, task, strategy, task_arg, model_path)
@@ -87,13 +101,39 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(outcome.logs)}
     try:
         write_run(folder, summary, outcome.traj, outcome.warm, force=force, texts=logs)
-    except (OSError, RunDestinationError) as exc:
-        raise UsageError(f"{folder}: the run folder could not be written ({exc})") from None
+    except (OSError, RunDestinationError) as exc:  # the destination changed during the solve
+        spare = _save_elsewhere(folder, outcome, logs)
+        print(f"getup: error: {folder} could not be written after the solve ({exc}); the run "
+              f"is saved in {spare}", file=sys.stderr)
+        return 130 if outcome.interrupted else 1
     word = "interrupted" if outcome.interrupted else ("solved" if outcome.success else "FAILED")
     print(f"{word}: {summary['iterations']} iterations, {summary['wall_s']:.2f} s -> {folder}")
     if outcome.interrupted:
         return 130
     return 0 if outcome.success else 1
+
+
+def _input_files(task_arg: str, stages: str, model_path: str | None) -> tuple[Path, ...]:
+    """The files a solve reads: its task, stage plan and model (shipped or the user's)."""
+    from .config import shipped_or_path
+    from .task import task_path
+
+    return (task_path(task_arg), shipped_or_path(stages, "strategies", "--stages"),
+            Path(model_path) if model_path else data_path("model.toml"))
+
+
+def _save_elsewhere(folder: Path, outcome, logs: dict[str, str]) -> Path:
+    """Write a finished run into a new folder beside ``folder`` (or in the current one)."""
+    import tempfile
+
+    for where in (folder.parent, Path.cwd()):
+        try:
+            spare = Path(tempfile.mkdtemp(prefix=f"{folder.name}-unsaved-", dir=where))
+            return write_run(spare, outcome.summary, outcome.traj, outcome.warm, force=True,
+                             texts=logs)
+        except (OSError, RunDestinationError):
+            continue
+    raise UsageError(f"{folder}: the run could not be written anywhere")
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
@@ -151,8 +191,8 @@ def cmd_poses(args: argparse.Namespace) -> int:
     shipped = [name for name, path in paths.items() if path.resolve().parent == tasks_dir]
     if args.write and args.model and shipped:
         raise UsageError(f"--write with --model would rewrite the shipped task {shipped[0]} "
-                         f"with another body's poses: copy it to a .toml of yours and give its "
-                         f"path")
+                         f"with another body's poses: copy it to a .toml of yours, change its "
+                         f"`name`, and give that file's path")
     writes = []
     for name, path in paths.items():
         task = load_task(path)

@@ -205,8 +205,25 @@ def unbalanced(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...],
 
     The checks are those the first interval of a solve must pass with the pose held still:
     the foot pressed down (fn0 > 0), the centre of pressure on the sole, the holding
-    torques within ``u_max`` (N m). A task's poses fail them after a change of body
+    torques within ``u_max``. A task's poses fail them after a change of body
     (``--model``) until ``getup poses --write`` recomputes them.
+
+    Parameters
+    ----------
+    model : ModelParams
+    cp : ContactParams
+        Contact law (the final stage's).
+    modelled : tuple of int
+        1-based contact points that get forces (the set F).
+    q : ndarray (5,)
+        Joint angles, rad.
+    u_max : ndarray (5,)
+        Torque bounds, N m.
+
+    Returns
+    -------
+    str or None
+        The first failed check in words (with the value), or None if the pose holds.
     """
     b = balance(model, cp, modelled, np.asarray(q, dtype=float))
     if b.fn0 <= 0.0:

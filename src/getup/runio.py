@@ -36,30 +36,49 @@ class RunDestinationError(ValueError):
     """A place where a run folder cannot (or may not) be written; see :func:`check_destination`."""
 
 
-def check_destination(path: str | Path, *, force: bool = False) -> None:
+def check_destination(path: str | Path, *, force: bool = False,
+                      inputs: tuple[str | Path, ...] = ()) -> Path:
     """Refuse a run-folder destination before any work is done.
 
     ``path`` may not exist yet (its missing parents are created when the run is written);
     an existing ``path`` is replaced only with ``force`` and only if it is a run folder
     (it holds ``summary.json``) or empty, never another folder or a file. The current
-    directory and its parents cannot be replaced.
+    directory and its parents cannot be replaced, nor a folder holding an input file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The destination as given; ``..`` and symbolic links are resolved first, so the
+        checks are about the folder that would really be replaced.
+    force : bool
+        An existing run folder (or empty folder) may be replaced.
+    inputs : tuple of str or Path
+        Files the run reads (task, model, stage plan); none may lie inside ``path``.
+
+    Returns
+    -------
+    Path
+        The resolved destination, the one :func:`write_run` writes.
 
     Raises
     ------
     RunDestinationError
         Naming the destination and what is wrong with it.
     """
-    path = Path(path)
-    target, here = path.resolve(), Path.cwd().resolve()
+    target, here = Path(os.path.realpath(path)), Path.cwd().resolve()
     if target == here or target in here.parents:
         raise RunDestinationError(f"{path}: is the current directory or one of its parents "
                                   f"(give a folder of its own)")
-    if path.exists() or path.is_symlink():
-        if not path.is_dir() or path.is_symlink():
+    for item in inputs:
+        if target in Path(os.path.realpath(item)).parents:
+            raise RunDestinationError(f"{path}: holds {item}, an input of this run; it would "
+                                      f"be deleted with the folder")
+    if target.exists():
+        if not target.is_dir():
             raise RunDestinationError(f"{path}: exists and is not a folder")
         if not force:
             raise RunDestinationError(f"{path} exists (use --force to overwrite)")
-        if any(path.iterdir()) and not (path / "summary.json").is_file():
+        if any(target.iterdir()) and not (target / "summary.json").is_file():
             raise RunDestinationError(f"{path}: exists and is not a run folder (no summary.json);"
                                       f" --force only replaces run folders")
     ancestor = target.parent
@@ -71,13 +90,7 @@ def check_destination(path: str | Path, *, force: bool = False) -> None:
         os.rmdir(tempfile.mkdtemp(prefix=".getup-probe.", dir=ancestor))
     except OSError as exc:
         raise RunDestinationError(f"{path}: cannot write in {ancestor} ({exc.strerror})") from None
-
-
-def _umask_mode() -> int:
-    """The mode a new folder gets from the process umask (mkdtemp always makes 0o700)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o777 & ~mask
+    return target
 
 
 def expected_shapes(N: int) -> dict[str, tuple[int, ...]]:
@@ -213,7 +226,7 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     Returns
     -------
     Path
-        ``path``.
+        The run folder written: ``path`` with ``..`` and symbolic links resolved.
 
     Raises
     ------
@@ -234,11 +247,12 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     if warm is not None:
         warm = {k: np.asarray(warm[k], dtype=float) for k in WARMSTART_KEYS}
         _check_arrays("warmstart", warm, WARMSTART_KEYS, N)
-    check_destination(path, force=force)
+    path = check_destination(path, force=force)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    holder = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    tmp = holder / "run"
     try:
-        tmp.chmod(_umask_mode())
+        tmp.mkdir()  # mode 0o777 less the umask (mkdtemp's own folder is 0o700)
         np.savez(tmp / "trajectory.npz", **{k: traj[k] for k in TRAJECTORY_KEYS})
         if warm is not None:
             np.savez(tmp / "warmstart.npz", **warm)
@@ -246,20 +260,17 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
             (tmp / name).write_text(text)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
         if path.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))
-            os.replace(path, old / "run")
+            old = holder / "old"
+            os.replace(path, old)
             try:
                 os.replace(tmp, path)
             except OSError:
-                os.replace(old / "run", path)  # put the previous run back, then report
-                shutil.rmtree(old, ignore_errors=True)
+                os.replace(old, path)  # put the previous run back, then report
                 raise
-            shutil.rmtree(old, ignore_errors=True)
         else:
             os.replace(tmp, path)
     finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+        shutil.rmtree(holder, ignore_errors=True)
     return path
 
 

@@ -22,7 +22,7 @@ from .guess import interpolate, linear_guess, static_consistent
 from .kinematics import positions_array
 from .ocp import Formulation, Problem, static_torques
 from .params import NLINK, ModelParams, load_contact
-from .solver import LINEAR_SOLVER, SolveResult, SolverSettings, ipopt_version, solve
+from .solver import LINEAR_SOLVER, Progress, SolveResult, SolverSettings, ipopt_version, solve
 from .strategy import Stage, Strategy
 from .task import Task
 
@@ -167,9 +167,9 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
         Called with (stage_index, stage summary dict) after each stage.
 
     A Ctrl-C inside IPOPT ends the run after that iteration (the stage's status is
-    'interrupted'); one while a later stage is built ends it with the stages already
-    solved, ``summary["interrupted"]`` saying where. Before the first stage has solved,
-    the KeyboardInterrupt propagates.
+    'interrupted'); one anywhere else in a later stage (building or compiling its problem,
+    setting up the solver) ends it with the stages already solved, ``summary["interrupted"]``
+    saying where. Before the first stage has solved, the KeyboardInterrupt propagates.
     """
     t_run = time.perf_counter()
     modelled = modelled_contacts(task, strategy.contacts)
@@ -181,39 +181,25 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
     prev: StageRecord | None = None
     stopped = None
     for index, stage in enumerate(plan.stages):
-        t0 = time.perf_counter()
         form = Formulation(stage.forces or strategy.forces, modelled, stage.model == "dynamic",
                            stage.N or task.N, load_contact(stage.contact), u0)
-        try:
-            problem, jit = _build_problem(model, task, form, stage)
-            start = _start_point(task, model, stage, problem, prev)
-            x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
-            lam_x0 = lam_g0 = None
-            if prev is not None and stage.warm_start == "primal-dual":
-                lam_x0, lam_g0 = _warm_multipliers(prev, problem)
-        except KeyboardInterrupt:
-            if not records:
-                raise  # nothing solved yet: nothing to write
-            stopped = f"while building stage {index + 1} ({stage.name})"
-            break
-        build_s = time.perf_counter() - t0
-        settings = SolverSettings(hessian=stage.hessian, max_iter=stage.max_iter, tol=stage.tol,
-                                  warm_start=lam_g0 is not None, extra=stage.ipopt)
-        bounds = {"lbx": problem.lbx, "ubx": problem.ubx, "lbg": problem.lbg, "ubg": problem.ubg}
 
         def stage_progress(it, obj, pr, du, _i=index, _s=stage):
             if progress is not None:
                 progress(_i, _s, it, obj, pr, du)
 
-        result = solve(problem.nlp, bounds, x0, settings, lam_x0=lam_x0, lam_g0=lam_g0,
-                       progress=stage_progress, functions=problem.functions)
-        record = StageRecord(stage, problem, result, problem.trajectory(result.x), build_s, jit,
-                             start)
+        try:
+            record = _solve_stage(task, model, stage, form, prev, stage_progress)
+        except KeyboardInterrupt:  # IPOPT's own iterations turn Ctrl-C into a stop flag
+            if not records:
+                raise  # nothing solved yet: nothing to write
+            stopped = f"at stage {index + 1} ({stage.name}), outside IPOPT's iterations"
+            break
         records.append(record)
         if on_stage is not None:
             on_stage(index, record.summary())
-        last = index == len(plan.stages) - 1
-        if result.interrupted or last:
+        result = record.result
+        if result.interrupted or index == len(plan.stages) - 1:
             break
         if not result.success:
             if plan.on_failure == "stop":
@@ -224,6 +210,25 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
             prev = record
     return _outcome(task, strategy, model, records, fallback, time.perf_counter() - t_run,
                     stopped)
+
+
+def _solve_stage(task: Task, model: ModelParams, stage: Stage, form: Formulation,
+                 prev: StageRecord | None, progress: Progress) -> StageRecord:
+    """Build one stage's problem, start it from ``prev`` (or the guess) and solve it."""
+    t0 = time.perf_counter()
+    problem, jit = _build_problem(model, task, form, stage)
+    start = _start_point(task, model, stage, problem, prev)
+    x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
+    lam_x0 = lam_g0 = None
+    if prev is not None and stage.warm_start == "primal-dual":
+        lam_x0, lam_g0 = _warm_multipliers(prev, problem)
+    build_s = time.perf_counter() - t0
+    settings = SolverSettings(hessian=stage.hessian, max_iter=stage.max_iter, tol=stage.tol,
+                              warm_start=lam_g0 is not None, extra=stage.ipopt)
+    bounds = {"lbx": problem.lbx, "ubx": problem.ubx, "lbg": problem.lbg, "ubg": problem.ubg}
+    result = solve(problem.nlp, bounds, x0, settings, lam_x0=lam_x0, lam_g0=lam_g0,
+                   progress=progress, functions=problem.functions)
+    return StageRecord(stage, problem, result, problem.trajectory(result.x), build_s, jit, start)
 
 
 def _outcome(task: Task, strategy: Strategy, model: ModelParams, records: list[StageRecord],

@@ -180,7 +180,8 @@ def apply_overrides(table: dict[str, Any], overrides: list[str]) -> dict[str, An
         if key not in keys:
             raise ConfigError(f"--set {key}: unknown key (accepted: {', '.join(keys)})")
         if key in seen:
-            raise ConfigError(f"--set {key}: given twice (--N and --T set N and T too)")
+            also = " (--N and --T count as --set N and --set T)" if key in ("N", "T") else ""
+            raise ConfigError(f"--set {key}: given twice{also}")
         seen.add(key)
         node = table
         parts = key.split(".")
@@ -211,8 +212,11 @@ def _from_command_line(exc: ConfigError, path: Path, overrides: list[str]) -> Co
     if text.startswith(prefix):
         rest = text[len(prefix):]
         field = rest.split(":", 1)[0].split("[", 1)[0]
-        if field in {parse_override(o)[0] for o in overrides}:
+        keys = [parse_override(o)[0] for o in overrides]
+        if field in keys:
             return ConfigError(f"{rest} (given on the command line)")
+        if keys:  # a check across fields, which a command-line value may have broken
+            return ConfigError(f"{text} (with --set {', '.join(keys)} from the command line)")
     return exc
 
 

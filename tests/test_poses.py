@@ -82,3 +82,14 @@ def test_unbalanced_says_why_a_pose_does_not_hold_a_body():
     assert why is not None and "centre of pressure" in why
     weak = np.full(5, 1.0)  # 1 N m holds nothing
     assert "needs" in unbalanced(MODEL, NOMINAL, mods, task.q_start, weak)
+
+
+def test_unbalanced_sees_a_foot_pulled_off_the_ground():
+    import dataclasses
+
+    from getup.equilibrium import unbalanced
+
+    task = load_task("T1")  # knee, elbow and hand on the ground
+    pushy = dataclasses.replace(NOMINAL, f0=1.0e5)  # 1e5 N at zero height: the floor lifts it
+    why = unbalanced(MODEL, pushy, tuple(task.active_contacts), task.q_start, task.bounds.u_max)
+    assert why is not None and "pulled off the ground" in why

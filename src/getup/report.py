@@ -95,6 +95,14 @@ SUMMARY_COLUMNS = ("run", "task", "forces", "contacts", "stages", "F", "status",
                    "linear solver")
 
 
+def _statuses(s: dict, stages: list) -> str:
+    """Each stage's status, and where a Ctrl-C ended the run outside IPOPT (if it did)."""
+    parts = [str(st.get("status", MISSING)) for st in stages]
+    if s.get("interrupted"):
+        parts.append(f"interrupted {s['interrupted']}")
+    return " / ".join(parts) or MISSING
+
+
 def summary_row(run: Run) -> str:
     """One ``<tr>`` of the summary table (the columns of :data:`SUMMARY_COLUMNS`)."""
     s = run.summary
@@ -103,7 +111,7 @@ def summary_row(run: Run) -> str:
     F = ", ".join(f"{i} {CONTACT_NAMES[i]}" for i in active_contacts(run)) or MISSING
     cells = [_esc(run.path.name), _esc(s.get("task")), _esc(strat.get("forces")),
              _esc(strat.get("contacts")), _esc(strat.get("stages")), _esc(F),
-             _esc(" / ".join(str(st.get("status", MISSING)) for st in stages) or MISSING)]
+             _esc(_statuses(s, stages))]
     last = stages[-1] if stages else {}
     row = "".join(f"<td>{c}</td>" for c in cells) + _success_cell(s.get("success"))
     row += (f'<td class="num">{_esc(_stage_sum(stages, "iterations", s.get("iterations"), 6))}'
@@ -136,7 +144,8 @@ def run_metrics(run: Run) -> dict[str, str]:
         "strategy": ", ".join(str(s.get("strategy", {}).get(k)) for k in
                               ("forces", "contacts", "stages")),
         "success": _fmt(bool(s.get("success"))),
-        "status (last stage)": str(stages[-1].get("status")) if stages else MISSING,
+        "status (last stage)": (str(stages[-1].get("status")) if stages else MISSING)
+        + (f"; interrupted {s['interrupted']}" if s.get("interrupted") else ""),
         "iterations": _stage_sum(stages, "iterations", s.get("iterations"), 6),
         "wall time, s": _stage_sum(stages, "wall_s", s.get("wall_s"), 3),
         "objective (last stage)": _fmt(stages[-1].get("objective") if stages else None, 6),

@@ -242,3 +242,18 @@ def test_a_bench_model_goes_to_every_cell_and_leaves_the_paper_out(tmp_path, mon
     assert solve_command(cell, config.overrides, config.model)[-2:] == ["--model", config.model]
     assert not paper_problem(config, config.tasks[0])
     assert paper_problem(make_config("T1", "A:F+C:1S", out="unused"), config.tasks[0])
+
+
+def test_a_cell_folder_that_is_not_a_run_is_left_alone(tmp_path):
+    plan = tmp_path / "tiny.toml"
+    plan.write_text(TINY_PLAN)
+    out = tmp_path / "bench"
+    mine = out / "cells" / "T3-A-FC-tiny"  # repeat 1: no -r suffix
+    mine.mkdir(parents=True)
+    (mine / "notes.txt").write_text("keep")
+    code, results = _bench(out, *SMALL, "--strategies", f"A:F+C:{plan}", "--no-reports")
+    assert code == 0
+    (cell,) = results["cells"]
+    assert cell["success"] is False and cell["status"] == "crashed (exit 2)"
+    assert (mine / "notes.txt").read_text() == "keep"
+    assert "is not a run folder" in (out / cell["log"]).read_text()

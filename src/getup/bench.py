@@ -322,7 +322,8 @@ def run_cell(cell: Cell, config: BenchConfig) -> Execution:
 
     Never raises for a failing solve: the outcome is in the returned :class:`Execution`.
     """
-    shutil.rmtree(cell.folder, ignore_errors=True)
+    if (cell.folder / "summary.json").is_file():  # an earlier bench's run: never read it again
+        shutil.rmtree(cell.folder, ignore_errors=True)  # (anything else: the solve refuses it)
     cell.folder.parent.mkdir(parents=True, exist_ok=True)
     cell.log.write_text("")
     t0 = time.perf_counter()

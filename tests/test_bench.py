@@ -80,7 +80,7 @@ def test_each_cell_run_is_a_valid_run_folder_matching_the_cell(small):
         assert run.summary["success"] == cell["success"]
         assert run.summary["stages"][-1]["status"] == cell["status"]
         assert cell["check_passed"] is all(r.ok for r in check_run(run))
-        assert "getup.cli solve T3" in (out / cell["log"]).read_text()
+        assert "-m getup solve T3" in (out / cell["log"]).read_text()
         assert cell["report"] is None and not (run.path / "report.html").exists()
 
 

@@ -123,7 +123,7 @@ def test_ctrl_c_stops_cleanly(tmp_path):
     # A terminal-like stderr makes the live status line show IPOPT's iterations.
     env = {**os.environ, "OMP_NUM_THREADS": "1", "TTY_COMPATIBLE": "1", "TERM": "xterm",
            "COLUMNS": "200"}
-    proc = subprocess.Popen([sys.executable, "-m", "getup.cli", "solve", "T2", "--stages", "1S",
+    proc = subprocess.Popen([sys.executable, "-m", "getup", "solve", "T2", "--stages", "1S",
                              "--out", str(out)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, env=env)
     first = proc.stdout.readline().decode()  # printed once the task is loaded

@@ -1,6 +1,6 @@
 """``getup bench``: the paper's Table II, every cell (task x strategy x repeat) its own process.
 
-A cell runs ``python -m getup.cli solve TASK ... --out DIR/cells/<name> --force --quiet``
+A cell runs ``python -m getup solve TASK ... --out DIR/cells/<name> --force --quiet``
 with ``OMP_NUM_THREADS=1``, then a post-processing process (``python -m getup.bench_post
 CELL [--report]``, see :func:`getup.bench_post.main`) that re-checks the run folder with
 :func:`getup.check.check_run` and writes its ``report.html``; the output of both goes to
@@ -264,7 +264,7 @@ def cell_env() -> dict[str, str]:
 def solve_command(cell: Cell, overrides: Sequence[str], model: str | None = None) -> list[str]:
     """The ``getup solve`` command line of a cell."""
     c = cell.column
-    cmd = [sys.executable, "-m", "getup.cli", "solve", cell.task.arg, "--forces", c.forces,
+    cmd = [sys.executable, "-m", "getup", "solve", cell.task.arg, "--forces", c.forces,
            "--contacts", c.contacts, "--stages", c.stages, "--out", str(cell.folder),
            "--force", "--quiet"]
     for kv in overrides:

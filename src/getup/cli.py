@@ -64,5 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # `python -m getup.cli`: run the package's module, not this copy,
+    from getup.cli import main as package_main  # whose UsageError the sub-commands raise
+
+    sys.exit(package_main())

@@ -70,3 +70,70 @@ def test_a_multi_stage_run_without_its_warm_start_fails_the_check(tmp_path):
     one = {r.name for r in check_run(read_run(make_run(tmp_path / "c", warm=False,
                                                        stages="1S")))}
     assert "warm start file" not in one
+
+
+def _tampered(run, summary_changes=None, traj_change=None):
+    """A copy of ``run`` with summary entries replaced and/or the arrays edited in place."""
+    out = _with_summary(run, **(summary_changes or {}))
+    if traj_change is not None:
+        traj = {k: v.copy() for k, v in run.traj.items()}
+        traj_change(traj, out.summary)
+        out = dataclasses.replace(out, traj=traj)
+    return out
+
+
+def _nudge(key, index, delta):
+    def change(traj, summary):
+        traj[key][index] += delta
+    return change
+
+
+def _heel(traj, summary):
+    fn0 = traj["foot"][:, 1]
+    k = int(np.argmax(fn0))
+    traj["u"][k, 0] = -2.0 * summary["model"]["a0b"] * fn0[k]  # pressure far behind the heel
+
+
+TAMPERS = {
+    "kinematic defect (6a)": ({}, _nudge("q", (12, 2), 0.01)),
+    "dynamic defect (6b)": ({}, _nudge("u", (12, 2), 5.0)),
+    "contact law": ({}, _nudge("fc", (3, 0, 0), 5.0)),             # the knee's ft only
+    "foot reaction": ({}, _nudge("foot", (3, 0), 5.0)),            # the stored ft0 only
+    "friction cone": ({"contact.mu": 0.02}, None),
+    "centre of pressure": ({"model.a0f": 1e-4}, None),             # the toe side
+    "non-penetration": ({"active_contacts": [4, 5]}, None),       # the loaded knee unmodelled
+    "start pose": ({}, _nudge("q", (0, 1), 0.01)),
+    "rest at start and end": ({}, _nudge("qd", (-1, 3), 0.1)),     # the last node only
+}
+
+
+@pytest.mark.parametrize("row", sorted(TAMPERS))
+def test_every_check_row_fails_on_a_run_tampered_for_it(solve_small, row):
+    run = read_run(solve_small("T1", "A", "F+C", "2S", N=30)[1])
+    assert _verdicts(run)[row]
+    summary_changes, traj_change = TAMPERS[row]
+    assert not _verdicts(_tampered(run, summary_changes, traj_change))[row]
+
+
+def test_the_heel_side_goal_box_and_joint_bounds_fail_too(solve_small):
+    run = read_run(solve_small("T1", "A", "F+C", "2S", N=30)[1])
+    assert not _verdicts(_tampered(run, traj_change=_heel))["centre of pressure"]
+    # A knee friction force of three body weights leaves the foot a backward ft0 < -fn0.
+    pushed = _tampered(run, traj_change=_nudge("fc", (3, 0, 0), 3 * 696.9))
+    assert not _verdicts(pushed)["friction cone"]
+    tol = run.summary["goal_tol"]
+    goal = np.asarray(run.summary["q_goal"]) + 3 * tol  # q_N is within tol of the goal
+    assert not _verdicts(_tampered(run, {"q_goal": list(goal)}))["goal box"]
+    q_max = list(run.summary["bounds"]["q_max"])
+    q_max[1] = float(run.traj["q"][:, 1].max()) - 0.01
+    assert not _verdicts(_tampered(run, {"bounds.q_max": q_max}))["joint bounds"]
+
+
+def test_the_pseudo_static_row_fails_on_a_tampered_static_run(solve_small, tmp_path_factory):
+    plan = tmp_path_factory.mktemp("plans") / "static-only.toml"
+    plan.write_text('name = "static-only"\n\n[[stages]]\nname = "pseudo-static"\n'
+                    'model = "static"\ncontact = "relaxed"\n')
+    code, folder = solve_small("T4", "A", "F+C", str(plan), N=30)
+    run = read_run(folder)
+    assert code == 0 and _verdicts(run)["pseudo-static"]
+    assert not _verdicts(_tampered(run, traj_change=_nudge("u", (12, 2), 5.0)))["pseudo-static"]

@@ -109,3 +109,87 @@ def test_a_symlink_to_a_run_folder_replaces_the_folder(tmp_path):
     link = tmp_path / "linkA"
     link.symlink_to(run)
     assert check_destination(link, force=True) == run.resolve()
+
+
+def _edit_npz(path, **changes):
+    import numpy as np
+
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    for key, value in changes.items():
+        if value is None:
+            del arrays[key]
+        else:
+            arrays[key] = value(arrays[key])
+    np.savez(path, **arrays)
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (lambda run: _edit_npz(run / "trajectory.npz", q=lambda a: a[:-1]), r"'q' has shape"),
+    (lambda run: _edit_npz(run / "trajectory.npz", u=lambda a: a * float("nan")),
+     r"'u' holds non-finite"),
+    (lambda run: _edit_npz(run / "trajectory.npz", fc=None), r"'fc' is missing"),
+    (lambda run: _edit_npz(run / "warmstart.npz", P=lambda a: a[:, :3]), r"warmstart.npz.*'P'"),
+])
+def test_read_run_refuses_wrong_arrays(tmp_path, edit, message):
+    from getup.runio import RunFormatError
+
+    run = make_run(tmp_path / "run")
+    edit(run)
+    with pytest.raises(RunFormatError, match=message):
+        read_run(run)
+
+
+@pytest.mark.parametrize(("key", "value", "message"), [
+    ("stages", None, "missing keys stages"), ("N", 0, "N must be a positive integer"),
+    ("N", True, "N must be a positive integer"), ("N", "30", "N must be a positive integer"),
+])
+def test_read_run_refuses_a_wrong_summary(tmp_path, key, value, message):
+    import json
+
+    from getup.runio import RunFormatError
+
+    run = make_run(tmp_path / "run")
+    path = run / "summary.json"
+    summary = json.loads(path.read_text())
+    if value is None:
+        del summary[key]
+    else:
+        summary[key] = value
+    path.write_text(json.dumps(summary))
+    with pytest.raises(RunFormatError, match=message):
+        read_run(run)
+
+
+def test_write_run_refuses_bad_arrays_and_an_existing_folder_without_force(tmp_path):
+    import numpy as np
+
+    from getup.runio import RunFormatError
+
+    got = read_run(make_run(tmp_path / "run"))
+    bad = {**got.traj, "u": got.traj["u"] * np.nan}
+    with pytest.raises(RunFormatError, match="non-finite"):
+        write_run(tmp_path / "new", got.summary, bad, got.warm)
+    assert not (tmp_path / "new").exists()
+    with pytest.raises(RunDestinationError, match="exists"):
+        write_run(tmp_path / "run", got.summary, got.traj, got.warm)
+
+
+def test_an_input_deeper_inside_the_folder_is_protected(tmp_path):
+    run = make_run(tmp_path / "runA")
+    (run / "sub").mkdir()
+    mine = run / "sub" / "mine.toml"
+    mine.write_text("")
+    with pytest.raises(RunDestinationError, match="an input of this run"):
+        check_destination(run, force=True, inputs=(mine,))
+
+
+def test_an_unwritable_place_is_refused(tmp_path, monkeypatch):
+    import tempfile
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile, "mkdtemp", refuse)
+    with pytest.raises(RunDestinationError, match="cannot write in"):
+        check_destination(tmp_path / "new")

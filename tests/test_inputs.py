@@ -73,7 +73,10 @@ def test_solve_with_a_model_of_ones_own(tmp_path, capsys):
     out = tmp_path / "run"
     code = cli.main(["solve", "T1", "--set", "N=30", "--stages", "1S", "--model", str(heavy),
                      "--out", str(out), "--quiet"])
-    assert code in (0, 1)
+    # The shipped poses do not balance the heavier body: solve says so and IPOPT cannot
+    # start from an infeasible first interval (examples/another_body.py recomputes them).
+    assert code == 1
+    assert "q_start is not a static equilibrium of this body" in capsys.readouterr().err
     assert read_run(out).summary["model"]["m"] == [6.64, 21.7, 38.6, 4.16, 3.42]
     heavy.write_text(text.replace("g = 9.81", "g = -9.81"))
     with pytest.raises(SystemExit) as exit_:

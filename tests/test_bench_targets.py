@@ -55,6 +55,9 @@ def test_all_targets_met_when_every_number_is_inside():
     (3, lambda r: r["two_stage_reductions"][1].update(reduction=0.7)),   # below the paper's
     (6, lambda r: r["cells"][4].update(total_wall_s={"median": 2.0})),   # ours slower on T1
     (6, lambda r: r["cells"][9].update(objective=[10.2])),          # ours 2 % above 2S
+    (5, lambda r: r["cells"][7].update(deterministic=False)),       # repeats disagree
+    (6, lambda r: r["cells"][4].update(check_passed=False)),        # ours fails the check
+    (3, lambda r: r["two_stage_reductions"][2].update(both_solved=False)),  # a cell failed
 ])
 def test_each_target_can_fail(index, change):
     results = copy.deepcopy(_results())
@@ -134,3 +137,19 @@ def test_the_targets_are_data_and_a_bad_value_is_named(tmp_path):
     bad.write_text(text.replace("[targets]", "[not_targets]"))
     with pytest.raises(ConfigError, match=r"targets: missing table"):
         load_bench_data(bad)
+
+
+def test_a_failed_cell_fails_its_targets_even_when_its_numbers_look_fine():
+    results = copy.deepcopy(_results())
+    results["cells"][1].update(success=False)  # A:F:1S on T1: checked, fast, but failed
+    assert _verdicts(results)[0] == "not met"
+    results = copy.deepcopy(_results())
+    results["cells"][3].update(success=False)  # 2S on T1, 1 s: not a solved run
+    verdicts = _verdicts(results)
+    assert verdicts[0] == "not met" and verdicts[1] == "not met"
+
+
+def test_as_many_iterations_as_the_paper_is_met():
+    results = copy.deepcopy(_results())
+    results["cells"][3].update(iterations=[50, 30])  # the paper's 30 exactly
+    assert _verdicts(results)[2] == "met"

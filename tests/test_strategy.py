@@ -7,6 +7,7 @@ import pytest
 from getup.cli import main
 from getup.config import ConfigError
 from getup.runio import read_run
+from getup.solver import RESERVED_OPTIONS
 from getup.strategy import load_plan
 
 PLAN = """name = "bad"
@@ -90,6 +91,7 @@ def test_stage_ipopt_options_are_data_and_take_effect(tmp_path):
     ("mu_init = [1, 2]", r"stages\[0\].ipopt.mu_init: expected a string or a number"),
     ("max_soc = 1e20", r"stages\[0\].ipopt.max_soc: IPOPT would use 0, not 1e\+20"),
     ("acceptable_iter = 15.5", r"acceptable_iter: IPOPT would use 15, not 15.5"),
+    ("acceptable_iter = 150.5", r"acceptable_iter: IPOPT would use 150, not 150.5"),  # 0.3 %
     ("mu_init = nan", r"mu_init: nan is not a finite number"),
     ('mu_init = "1e-3"', r"mu_init: type mismatch: IPOPT expects another type than a string"),
     ('output_file = "ipopt.out"', r"output_file: set by getup"),
@@ -107,3 +109,12 @@ def test_a_plan_needs_no_description(tmp_path):
                     'contact = "nominal"\n')
     plan = load_plan(path)
     assert plan.description == "" and plan.on_failure == "continue"
+
+
+
+@pytest.mark.parametrize("name", sorted(RESERVED_OPTIONS))
+def test_every_option_getup_sets_itself_is_refused(tmp_path, name):
+    path = tmp_path / "reserved.toml"
+    path.write_text(IPOPT_PLAN.replace("mu_init = 0.01\nmax_soc = 2", f'{name} = "x"'))
+    with pytest.raises(ConfigError, match=rf"ipopt\.{name}: set by getup"):
+        load_plan(path)

@@ -110,6 +110,9 @@ def test_cache_is_reused(tmp_path, monkeypatch):
     jit.compiled(tiny(), reverse=True)
     assert len(calls) == 2
     assert len(list((tmp_path / "cache").iterdir())) == 2
+    jit.compiled(tiny(), flags=("-O0",))  # other flags: another library, not a cache hit
+    assert len(calls) == 3
+    assert len(list((tmp_path / "cache").iterdir())) == 3
 
 
 @needs_cc

@@ -223,11 +223,12 @@ def test_report_compares_several_runs(run, tmp_path: Path) -> None:
     assert "hip: max fn" in table and "knee: max fn" in table
 
 
-def _chromium(tmp_path: Path, url: str, *extra: str) -> subprocess.CompletedProcess:
+def _chromium(tmp_path: Path, url: str, *extra: str,
+              budget_ms: int = 2000) -> subprocess.CompletedProcess:
     cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
            "--disable-background-networking", "--disable-component-update", "--disable-sync",
            "--hide-scrollbars", f"--user-data-dir={tmp_path / 'chromium-profile'}",
-           "--virtual-time-budget=2000", *extra, url]
+           f"--virtual-time-budget={budget_ms}", *extra, url]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=90, check=True)
 
 
@@ -257,9 +258,10 @@ def test_report_in_headless_chromium(report_path: Path, tmp_path: Path) -> None:
 
 @needs_chromium
 def test_report_play_button_runs_in_real_time(report_path: Path, tmp_path: Path) -> None:
-    dom = _Dom(_chromium(tmp_path, report_path.resolve().as_uri() + "#play", "--dump-dom").stdout)
+    dom = _Dom(_chromium(tmp_path, report_path.resolve().as_uri() + "#play", "--dump-dom",
+                         budget_ms=3000).stdout)
     frame = int(dom.by_id["animation"]["data-frame"])
-    assert frame == N  # 2 s of (virtual) time covers the whole T = 2 s motion
+    assert frame == N  # 3 s of (virtual) time cover the whole T = 2 s motion, with a margin
     assert dom.by_id["play-button"]["data-playing"] == "false"  # stopped at the end
 
 

@@ -59,6 +59,27 @@ def test_jacobian_matches_finite_differences():
         assert np.allclose(J[:, j], fd, atol=1e-4 * (1 + np.abs(fd).max()))
 
 
+def test_hessian_matches_finite_differences_of_the_lagrangian_gradient():
+    P = problem(forces="A", modelled=(1, 4, 5), N=5)
+    x = P.nlp["x"]
+    lf0, lg0 = 0.7, np.random.default_rng(6).uniform(-2, 2, P.nlp["g"].shape[0])
+    # The gradient of lam_f f + lam_g^T g from the assembled Jacobian and CasADi's grad f.
+    grad_f = ca.Function("gf", [x], [ca.gradient(P.nlp["f"], x)])
+
+    def grad_lag(x0):
+        _, J = P.functions["jac_g"](x0, ca.DM(0, 1))
+        return lf0 * np.array(grad_f(x0)).ravel() + np.array(ca.densify(J)).T @ lg0
+
+    rng = np.random.default_rng(7)
+    x0 = rng.uniform(-0.5, 0.5, P.n_variables)
+    H = np.array(ca.densify(P.functions["hess_lag"](x0, ca.DM(0, 1), lf0, lg0)))
+    H = H + np.triu(H, 1).T  # the assembled Hessian is the upper triangle
+    for _ in range(6):
+        v = rng.normal(size=P.n_variables)
+        fd = (grad_lag(x0 + 1e-6 * v) - grad_lag(x0 - 1e-6 * v)) / 2e-6
+        assert np.allclose(H @ v, fd, atol=1e-4 * (1 + np.abs(fd).max()))
+
+
 def test_pack_and_trajectory_round_trip():
     P = problem(forces="A", modelled=(1, 4, 5), N=8)
     rng = np.random.default_rng(5)

@@ -30,6 +30,7 @@ def test_defect_equals_hand_formula():
 
     static = defect_function(MODEL, dynamic=False)
     got = np.array(static(q0, qd0, q1, qd1, u, fc, h)).ravel()
+    assert np.allclose(got[:5], q1 - q0 - h * qdb, atol=1e-10)  # (6a) as in the full model
     assert np.allclose(got[5:], h * (G.ravel() - Q), atol=1e-10)
 
 

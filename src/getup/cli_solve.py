@@ -49,11 +49,11 @@ def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str
 
 def _poses_recipe(task_arg: str, model_path: str | None) -> str:
     """How to recompute a task's poses for this body, as a user would type it."""
-    from .task import task_path
+    from .task import is_shipped_task, task_path
 
     path = task_path(task_arg)
     model = f" --model {model_path}" if model_path else ""
-    if path.resolve().parent == data_path("tasks").resolve():  # a shipped task: copy it
+    if is_shipped_task(path):  # a shipped task: copy it
         return (f"copy {path} to a file of yours (say mine.toml), change its `name`, then run "
                 f"`getup poses mine.toml{model} --write`")
     return f"`getup poses {task_arg}{model} --write` recomputes the poses"
@@ -183,12 +183,11 @@ def cmd_poses(args: argparse.Namespace) -> int:
 
     from .equilibrium import balance, task_poses
     from .params import load_contact, load_model
-    from .task import task_path, write_poses
+    from .task import is_shipped_task, task_path, write_poses
 
     model, cp = load_model(args.model), load_contact("nominal")
     paths = {name: task_path(name) for name in args.tasks or task_names()}
-    tasks_dir = data_path("tasks").resolve()
-    shipped = [name for name, path in paths.items() if path.resolve().parent == tasks_dir]
+    shipped = [name for name, path in paths.items() if is_shipped_task(path)]
     if args.write and args.model and shipped:
         raise UsageError(f"--write with --model would rewrite the shipped task {shipped[0]} "
                          f"with another body's poses: copy it to a .toml of yours, change its "

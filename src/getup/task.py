@@ -135,6 +135,11 @@ def task_names() -> list[str]:
     return sorted(p.stem for p in data_path("tasks").glob("*.toml"))
 
 
+def is_shipped_task(path: str | Path) -> bool:
+    """Whether ``path`` is one of the task files shipped with getup (T1-T4)."""
+    return Path(path).resolve().parent == data_path("tasks").resolve()
+
+
 def task_path(name_or_path: str | Path) -> Path:
     """The file :func:`load_task` reads: a shipped task by name, or the user's .toml path.
 
@@ -237,8 +242,7 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
         task = build(Task, table, prefix=f"{path.name}: ")
     except ConfigError as exc:
         raise _from_command_line(exc, path, overrides or []) from None
-    shipped = data_path("tasks", f"{task.name}.toml")
-    if task.name in task_names() and path.resolve() != shipped.resolve():
+    if task.name in task_names() and not is_shipped_task(path):
         raise ConfigError(f"{path.name}: name: {task.name!r} is the name of a shipped task "
                           f"(run folders, bench rows and the paper's columns go by it); give "
                           f"this task a name of its own")

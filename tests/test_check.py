@@ -119,7 +119,8 @@ def test_the_heel_side_goal_box_and_joint_bounds_fail_too(solve_small):
     run = read_run(solve_small("T1", "A", "F+C", "2S", N=30)[1])
     assert not _verdicts(_tampered(run, traj_change=_heel))["centre of pressure"]
     # A knee friction force of three body weights leaves the foot a backward ft0 < -fn0.
-    pushed = _tampered(run, traj_change=_nudge("fc", (3, 0, 0), 3 * 696.9))
+    weight = sum(run.summary["model"]["m"]) * run.summary["model"]["g"]
+    pushed = _tampered(run, traj_change=_nudge("fc", (3, 0, 0), 3 * weight))
     assert not _verdicts(pushed)["friction cone"]
     tol = run.summary["goal_tol"]
     goal = np.asarray(run.summary["q_goal"]) + 3 * tol  # q_N is within tol of the goal

@@ -390,13 +390,13 @@ def test_contact_threshold_text_matches_the_model() -> None:
 
 
 def test_report_says_where_a_run_was_interrupted(tmp_path):
+    import dataclasses
+
     from getup.report import summary_row
     from getup.runio import read_run
     from viz_fixtures import make_run
 
-    run = make_run(tmp_path / "run", stages="1S", warm=False)
-    path = run / "summary.json"
-    summary = json.loads(path.read_text())
-    summary["interrupted"] = "at stage 2 (dynamic), outside IPOPT's iterations"
-    path.write_text(json.dumps(summary))
-    assert "interrupted at stage 2 (dynamic)" in summary_row(read_run(run))
+    run = read_run(make_run(tmp_path / "run", stages="1S", warm=False))
+    stopped = {**run.summary, "interrupted": "at stage 2 (dynamic), outside IPOPT's iterations"}
+    assert "interrupted at stage 2 (dynamic)" in summary_row(dataclasses.replace(run,
+                                                                                 summary=stopped))

@@ -15,13 +15,13 @@ import sys
 from pathlib import Path
 
 from getup.check import check_run
-from getup.config import data_path
-from getup.equilibrium import task_poses
-from getup.params import load_contact, load_model
-from getup.runio import read_run, write_run
-from getup.runner import run_strategy
-from getup.strategy import make_strategy
-from getup.task import load_task, write_poses
+from getup.io.records import data_path
+from getup.io.runs import read_run, write_run
+from getup.io.task import load_task, write_poses
+from getup.model.params import load_contact, load_model
+from getup.solve.plan import make_strategy
+from getup.solve.poses import task_poses
+from getup.solve.runner import run_strategy
 
 SCALE = 1.05
 """Factor on every link mass and moment of inertia."""

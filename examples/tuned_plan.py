@@ -13,11 +13,11 @@ import sys
 from pathlib import Path
 
 from getup.check import check_run
-from getup.params import load_model
-from getup.runio import read_run, write_run
-from getup.runner import run_strategy
-from getup.strategy import make_strategy
-from getup.task import load_task
+from getup.io.runs import read_run, write_run
+from getup.io.task import load_task
+from getup.model.params import load_model
+from getup.solve.plan import make_strategy
+from getup.solve.runner import run_strategy
 
 PLAN = """name = "2S-tuned"
 description = "The paper's 2S, with IPOPT's adaptive barrier update in the dynamic stage."

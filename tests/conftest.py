@@ -10,7 +10,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 @pytest.fixture(scope="session")
 def solve_small(tmp_path_factory):
     """Solve a task on a small grid once per (task, strategy, N); returns the run folder."""
-    from getup.cli_solve import run_solve
+    from getup.cli.solve import run_solve
 
     cache = {}
 

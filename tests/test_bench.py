@@ -9,11 +9,12 @@ from pathlib import Path
 import pytest
 
 from getup import cli
-from getup.bench import make_config, parse_column
-from getup.bench_table import BENCH_FORMAT, load_bench_data
+from getup.bench.cells import make_config, parse_column
+from getup.bench.paper import load_bench_data
+from getup.bench.results import BENCH_FORMAT
 from getup.check import check_run
-from getup.config import ConfigError
-from getup.runio import read_run
+from getup.io.records import ConfigError
+from getup.io.runs import read_run
 
 SMALL = ["--tasks", "T3", "--set", "N=20", "--jobs", "2"]
 COLUMNS = ("A:F+C:2S", "A:F+C:1S")
@@ -221,7 +222,7 @@ def test_parse_column_names_the_bad_field():
 
 
 def test_paper_exclusions_name_every_change_of_the_problem():
-    from getup.bench_table import paper_exclusions
+    from getup.bench.results import paper_exclusions
 
     assert paper_exclusions(["T1", "T4"], []) == []
     assert paper_exclusions(["T1", "mine/T1.toml"], ["N=20"]) == ["--set N=20",
@@ -230,9 +231,9 @@ def test_paper_exclusions_name_every_change_of_the_problem():
 
 
 def test_a_bench_model_goes_to_every_cell_and_leaves_the_paper_out(tmp_path, monkeypatch):
-    from getup.bench import Cell, solve_command
-    from getup.bench_table import paper_problem
-    from getup.config import data_path
+    from getup.bench.cells import Cell, solve_command
+    from getup.bench.results import paper_problem
+    from getup.io.records import data_path
 
     (tmp_path / "body.toml").write_text(data_path("model.toml").read_text())
     monkeypatch.chdir(tmp_path)

@@ -6,8 +6,8 @@ import copy
 
 import pytest
 
-from getup.bench_table import two_stage_reductions
-from getup.bench_targets import target_rows, targets_markdown
+from getup.bench.claims import target_rows, targets_markdown
+from getup.bench.results import two_stage_reductions
 
 PAPER_COLUMNS = ("E:F:1S", "A:F:1S", "A:F+C:1S", "A:F+C:2S")
 TASKS = ("T1", "T2", "T3", "T4")
@@ -122,8 +122,8 @@ def test_a_bench_without_the_papers_cells_has_no_target_section():
 
 
 def test_the_targets_are_data_and_a_bad_value_is_named(tmp_path):
-    from getup.bench_table import load_bench_data
-    from getup.config import ConfigError, data_path
+    from getup.bench.paper import load_bench_data
+    from getup.io.records import ConfigError, data_path
 
     text = data_path("bench.toml").read_text()
     assert load_bench_data().targets.two_stage == "A:F+C:2S"

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from getup.check import check_run
-from getup.config import ConfigError
-from getup.runio import read_run
+from getup.io.records import ConfigError
+from getup.io.runs import read_run
 
 
 def _with_summary(run, **changes):

@@ -13,8 +13,8 @@ import pytest
 
 from cli_helpers import run_cli
 from getup.check import check_run
-from getup.runio import read_run
-from getup.solver import SolverSettings, solve
+from getup.io.runs import read_run
+from getup.solve.ipopt import SolverSettings, solve
 
 
 @pytest.mark.parametrize(
@@ -141,9 +141,10 @@ def test_ctrl_c_stops_cleanly(tmp_path):
 
 
 def test_warm_started_solution_reconverges_quickly(solve_small):
-    from getup.ocp import Formulation, Problem, static_torques
-    from getup.params import load_contact, load_model
-    from getup.task import load_task
+    from getup.io.task import load_task
+    from getup.model.params import load_contact, load_model
+    from getup.ocp.problem import Problem
+    from getup.ocp.stage import Formulation, static_torques
 
     model, cp, task = load_model(), load_contact("nominal"), load_task("T1", ["N=30"])
     u0 = tuple(static_torques(model, cp, (1, 4, 5), np.asarray(task.q_start)))
@@ -185,8 +186,8 @@ def test_failed_first_stage_is_reported_and_handled_as_the_plan_says(tmp_path, c
     assert summary["strategy"]["fallback"] == [
         "stage pseudo-static failed (Maximum_Iterations_Exceeded): restart"]
     # The dynamic stage started from the initial guess, and warmstart.npz says so.
-    from getup.guess import linear_guess
-    from getup.task import load_task
+    from getup.io.task import load_task
+    from getup.ocp.guess import linear_guess
 
     guess, warm = linear_guess(load_task("T1", ["N=30"]), 30), read_run(out).warm
     for key in ("t", "q", "qd"):
@@ -217,10 +218,10 @@ def test_primal_dual_warm_start_option_runs(tmp_path, capsys):
 
 
 def test_poses_write_goes_to_the_task_file_given(tmp_path, capsys):
-    from getup.config import data_path
-    from getup.equilibrium import task_poses
-    from getup.params import load_contact, load_model
-    from getup.task import load_task
+    from getup.io.records import data_path
+    from getup.io.task import load_task
+    from getup.model.params import load_contact, load_model
+    from getup.solve.poses import task_poses
 
     shipped = data_path("tasks", "T3.toml")
     before = shipped.read_bytes()
@@ -244,7 +245,7 @@ def test_ctrl_c_while_a_later_stage_builds_keeps_the_solved_stages(tmp_path, mon
                                                                     capsys, where):
     import casadi as ca
 
-    import getup.runner as runner
+    import getup.solve.runner as runner
 
     target, name = (runner, "_build_problem") if where == "problem" else (ca, "nlpsol")
     real = getattr(target, name)
@@ -268,7 +269,7 @@ def test_ctrl_c_while_a_later_stage_builds_keeps_the_solved_stages(tmp_path, mon
 
 
 def test_ctrl_c_before_any_stage_solved_writes_nothing(tmp_path, monkeypatch, capsys):
-    import getup.runner as runner
+    import getup.solve.runner as runner
 
     def build(*args):
         raise KeyboardInterrupt
@@ -281,8 +282,8 @@ def test_ctrl_c_before_any_stage_solved_writes_nothing(tmp_path, monkeypatch, ca
 
 def test_a_run_that_cannot_be_written_after_the_solve_is_saved_beside(tmp_path, monkeypatch,
                                                                       capsys):
-    import getup.cli_solve as cs
-    from getup.runio import RunDestinationError
+    import getup.cli.solve as cs
+    from getup.io.runs import RunDestinationError
 
     real, calls = cs.write_run, []
 

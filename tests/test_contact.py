@@ -6,8 +6,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from getup import contact, kinematics
-from getup.params import load_contact, load_model
+from getup.model import contact, kinematics
+from getup.model.params import load_contact, load_model
 
 MODEL = load_model()
 NOMINAL = load_contact("nominal")
@@ -98,7 +98,7 @@ def test_contact_velocity_is_jacobian_times_rate():
 
 def test_generalized_force_compressed_equals_jacobian_transpose():
     q, f = ca.SX.sym("q", 5), ca.SX.sym("f", 2, 5)
-    from getup.dynamics import rcumsum
+    from getup.model.dynamics import rcumsum
 
     comp = ca.Function("c", [q, f], [rcumsum(contact.generalized_force_abs(MODEL, q, f))])
     ref = ca.Function("r", [q, f], [contact.generalized_force_reference(MODEL, q, f)])

@@ -5,9 +5,9 @@ import os
 import pytest
 
 from cli_helpers import run_cli
-from getup.config import ConfigError, data_path
-from getup.runio import RunDestinationError, check_destination, read_run, write_run
-from getup.task import load_task
+from getup.io.records import ConfigError, data_path
+from getup.io.runs import RunDestinationError, check_destination, read_run, write_run
+from getup.io.task import load_task
 from viz_fixtures import make_run
 
 
@@ -132,7 +132,7 @@ def _edit_npz(path, **changes):
     (lambda run: _edit_npz(run / "warmstart.npz", P=lambda a: a[:, :3]), r"warmstart.npz.*'P'"),
 ])
 def test_read_run_refuses_wrong_arrays(tmp_path, edit, message):
-    from getup.runio import RunFormatError
+    from getup.io.runs import RunFormatError
 
     run = make_run(tmp_path / "run")
     edit(run)
@@ -147,7 +147,7 @@ def test_read_run_refuses_wrong_arrays(tmp_path, edit, message):
 def test_read_run_refuses_a_wrong_summary(tmp_path, key, value, message):
     import json
 
-    from getup.runio import RunFormatError
+    from getup.io.runs import RunFormatError
 
     run = make_run(tmp_path / "run")
     path = run / "summary.json"
@@ -164,7 +164,7 @@ def test_read_run_refuses_a_wrong_summary(tmp_path, key, value, message):
 def test_write_run_refuses_bad_arrays_and_an_existing_folder_without_force(tmp_path):
     import numpy as np
 
-    from getup.runio import RunFormatError
+    from getup.io.runs import RunFormatError
 
     got = read_run(make_run(tmp_path / "run"))
     bad = {**got.traj, "u": got.traj["u"] * np.nan}

@@ -4,8 +4,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from getup import dynamics
-from getup.params import load_model
+from getup.model import dynamics
+from getup.model.params import load_model
 
 MODEL = load_model()
 RNG = np.random.default_rng(20261212)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from getup.runio import read_run
+from getup.io.runs import read_run
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

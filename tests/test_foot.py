@@ -4,8 +4,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from getup import dynamics, foot, kinematics
-from getup.params import load_model
+from getup.model import dynamics, foot, kinematics
+from getup.model.params import load_model
 
 MODEL = load_model()
 q, qd, qdd = ca.SX.sym("q", 5), ca.SX.sym("qd", 5), ca.SX.sym("qdd", 5)

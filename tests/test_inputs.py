@@ -4,8 +4,8 @@ import pytest
 
 from cli_helpers import run_cli
 from getup import cli
-from getup.config import ConfigError
-from getup.task import apply_overrides, load_task, override_keys
+from getup.io.records import ConfigError
+from getup.io.task import apply_overrides, load_task, override_keys
 
 
 @pytest.mark.parametrize(
@@ -63,8 +63,8 @@ def test_every_command_module_registers():
 
 
 def test_solve_with_a_model_of_ones_own(tmp_path, capsys):
-    from getup.config import data_path
-    from getup.runio import read_run
+    from getup.io.records import data_path
+    from getup.io.runs import read_run
 
     text = data_path("model.toml").read_text()
     heavy = tmp_path / "heavy.toml"
@@ -88,7 +88,7 @@ def test_solve_with_a_model_of_ones_own(tmp_path, capsys):
 
 @pytest.mark.parametrize("given", ["T1", "path"])
 def test_poses_write_with_a_model_refuses_shipped_tasks(capsys, given):
-    from getup.config import data_path
+    from getup.io.records import data_path
 
     task = "T1" if given == "T1" else str(data_path("tasks/T1.toml"))
     with pytest.raises(SystemExit) as exit_:

@@ -6,12 +6,13 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from getup import jit
-from getup.config import ConfigError
-from getup.ocp import Formulation, Problem, static_torques
-from getup.params import load_contact, load_model
-from getup.strategy import load_plan
-from getup.task import load_task
+from getup.io.records import ConfigError
+from getup.io.task import load_task
+from getup.model.params import load_contact, load_model
+from getup.ocp import jit
+from getup.ocp.problem import Problem
+from getup.ocp.stage import Formulation, static_torques
+from getup.solve.plan import load_plan
 
 needs_cc = pytest.mark.skipif(jit.find_compiler() is None,
                               reason="no C compiler (cc or gcc) on PATH")
@@ -173,7 +174,7 @@ def test_stage_plan_jit_option(tmp_path):
 
 @needs_cc
 def test_jit_solve_takes_the_same_iterations(problems):
-    from getup.solver import SolverSettings, solve
+    from getup.solve.ipopt import SolverSettings, solve
 
     results = []
     for p in problems:

@@ -4,9 +4,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from getup.ocp import Formulation, Problem, static_torques
-from getup.params import load_contact, load_model
-from getup.task import load_task
+from getup.io.task import load_task
+from getup.model.params import load_contact, load_model
+from getup.ocp.problem import Problem
+from getup.ocp.stage import Formulation, static_torques
 
 MODEL = load_model()
 NOMINAL = load_contact("nominal")

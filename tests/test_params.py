@@ -2,8 +2,8 @@
 
 import pytest
 
-from getup.config import ConfigError
-from getup.params import load_contact, load_model
+from getup.io.records import ConfigError
+from getup.model.params import load_contact, load_model
 
 GOOD = """
 a = [0.473, 0.422, 0.532, 0.282, 0.355]

@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from getup.equilibrium import balance, task_poses
-from getup.params import load_contact, load_model
-from getup.task import load_task
+from getup.io.task import load_task
+from getup.model.balance import balance
+from getup.model.params import load_contact, load_model
+from getup.solve.poses import task_poses
 
 MODEL, NOMINAL = load_model(), load_contact("nominal")
 
@@ -44,7 +45,7 @@ def test_prone_pose_rests_on_knee_elbow_and_hand():
 
 
 def test_default_pose_margins_are_the_documented_ones():
-    from getup.task import PoseMargins
+    from getup.io.task import PoseMargins
 
     assert PoseMargins() == PoseMargins(fn_min=70.0, cop_margin=0.02, clearance=0.02,
                                         fc_min=30.0, reach=0.2, torque_weight=1e-2)
@@ -52,7 +53,7 @@ def test_default_pose_margins_are_the_documented_ones():
 
 
 def test_pose_margins_are_task_data(tmp_path):
-    from getup.config import ConfigError, data_path
+    from getup.io.records import ConfigError, data_path
 
     text = data_path("tasks/T3.toml").read_text().replace('name = "T3"', 'name = "T3-firm"')
     mine = tmp_path / "T3-firm.toml"
@@ -71,7 +72,7 @@ def test_pose_margins_are_task_data(tmp_path):
 def test_unbalanced_says_why_a_pose_does_not_hold_a_body():
     import dataclasses
 
-    from getup.equilibrium import unbalanced
+    from getup.model.balance import unbalanced
 
     task = load_task("T3")
     mods = tuple(task.active_contacts)
@@ -87,7 +88,7 @@ def test_unbalanced_says_why_a_pose_does_not_hold_a_body():
 def test_unbalanced_sees_a_foot_pulled_off_the_ground():
     import dataclasses
 
-    from getup.equilibrium import unbalanced
+    from getup.model.balance import unbalanced
 
     task = load_task("T1")  # knee, elbow and hand on the ground
     pushy = dataclasses.replace(NOMINAL, f0=1.0e5)  # 1e5 N at zero height: the floor lifts it

@@ -6,8 +6,8 @@ import os
 
 import pytest
 
-from getup import runio
-from getup.runio import read_run, write_run
+from getup.io import runs as runio
+from getup.io.runs import read_run, write_run
 
 
 def test_failed_overwrite_puts_the_previous_run_back(solve_small, tmp_path, monkeypatch):

@@ -3,8 +3,8 @@
 import pytest
 
 from getup.check import check_run
-from getup.cli_solve import run_solve
-from getup.runio import read_run
+from getup.cli.solve import run_solve
+from getup.io.runs import read_run
 
 
 @pytest.mark.slow

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from getup.check import check_run
-from getup.params import ContactParams, ModelParams
-from getup.runio import FORMAT, RunFormatError, expected_shapes, read_run
-from getup.transcription import embedded_defect_function
+from getup.io.runs import FORMAT, RunFormatError, expected_shapes, read_run
+from getup.model.params import ContactParams, ModelParams
+from getup.ocp.transcription import embedded_defect_function
 
 
 @pytest.mark.parametrize(("forces", "contacts", "stages"),
@@ -102,13 +102,13 @@ def test_optimal_controls_resimulate(solve_small):
 
 def test_jit_falls_back_without_a_compiler(monkeypatch, tmp_path):
     """A stage that asks for JIT still solves when compiling fails, and says so."""
-    from getup.cli_solve import run_solve
+    from getup.cli.solve import run_solve
 
     def no_compiler(*args, **kwargs):
         raise RuntimeError("jit: no C compiler on PATH (test)")
 
-    monkeypatch.setattr("getup.ocp.compiled", no_compiler)
-    monkeypatch.setattr("getup.assembly.compiled", no_compiler)
+    monkeypatch.setattr("getup.ocp.problem.compiled", no_compiler)
+    monkeypatch.setattr("getup.ocp.assembly.compiled", no_compiler)
     code = run_solve("T1", stages="1S", overrides=["N=30"], out=str(tmp_path / "run"),
                      quiet=True)
     run = read_run(tmp_path / "run")

@@ -6,7 +6,7 @@ import sys
 import casadi as ca
 import numpy as np
 
-from getup.solver import SolverSettings, solve
+from getup.solve.ipopt import SolverSettings, solve
 
 
 def test_log_and_progress_are_captured_when_stdout_is_replaced(monkeypatch):

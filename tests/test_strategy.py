@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 
 from getup.cli import main
-from getup.config import ConfigError
-from getup.runio import read_run
-from getup.solver import RESERVED_OPTIONS
-from getup.strategy import load_plan
+from getup.io.records import ConfigError
+from getup.io.runs import read_run
+from getup.solve.ipopt import RESERVED_OPTIONS
+from getup.solve.plan import load_plan
 
 PLAN = """name = "bad"
 description = "a middle stage names a contact set that does not exist"

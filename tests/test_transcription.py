@@ -4,9 +4,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from getup import contact, dynamics, kinematics
-from getup.params import load_contact, load_model
-from getup.transcription import defect_function, embedded_defect_function
+from getup.model import contact, dynamics, kinematics
+from getup.model.params import load_contact, load_model
+from getup.ocp.transcription import defect_function, embedded_defect_function
 
 MODEL = load_model()
 RNG = np.random.default_rng(7)

@@ -17,17 +17,17 @@ import pytest
 from PIL import Image
 
 from getup import cli
-from getup.animate import write_animation
-from getup.plots import FIGURE_NAMES, make_figures, write_figures
-from getup.report import write_report
-from getup.runio import read_run
-from getup.viz_common import (
+from getup.io.runs import read_run
+from getup.viz.animate import write_animation
+from getup.viz.common import (
     FINAL_COLOR,
     body_weight,
     contact_on,
     frames_of,
     on_intervals,
 )
+from getup.viz.plots import FIGURE_NAMES, make_figures, write_figures
+from getup.viz.report import write_report
 from viz_fixtures import make_run
 
 N, T = 12, 2.0
@@ -376,8 +376,8 @@ def test_cli_unwritable_strip_is_a_one_line_error(run_dir: Path, tmp_path: Path,
 def test_contact_threshold_text_matches_the_model() -> None:
     import inspect
 
-    from getup import viz_common
-    from getup.params import load_model
+    from getup.model.params import load_model
+    from getup.viz import common as viz_common
 
     model = load_model()
     source = inspect.getsource(viz_common)
@@ -392,8 +392,8 @@ def test_contact_threshold_text_matches_the_model() -> None:
 def test_report_says_where_a_run_was_interrupted(tmp_path):
     import dataclasses
 
-    from getup.report import summary_row
-    from getup.runio import read_run
+    from getup.io.runs import read_run
+    from getup.viz.report import summary_row
     from viz_fixtures import make_run
 
     run = read_run(make_run(tmp_path / "run", stages="1S", warm=False))

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from getup.params import load_model
-from getup.runio import write_run
+from getup.io.runs import write_run
+from getup.model.params import load_model
 
 _MODEL = load_model()  # the shipped Table I body
 A = np.array(_MODEL.a)

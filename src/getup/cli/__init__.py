@@ -1,0 +1,64 @@
+"""The ``getup`` command line.
+
+Each group of sub-commands lives in its own module exposing ``register(subparsers)``; the
+registered handler is a function ``(args) -> int`` (the exit code). Usage errors and bad
+data exit 2 with a one-line message and no traceback, as argparse does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+from getup import __version__
+from getup.io.records import ConfigError
+
+COMMAND_MODULES = ("getup.cli.solve", "getup.cli.viz", "getup.cli.bench", "getup.cli.cache")
+"""Modules that add sub-commands; every one must be importable (a missing one is a broken
+installation, reported as such, never a silently shorter command list)."""
+
+
+class UsageError(Exception):
+    """Bad command-line input: printed as ``getup: error: ...`` and exit code 2."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with the sub-commands of every module in :data:`COMMAND_MODULES`.
+
+    Raises
+    ------
+    ImportError
+        A module of :data:`COMMAND_MODULES` is missing (a packaging bug).
+    """
+    parser = argparse.ArgumentParser(
+        prog="getup",
+        description="Plan whole-body motions of a planar humanoid with unscheduled contacts.")
+    parser.add_argument("--version", action="version", version=f"getup {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name == name:
+                raise ImportError(f"getup: sub-command module {name} is missing: the "
+                                  f"installation is broken (reinstall getup)") from exc
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``getup`` console script; returns the exit code."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except (UsageError, ConfigError) as exc:
+        parser.exit(2, f"getup: error: {exc}\n")
+    except KeyboardInterrupt:
+        print("getup: interrupted", file=sys.stderr)
+        return 130
+    return 0

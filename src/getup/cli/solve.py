@@ -1,0 +1,259 @@
+"""Sub-commands ``getup solve``, ``getup tasks``, ``getup check`` and ``getup poses``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from getup.cli import UsageError
+from getup.io.records import data_path
+from getup.io.runs import (
+    RunDestinationError,
+    RunFormatError,
+    check_destination,
+    read_run,
+    write_run,
+)
+from getup.io.task import load_task, override_keys, task_names
+from getup.solve.plan import CONTACTS, FORCES, make_strategy, plan_names
+
+MODEL_HELP = ("body model: a TOML file with the fields of src/getup/data/model.toml (Table I, "
+              "h0, the sole, g); default that file")
+
+
+def _progress_printer(status):
+    """A runner progress callback that shows IPOPT's latest iteration on a live status line."""
+
+    def progress(index, stage, it, obj, pr, du):
+        status.update(f"stage {index + 1} {stage.name}: iter {it:4d}  objective {obj:11.4e}  "
+                      f"inf_pr {pr:8.2e}  inf_du {du:8.2e}")
+    return progress
+
+
+def _stage_line(index: int, s: dict) -> str:
+    """The one-line result of a finished stage."""
+    return (f"stage {index + 1} {s['name']:14s} N={s['N']:<4d} {s['status']:28s} "
+            f"{s['iterations']:5d} it  {s['wall_s']:7.2f} s  objective {s['objective']:.6g}")
+
+
+def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str | None) -> None:
+    """Say on stderr when a pose of the task does not balance this body (the solve is then
+    likely infeasible from its first interval), and how to fix it."""
+    from getup.model.balance import unbalanced
+    from getup.model.params import load_contact
+    from getup.solve.runner import modelled_contacts
+
+    law = load_contact(strategy.plan.stages[-1].contact)
+    modelled = modelled_contacts(task, strategy.contacts)
+    for key in ("q_start", "q_goal"):
+        why = unbalanced(model, law, modelled, getattr(task, key), task.bounds.u_max)
+        if why:
+            print(f"getup: warning: {key} is not a static equilibrium of this body: {why}; "
+                  f"{_poses_recipe(task_arg, model_path)}", file=sys.stderr)
+
+
+def _poses_recipe(task_arg: str, model_path: str | None) -> str:
+    """How to recompute a task's poses for this body, as a user would type it."""
+    from getup.io.task import is_shipped_task, task_path
+
+    path = task_path(task_arg)
+    model = f" --model {model_path}" if model_path else ""
+    if is_shipped_task(path):  # a shipped task: copy it
+        return (f"copy {path} to a file of yours (say mine.toml), change its `name`, then run "
+                f"`getup poses mine.toml{model} --write`")
+    return f"`getup poses {task_arg}{model} --write` recomputes the poses"
+
+
+def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages: str = "2S",
+              overrides: list[str] | None = None, out: str | None = None, force: bool = False,
+              quiet: bool = False, model_path: str | None = None) -> int:
+    """Solve a task and write its run folder; returns the exit code (0, 1 or 130).
+
+    The destination is checked before the solve (:func:`getup.runio.check_destination`).
+    If it cannot be written once the solve is done (it changed meanwhile), the run goes to
+    a new ``<name>-unsaved-*`` folder beside it, the message says where, and the code is 1.
+
+    ``model_path`` is a model TOML of the user's (default: the shipped Table I model).
+
+    Raises
+    ------
+    ConfigError, UsageError
+        Bad input (exit code 2); nothing is written.
+    """
+    from rich.console import Console
+
+    from getup.model.params import load_model
+    from getup.solve.runner import run_strategy
+
+    model = load_model(model_path)
+    task = load_task(task_arg, overrides)
+    strategy = make_strategy(forces, contacts, stages)
+    folder = Path(out) if out else Path("runs") / (
+        f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
+    try:
+        check_destination(folder, force=force, inputs=_input_files(task_arg, stages, model_path))
+    except RunDestinationError as exc:
+        raise UsageError(str(exc)) from None
+    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path)
+    console = Console(stderr=True, quiet=quiet)
+    print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
+          f"N={task.N}, T={task.T:g} s", flush=True)
+    with console.status("building the problem ...") as status:
+        outcome = run_strategy(task, strategy, model,
+                               progress=_progress_printer(status),
+                               on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
+    summary = outcome.summary
+    logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(outcome.logs)}
+    try:
+        write_run(folder, summary, outcome.traj, outcome.warm, force=force, texts=logs)
+    except (OSError, RunDestinationError) as exc:  # the destination changed during the solve
+        spare = _save_elsewhere(folder, outcome, logs)
+        print(f"getup: error: {folder} could not be written after the solve ({exc}); the run "
+              f"is saved in {spare}", file=sys.stderr)
+        return 130 if outcome.interrupted else 1
+    word = "interrupted" if outcome.interrupted else ("solved" if outcome.success else "FAILED")
+    print(f"{word}: {summary['iterations']} iterations, {summary['wall_s']:.2f} s -> {folder}")
+    if outcome.interrupted:
+        return 130
+    return 0 if outcome.success else 1
+
+
+def _input_files(task_arg: str, stages: str, model_path: str | None) -> tuple[Path, ...]:
+    """The files a solve reads: its task, stage plan and model (shipped or the user's)."""
+    from getup.io.records import shipped_or_path
+    from getup.io.task import task_path
+
+    return (task_path(task_arg), shipped_or_path(stages, "strategies", "--stages"),
+            Path(model_path) if model_path else data_path("model.toml"))
+
+
+def _save_elsewhere(folder: Path, outcome, logs: dict[str, str]) -> Path:
+    """Write a finished run into a new folder beside ``folder`` (or in the current one)."""
+    import tempfile
+
+    for where in (folder.parent, Path.cwd()):
+        try:
+            spare = Path(tempfile.mkdtemp(prefix=f"{folder.name}-unsaved-", dir=where))
+            return write_run(spare, outcome.summary, outcome.traj, outcome.warm, force=True,
+                             texts=logs)
+        except (OSError, RunDestinationError):
+            continue
+    raise UsageError(f"{folder}: the run could not be written anywhere")
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    overrides = list(args.set or [])
+    if args.N is not None:
+        overrides.append(f"N={args.N}")
+    if args.T is not None:
+        overrides.append(f"T={args.T}")
+    return run_solve(args.task, forces=args.forces, contacts=args.contacts, stages=args.stages,
+                     overrides=overrides, out=args.out, force=args.force, quiet=args.quiet,
+                     model_path=args.model)
+
+
+def cmd_tasks(args: argparse.Namespace) -> int:
+    for name in task_names():
+        task = load_task(name)
+        print(f"{name}  {task.description:22s} T={task.T:g} s  N={task.N}  "
+              f"F={set(task.active_contacts)}  {data_path('tasks', name + '.toml')}")
+    print(f"stage plans: {', '.join(plan_names())}")
+    return 0
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from getup.check import check_run
+
+    try:
+        run = read_run(args.run)
+    except RunFormatError as exc:
+        raise UsageError(str(exc)) from None
+    results = check_run(run)
+    print(f"getup check {run.path}: task {run.summary['task']}, N={run.N}, "
+          f"recomputed with the reference (AD Lagrangian) dynamics")
+    for r in results:
+        print("  " + r.line())
+    failed = [r.name for r in results if not r.ok]
+    print(f"{len(failed)} check(s) failed: {', '.join(failed)}" if failed else "all checks pass")
+    return 0 if not failed else 1
+
+
+def cmd_poses(args: argparse.Namespace) -> int:
+    """Print the equilibrium poses; with ``--write``, rewrite them into the task files.
+
+    The files are written only once every task's poses are computed, each to the file
+    :func:`getup.task.load_task` read (a shipped task or the user's .toml path).
+    """
+    import numpy as np
+
+    from getup.io.task import is_shipped_task, task_path, write_poses
+    from getup.model.balance import balance
+    from getup.model.params import load_contact, load_model
+    from getup.solve.poses import task_poses
+
+    model, cp = load_model(args.model), load_contact("nominal")
+    paths = {name: task_path(name) for name in args.tasks or task_names()}
+    shipped = [name for name, path in paths.items() if is_shipped_task(path)]
+    if args.write and args.model and shipped:
+        raise UsageError(f"--write with --model would rewrite the shipped task {shipped[0]} "
+                         f"with another body's poses: copy it to a .toml of yours, change its "
+                         f"`name`, and give that file's path")
+    writes = []
+    for name, path in paths.items():
+        task = load_task(path)
+        try:
+            start, goal = task_poses(model, cp, task)
+        except RuntimeError as exc:
+            print(f"{name}: {exc}", file=sys.stderr)
+            return 1
+        for label, q in (("start", start), ("goal", goal)):
+            b = balance(model, cp, task.active_contacts, q)
+            print(f"{name} {label:5s} q = {np.array2string(q, precision=4)}  fn0 = {b.fn0:6.1f} N"
+                  f"  cop = {b.cop:+.3f} m")
+        writes.append((path, start, goal))
+    if args.write:
+        for path, start, goal in writes:
+            write_poses(path, start, goal)
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add solve, tasks, check and poses to the ``getup`` parser."""
+    keys = ", ".join(override_keys())
+    p = sub.add_parser(
+        "solve", help="plan a motion and write its run folder",
+        description="Plan a motion for TASK (a shipped task name or a .toml path) and write "
+                    "its run folder (SPEC). Exit 0 solved, 1 solver failure (or the run "
+                    "saved elsewhere, as the message says), 2 bad input, 130 interrupted.",
+        epilog=f"--set accepts the task keys: {keys}. Values are TOML values, e.g. "
+               f"--set weights.qd=0.2 --set 'bounds.u_max=[300, 500, 500, 200, 150]'.")
+    p.add_argument("task", help=f"task name ({', '.join(task_names())}) or path to a task .toml")
+    p.add_argument("--forces", choices=FORCES, default="A",
+                   help="E: contact forces inside Q; A: forces as variables (default A)")
+    p.add_argument("--contacts", choices=CONTACTS, default="F+C",
+                   help="F: all five contacts; F+C: the task's set F, others y >= 0 (default F+C)")
+    p.add_argument("--stages", default="2S",
+                   help=f"stage plan: {', '.join(plan_names())} or a .toml path (default 2S)")
+    p.add_argument("--N", type=int, help="intervals of the final stage (task default 100)")
+    p.add_argument("--T", type=float, help="time horizon, s (task default 5)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a task key")
+    p.add_argument("--out", help="run folder (default runs/TASK-FORCES-CONTACTS-STAGES)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--quiet", action="store_true", help="no live progress")
+    p.add_argument("--model", metavar="TOML", help=MODEL_HELP)
+    p.set_defaults(handler=cmd_solve)
+
+    p = sub.add_parser("tasks", help="list the shipped tasks and stage plans")
+    p.set_defaults(handler=cmd_tasks)
+
+    p = sub.add_parser("check", help="re-check a run folder against the equations")
+    p.add_argument("run", help="run folder")
+    p.set_defaults(handler=cmd_check)
+
+    p = sub.add_parser("poses", help="compute the tasks' static-equilibrium poses")
+    p.add_argument("tasks", nargs="*",
+                   help="task names or paths to task .toml files (default all shipped tasks)")
+    p.add_argument("--write", action="store_true", help="write the poses into the task files")
+    p.add_argument("--model", metavar="TOML", help=MODEL_HELP)
+    p.set_defaults(handler=cmd_poses)

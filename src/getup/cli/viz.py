@@ -1,0 +1,123 @@
+"""Sub-commands ``getup plot``, ``getup animate`` and ``getup report`` (read run folders only).
+
+A missing, corrupted or unknown-format run folder, an ``--fps`` outside :data:`FPS_RANGE`
+and an output file that cannot be written are usage errors: one line on stderr and exit
+code 2 (via :class:`getup.cli.UsageError`), no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from getup.cli import UsageError
+from getup.io.runs import Run, RunFormatError, read_run
+
+ANIMATION_FORMATS = ("gif", "mp4", "html")
+FPS_RANGE = (1.0, 100.0)
+"""Allowed ``--fps``, frames per second: a GIF stores frame durations in hundredths of a
+second, so 100 fps is the fastest it can play; below 1 fps it is no longer an animation."""
+
+
+def _read(path: str) -> Run:
+    """:func:`read_run`, with every unreadable folder turned into a :class:`UsageError`."""
+    try:
+        return read_run(path)
+    except RunFormatError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _cannot_write(path: str | Path, exc: Exception) -> UsageError:
+    """The one-line error for an output file or folder that could not be written."""
+    reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+    return UsageError(f"could not write {path}: {reason}")
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    """``getup plot RUN [--out DIR] [--strip FILE]``: PNG + SVG figures; prints the paths."""
+    from getup.viz.plots import write_figures, write_frame_strip
+
+    run = _read(args.run)
+    out = Path(args.out) if args.out else run.path / "figures"
+    try:
+        paths = write_figures(run, out)
+    except OSError as exc:
+        raise _cannot_write(out, exc) from None
+    if args.strip:
+        try:
+            paths.append(write_frame_strip(run, args.strip))
+        except OSError as exc:
+            raise _cannot_write(args.strip, exc) from None
+    for path in paths:
+        print(path)
+    return 0
+
+
+def cmd_animate(args: argparse.Namespace) -> int:
+    """``getup animate RUN [--format F] [--fps n] [--out FILE]``; prints the path."""
+    from getup.viz.animate import write_animation
+
+    lo, hi = FPS_RANGE
+    if args.fps is not None and not lo <= args.fps <= hi:
+        raise UsageError(f"--fps: {args.fps:g} is outside the allowed range [{lo:g}, {hi:g}] "
+                         f"frames per second")
+    run = _read(args.run)
+    out = Path(args.out) if args.out else run.path / f"animation.{args.format}"
+    try:
+        path = write_animation(run, out, fmt=args.format, fps=args.fps)
+    except (RuntimeError, OSError) as exc:
+        raise _cannot_write(out, exc) from None
+    print(path)
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    """``getup report RUN [RUN ...] [--out FILE]``; prints the path of the HTML file."""
+    from getup.viz.report import write_report
+
+    runs = [_read(p) for p in args.runs]
+    if args.out:
+        out = Path(args.out)
+    else:
+        out = runs[0].path / "report.html" if len(runs) == 1 else Path("report.html")
+    try:
+        path = write_report(runs, out)
+    except OSError as exc:
+        raise _cannot_write(out, exc) from None
+    print(path)
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``plot``, ``animate`` and ``report`` to the ``getup`` command line."""
+    p = subparsers.add_parser(
+        "plot", help="write the figures of a run (PNG and SVG)",
+        description="Write the frame strip, joint angles, torques and contact forces of a "
+                    "run folder as PNG and SVG.")
+    p.add_argument("run", metavar="RUN", help="run folder")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: RUN/figures)")
+    p.add_argument("--strip", metavar="FILE",
+                   help="also write the frame strip alone to FILE (e.g. docs/T1_frames.png)")
+    p.set_defaults(handler=cmd_plot)
+
+    p = subparsers.add_parser(
+        "animate", help="write the motion of a run as GIF, MP4 or HTML",
+        description="Animate a run folder in real time (N+1 frames lasting T unless --fps).")
+    p.add_argument("run", metavar="RUN", help="run folder")
+    p.add_argument("--format", choices=ANIMATION_FORMATS, default="gif",
+                   help="file format (default: gif)")
+    p.add_argument("--fps", type=float, default=None,
+                   help=f"frames per second, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default: "
+                        f"one frame per node, lasting T)")
+    p.add_argument("--out", metavar="FILE", help="output file (default: RUN/animation.<ext>)")
+    p.set_defaults(handler=cmd_animate)
+
+    p = subparsers.add_parser(
+        "report", help="write a self-contained HTML report of one or more runs",
+        description="Write one HTML file (figures, animation, tables inlined; no network "
+                    "needed) for one or more run folders.")
+    p.add_argument("runs", metavar="RUN", nargs="+", help="run folder(s)")
+    p.add_argument("--out", metavar="FILE",
+                   help="output file (default: RUN/report.html for one run, ./report.html "
+                        "for several)")
+    p.set_defaults(handler=cmd_report)

@@ -1,0 +1,206 @@
+"""The NLP of one stage (paper eq. 7) over a named layout, with exact assembled derivatives.
+
+:class:`Problem` maps the stage function of :mod:`getup.ocp.stage` over the N intervals and
+assembles ``{x, f, g}``, its bounds, the constraint Jacobian and the Lagrangian Hessian
+(:mod:`getup.ocp.assembly`). Constraints are ordered stage by stage (interval k owns rows
+k nc .. (k+1) nc - 1). No solver is called here.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from getup.io.names import NLINK
+from getup.io.task import Task
+from getup.model.params import ModelParams
+from getup.ocp.assembly import Assembly
+from getup.ocp.jit import compiled
+from getup.ocp.layout import Block, Layout
+from getup.ocp.scaling import QD_SCALE, U_SCALE
+from getup.ocp.stage import Formulation, stage_function
+
+
+class Problem:
+    """The NLP of one stage: layout, ``{x, f, g}``, bounds and trajectory read-back.
+
+    Parameters
+    ----------
+    model : ModelParams
+    task : Task
+    form : Formulation
+    jit : bool
+        Compile the stage functions to C before mapping them (:mod:`getup.ocp.jit`, needs a C
+        compiler): the packed stage (constraints and cost) with its reverse derivative, from
+        which CasADi builds the objective gradient as without JIT, and the stage Jacobian
+        and Hessian of :class:`Assembly`. The derivatives are bitwise those of the SX path.
+    """
+
+    def __init__(self, model: ModelParams, task: Task, form: Formulation,
+                 jit: bool = False) -> None:
+        self.model, self.task, self.form, self.jit = model, task, form, jit
+        N = form.N
+        if N < 4:
+            raise ValueError(f"N: {N} intervals is too few (at least 4)")
+        self.N, self.h = N, task.T / N
+        self.q_start = np.asarray(task.q_start, dtype=float)
+        self.u0 = np.asarray(form.u0, dtype=float)
+        blocks = [Block("q", NLINK, N, (1.0,) * NLINK),
+                  Block("qd", NLINK, N - 2, (QD_SCALE,) * NLINK),
+                  Block("u", NLINK, N - 1, (U_SCALE,) * NLINK)]
+        if form.forces == "A":
+            nf = len(form.modelled)
+            blocks.append(Block("fc", 2 * nf, N, (model.weight / 4,) * (2 * nf)))
+        self.layout = Layout(blocks)
+        self.stage = stage_function(model, task, form)
+        self.mapped = self.stage.map(N)
+        self._build()
+
+    def nodes(self, parts: dict) -> dict:
+        """Full node / interval matrices from the layout blocks (fixed values filled in).
+
+        Returns q (5, N+1), qd (5, N+1), u (5, N) and fc (2|F|, N) or None.
+        """
+        numeric = isinstance(parts["q"], np.ndarray)
+
+        def cat(*blocks):
+            if numeric:
+                return np.hstack(blocks)
+            return ca.horzcat(*[ca.DM(b) if isinstance(b, np.ndarray) else b for b in blocks])
+
+        zero = np.zeros((NLINK, 1))
+        q = cat(self.q_start.reshape(NLINK, 1), parts["q"])
+        qd = cat(zero, parts["qd"], zero, zero)
+        u = cat(self.u0.reshape(NLINK, 1), parts["u"])
+        return {"q": q, "qd": qd, "u": u, "fc": parts.get("fc")}
+
+    def stage_args(self, x) -> dict:
+        """The stage's named inputs over the N intervals (columns), from x (CasADi or NumPy).
+
+        q0, qd0, q1, qd1, u (5, N) and, for scheme A, fc (2|F|, N), in the stage's input order.
+        """
+        nd = self.nodes(self.layout.split(x))
+        args = {"q0": nd["q"][:, :-1], "qd0": nd["qd"][:, :-1], "q1": nd["q"][:, 1:],
+                "qd1": nd["qd"][:, 1:], "u": nd["u"]}
+        if nd["fc"] is not None:
+            args["fc"] = nd["fc"]
+        return args
+
+    def stage_inputs(self, x) -> ca.MX:
+        """The stage inputs stacked, Z (nz, N): rows q0, qd0, q1, qd1, u (5 each), fc (2|F|)."""
+        return ca.vertcat(*self.stage_args(x).values())
+
+    def _du_cost(self, x):
+        """The torque-rate cost term w_du h sum_k |(u_(k+1) - u_k) / h|^2 (MX or SX)."""
+        U = self.nodes(self.layout.split(x))["u"]
+        return self.h * self.task.weights.du * ca.sumsqr((U[:, 1:] - U[:, :-1]) / self.h)
+
+    def _selection(self) -> tuple[np.ndarray, np.ndarray]:
+        """Which entry of x (or -1) and with which scale feeds each stage input, (nz, N)."""
+        x = ca.SX.sym("x", self.layout.size)
+        Z = self.stage_inputs(x)
+        M = ca.Function("M", [x], [ca.jacobian(ca.vec(Z), x)])(np.zeros(self.layout.size))
+        rows, cols = (np.asarray(v) for v in M.sparsity().get_triplet())
+        select = np.full(Z.numel(), -1)
+        scale = np.zeros(Z.numel())
+        select[rows], scale[rows] = cols, np.array(M.nonzeros())
+        shape = Z.shape
+        return select.reshape(shape, order="F"), scale.reshape(shape, order="F")
+
+    def _build(self) -> None:
+        N = self.N
+        names = self.stage.name_in()[:self.stage.n_in()]
+        sizes = [self.stage.size1_in(n) for n in names]
+        z = ca.SX.sym("z", sum(sizes))
+        parts = dict(zip(names, ca.vertsplit(z, np.cumsum([0, *sizes]).tolist())))
+        out = self.stage(**parts)
+        self.g_blocks = {k: out[k].shape[0] for k in ("defect", "foot", "law", "clear")}
+        packed = ca.Function("stage_packed", [z], [ca.vertcat(*[out[k] for k in self.g_blocks]),
+                                                   out["cost"]])
+        x = ca.MX.sym("x", self.layout.size)
+        Z = self.stage_inputs(x)
+        c, cost = (compiled(packed, reverse=True) if self.jit else packed).map(N)(Z)
+        f = ca.sum2(cost) + self._du_cost(x)
+        g = ca.vec(c)
+        self.nlp = {"x": x, "f": f, "g": g}
+        xs = ca.SX.sym("x", self.layout.size)
+        H_du = ca.Function("H", [xs], [ca.hessian(self._du_cost(xs), xs)[0]])(
+            np.zeros(self.layout.size))
+        select, scale = self._selection()
+        self.assembly = Assembly(packed, select, scale, self.layout.size, extra_hessian=H_du,
+                                 jit=self.jit)
+        p = ca.MX.sym("p", 0)
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.shape[0])
+        self.functions = {
+            "jac_g": ca.Function("nlp_jac_g", [x, p], [g, self.assembly.jacobian(Z)],
+                                 ["x", "p"], ["g", "jac_g_x"]),
+            "hess_lag": ca.Function("nlp_hess_l", [x, p, lam_f, lam_g],
+                                    [self.assembly.hessian(Z, lam_f, lam_g)],
+                                    ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"]),
+        }
+        self.lbx, self.ubx = self._variable_bounds()
+        lo = {"defect": 0.0, "foot": 0.0, "law": 0.0, "clear": 0.0}
+        hi = {"defect": 0.0, "foot": np.inf, "law": 0.0, "clear": np.inf}
+        lo_k = np.concatenate([np.full(r, lo[k]) for k, r in self.g_blocks.items()])
+        hi_k = np.concatenate([np.full(r, hi[k]) for k, r in self.g_blocks.items()])
+        self.lbg, self.ubg = np.tile(lo_k, N), np.tile(hi_k, N)
+        self.nc = lo_k.size
+
+    def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        b, N = self.task.bounds, self.N
+        qlo = np.tile(np.asarray(b.q_min)[:, None], (1, N))
+        qhi = np.tile(np.asarray(b.q_max)[:, None], (1, N))
+        goal, tol = np.asarray(self.task.q_goal), self.task.goal_tol
+        qlo[:, -1] = np.maximum(goal - tol, b.q_min)
+        qhi[:, -1] = np.minimum(goal + tol, b.q_max)
+        lo = {"q": qlo, "qd": np.full((5, N - 2), -b.qd_max),
+              "u": -np.tile(np.asarray(b.u_max)[:, None], (1, N - 1))}
+        hi = {"q": qhi, "qd": np.full((5, N - 2), b.qd_max),
+              "u": np.tile(np.asarray(b.u_max)[:, None], (1, N - 1))}
+        if "fc" in self.layout:
+            rows = self.layout.by_name["fc"].rows
+            flo = np.full((rows, N), -np.inf)
+            flo[1::2, :] = 0.0  # fn >= 0; ft is free
+            lo["fc"], hi["fc"] = flo, np.full((rows, N), np.inf)
+        return self.layout.join(lo), self.layout.join(hi)
+
+    @property
+    def n_variables(self) -> int:
+        """Number of decision variables (the paper's m)."""
+        return self.layout.size
+
+    @property
+    def n_constraints(self) -> int:
+        """Number of constraints (rows of g)."""
+        return int(self.lbg.size)
+
+    def trajectory(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        """Physical trajectory of a solution vector, in run-folder layout.
+
+        Returns t (N+1,), q and qd (N+1, 5), u (N, 5), fc (N, 5, 2) [ft, fn] and
+        foot (N, 3) [ft0, fn0, u1 / fn0].
+        """
+        x = np.asarray(x, dtype=float).ravel()
+        nd = self.nodes(self.layout.split(x))
+        out = self.mapped(**self.stage_args(x))
+        reaction = np.array(out["reaction"])
+        forces = np.array(out["forces"]).reshape(2, NLINK, self.N, order="F")
+        fn0 = reaction[1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cop = np.where(np.abs(fn0) > 1e-9, nd["u"][0] / fn0, 0.0)
+        return {"t": np.linspace(0.0, self.task.T, self.N + 1), "q": nd["q"].T, "qd": nd["qd"].T,
+                "u": nd["u"].T, "fc": forces.transpose(2, 1, 0),
+                "foot": np.stack([reaction[0], fn0, cop], axis=1)}
+
+    def pack(self, q: np.ndarray, qd: np.ndarray, u: np.ndarray,
+             fc: np.ndarray | None = None) -> np.ndarray:
+        """Flat x from a physical trajectory on this grid: q, qd (N+1, 5), u (N, 5), fc (N, 5, 2).
+
+        Fixed entries (q_0, qd_0, qd_(N-1), qd_N, u_0) are dropped; they are not variables.
+        """
+        N = self.N
+        values = {"q": q[1:].T, "qd": qd[1:N - 1].T, "u": u[1:].T}
+        if "fc" in self.layout:
+            idx = [i - 1 for i in self.form.modelled]
+            values["fc"] = fc[:, idx, :].reshape(N, -1).T
+        return self.layout.join(values)

@@ -1,0 +1,124 @@
+"""The discrete stage of one interval, built once and called per node with named arguments.
+
+:class:`Formulation` says what a stage models (scheme E/A, the set F, full or pseudo-static
+dynamics, grid and contact law); :func:`stage_function` builds one interval's constraints
+and cost as an SX Function, which :class:`getup.ocp.problem.Problem` maps over the N
+intervals. The stage stacks four blocks of rows:
+
+    defect  (10)        eq. (6) or (8), rows 0-4 in rad/s (divided by h), rows 5-9 in N m / U_SCALE
+    foot    (4)         steady-foot bounds (5b-c multiplied out) / (M g / FOOT_UNITS), >= 0
+    law     (2|F|)      scheme A: (fc - contact law) / f0 = 0
+    clear   (5 - |F|)   scheme F+C: height of each contact point outside F, m, >= 0
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from getup.io.names import NLINK
+from getup.io.task import Task
+from getup.model.balance import balance
+from getup.model.contact import contact_forces
+from getup.model.foot import foot_constraints, foot_reaction
+from getup.model.kinematics import joint_positions
+from getup.model.params import ContactParams, ModelParams
+from getup.ocp.scaling import FOOT_UNITS, U_SCALE
+from getup.ocp.transcription import midpoint_defect_expr
+
+
+@dataclass(frozen=True)
+class Formulation:
+    """What one stage models.
+
+    Attributes
+    ----------
+    forces : {'E', 'A'}
+        Contact forces embedded in Q (E) or decision variables with the law as equalities (A).
+    modelled : tuple of int
+        Contact points (1-based) with a contact force; the others get y_i >= 0.
+    dynamic : bool
+        Full dynamics (6) or pseudo-static (8).
+    N : int
+        Intervals.
+    contact : ContactParams
+        The contact law of this stage.
+    u0 : tuple of 5 floats
+        Fixed torques of interval 0, N m: those holding the start pose in static equilibrium
+        under the final stage's contact law (:func:`static_torques`). A relaxed stage keeps
+        them, since the relaxed law's own holding torques of a pose balanced under the
+        nominal law put the foot's centre of pressure metres off the sole (measured on T1:
+        u_1 = -253 N m, fn0 = -168 N), which makes the stage infeasible at interval 0.
+    """
+
+    forces: str
+    modelled: tuple[int, ...]
+    dynamic: bool
+    N: int
+    contact: ContactParams
+    u0: tuple[float, ...]
+
+    @property
+    def unmodelled(self) -> tuple[int, ...]:
+        """Contact points replaced by non-penetration constraints."""
+        return tuple(i for i in range(1, NLINK + 1) if i not in self.modelled)
+
+
+def force_matrix(fvec: ca.SX, modelled: tuple[int, ...]) -> ca.SX:
+    """(2, 5) matrix of [ft; fn] at O1..O5 from the stacked active forces (2|F|,)."""
+    cols = []
+    for i in range(1, NLINK + 1):
+        if i in modelled:
+            k = modelled.index(i)
+            cols.append(fvec[2 * k:2 * k + 2])
+        else:
+            cols.append(ca.DM.zeros(2, 1))
+    return ca.horzcat(*cols)
+
+
+def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Function:
+    """The discrete stage of one interval, built once (SX).
+
+    Inputs (named): q0, qd0, q1, qd1, u (5 each, physical units) and, for scheme A, fc
+    (2|F|,) N. Outputs (named): defect, foot, law, clear (scaled, see module docstring),
+    cost (1,) the interval's share of the objective without the torque-rate term (w_du
+    couples two intervals and is added over the whole grid by ``_du_cost``), reaction (2,)
+    (ft0, fn0) in N, and forces (2, 5) the contact forces at O1..O5 in N.
+    """
+    h = task.T / form.N
+    w = task.weights
+    q0, qd0, q1, qd1, u = (ca.SX.sym(n, NLINK) for n in ("q0", "qd0", "q1", "qd1", "u"))
+    qb, qdb = 0.5 * (q0 + q1), 0.5 * (qd0 + qd1)
+    law = contact_forces(model, form.contact, qb, qdb, form.modelled)
+    inputs = [q0, qd0, q1, qd1, u]
+    names = ["q0", "qd0", "q1", "qd1", "u"]
+    if form.forces == "A":
+        fvec = ca.SX.sym("fc", 2 * len(form.modelled))
+        inputs.append(fvec)
+        names.append("fc")
+        forces = force_matrix(fvec, form.modelled)
+        idx = [i - 1 for i in form.modelled]
+        law_res = ca.vec(forces[:, idx] - law[:, idx]) / form.contact.f0
+    else:
+        forces = law
+        law_res = ca.SX(0, 1)
+    defect = midpoint_defect_expr(model, q0, qd0, q1, qd1, u, forces, h, dynamic=form.dynamic)
+    defect = ca.vertcat(defect[:NLINK] / h, defect[NLINK:] / (h * U_SCALE))
+    acc = (qd1 - qd0) / h
+    reaction = foot_reaction(model, qb, qdb, acc if form.dynamic else None, forces)
+    foot = foot_constraints(model, form.contact.mu, reaction, u[0]) * (FOOT_UNITS / model.weight)
+    y = joint_positions(model, qb)[1, 1:].T
+    clear = ca.vertcat(*[y[i - 1] for i in form.unmodelled]) if form.unmodelled else ca.SX(0, 1)
+    cost = h * (ca.dot(ca.DM(w.u), u * u) + 0.5 * w.qd * (ca.sumsqr(qd0) + ca.sumsqr(qd1))
+                + w.dqd * ca.sumsqr(acc))
+    outs = [defect, foot, law_res, clear, cost, reaction, forces]
+    out_names = ["defect", "foot", "law", "clear", "cost", "reaction", "forces"]
+    return ca.Function("stage", inputs, outs, names, out_names)
+
+
+def static_torques(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...],
+                   q: np.ndarray) -> np.ndarray:
+    """Torques (5,) N m that hold pose q still: u = G(q) - sum J^T fc(q, 0)."""
+    return balance(model, cp, modelled, q).u

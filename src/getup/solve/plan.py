@@ -1,0 +1,149 @@
+"""Solution strategies as data: a contact-force scheme, a contact scheme and a stage plan.
+
+A stage plan (``1S``, ``2S`` ... in ``getup/data/strategies``) lists stages; the runner
+folds over them, each stage warm-started by the previous one. Nothing branches on a plan's
+name: a new plan is a new TOML file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec
+from getup.model.params import contact_set_names
+from getup.solve.ipopt import check_ipopt_options
+
+FORCES = ("E", "A")
+CONTACTS = ("F", "F+C")
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One solve of a stage plan.
+
+    Attributes
+    ----------
+    name : str
+    model : {'dynamic', 'static'}
+        Full dynamics (6) or the pseudo-static model (8).
+    N : int
+        Intervals; 0 means the task's N.
+    contact : str
+        Contact parameter set of ``contact.toml`` ('nominal' or 'relaxed').
+    hessian : {'exact', 'limited-memory'}
+        IPOPT's Hessian: exact (CasADi AD) or L-BFGS.
+    warm_start : {'primal', 'primal-dual'}
+        What the previous stage passes on (the paper: primal only).
+    warm_rates : {'interpolated', 'differentiated'}
+        Rates of a warm start from a pseudo-static stage: its rates interpolated (default,
+        the paper), or central differences of the interpolated angles. The pseudo-static
+        model (8) ties the rates only through (6a), so its node rates alternate. Measured
+        on A,F+C,2S at N = 100, differentiating cut the dynamic stage of T4 from 444 to 130
+        iterations and of T2 from 468 to 238 (T1 348 -> 371, T3 66 -> 75), but on T1 at
+        N = 20-30 it made the dynamic stage locally infeasible where interpolation solved.
+        (These counts are with the foot rows in units of M g; README's tuning log has the
+        times with the current scaling.)
+    guess : {'static', 'paper'}
+        Initial guess when this stage is first: interpolated q with torques and forces
+        consistent with the pseudo-static model ('static'), or u = fc = 0 ('paper').
+    forces : {'', 'E', 'A'}
+        Contact-force scheme of this stage; '' takes the strategy's (the column's).
+    max_iter : int
+    tol : float
+        IPOPT's tol (scaled NLP error).
+    jit : bool
+        Compile the stage functions and their derivatives to C (:mod:`getup.ocp.jit`, needs a
+        C compiler, cached on disk); same derivatives, faster evaluation.
+    ipopt : tuple of (str, value)
+        Further IPOPT options of this stage, from a ``[stages.ipopt]`` table (e.g.
+        ``mu_strategy = "adaptive"``); checked by IPOPT itself when the plan is loaded.
+        getup's own settings (see :data:`getup.solver.RESERVED_OPTIONS`) are refused.
+    """
+
+    name: str = spec()
+    model: str = spec(choices=("dynamic", "static"))
+    N: int = spec(0, 2000, default=0)
+    contact: str = spec(default="nominal")
+    hessian: str = spec(choices=("exact", "limited-memory"), default="exact")
+    warm_start: str = spec(choices=("primal", "primal-dual"), default="primal")
+    warm_rates: str = spec(choices=("interpolated", "differentiated"), default="interpolated")
+    guess: str = spec(choices=("static", "paper"), default="static")
+    forces: str = spec(choices=("", "E", "A"), default="")
+    max_iter: int = spec(1, 100000, default=3000)
+    tol: float = spec(0.0, 1.0, strict_lo=True, default=1e-6)
+    jit: bool = spec(default=False)
+    ipopt: tuple[tuple[str, Any], ...] = spec(options=True, default=())
+
+    def validate(self, prefix: str = "") -> None:
+        """A stage grid has 0 (the task's N) or at least 4 intervals."""
+        if 0 < self.N < 4:
+            raise ConfigError(f"{prefix}N: {self.N} intervals is too few (0 = the task's N, "
+                              f"else at least 4)")
+
+
+@dataclass(frozen=True)
+class StagePlan:
+    """An ordered list of stages, and what a failed non-final stage passes on.
+
+    ``on_failure``: 'continue' warm-starts the next stage from the failed stage's last
+    iterate (recorded in the summary); 'restart' drops it and starts the next stage from the
+    initial guess (a fallback, recorded); 'stop' ends the run. ``description`` is optional
+    (free text, default empty).
+    """
+
+    name: str = spec()
+    stages: tuple[Stage, ...] = spec()
+    description: str = spec(default="")
+    on_failure: str = spec(choices=("continue", "restart", "stop"), default="continue")
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """Scheme E or A, F or F+C, and a stage plan."""
+
+    forces: str
+    contacts: str
+    plan: StagePlan
+
+    def label(self) -> str:
+        """Short label, e.g. ``A,F+C,2S``."""
+        return f"{self.forces},{self.contacts},{self.plan.name}"
+
+    def as_summary(self) -> dict:
+        """The ``strategy`` entry of summary.json (SPEC)."""
+        return {"forces": self.forces, "contacts": self.contacts, "stages": self.plan.name,
+                "on_failure": self.plan.on_failure}
+
+
+def plan_names() -> list[str]:
+    """Names of the shipped stage plans."""
+    return sorted(p.stem for p in data_path("strategies").glob("*.toml"))
+
+
+def load_plan(name_or_path: str | Path) -> StagePlan:
+    """Load a stage plan by name (``1S``, ``2S`` ...) or from a TOML path."""
+    path = shipped_or_path(name_or_path, "strategies", "--stages: unknown stage plan")
+    plan = build(StagePlan, read_toml(path), prefix=f"{path.name}: ")
+    if not plan.stages:
+        raise ConfigError(f"{path.name}: stages: at least one stage is needed")
+    known = contact_set_names()
+    for i, stage in enumerate(plan.stages):
+        if stage.contact not in known:
+            raise ConfigError(f"{path.name}: stages[{i}].contact: {stage.contact!r} is not one "
+                              f"of {', '.join(known)} (the sets of contact.toml)")
+        for key, value in stage.ipopt:
+            why = check_ipopt_options({key: value})
+            if why:
+                raise ConfigError(f"{path.name}: stages[{i}].ipopt.{key}: {why}")
+    return plan
+
+
+def make_strategy(forces: str = "A", contacts: str = "F+C", stages: str = "2S") -> Strategy:
+    """Validate the three choices and load the stage plan."""
+    if forces not in FORCES:
+        raise ConfigError(f"--forces: {forces!r} is not one of {', '.join(FORCES)}")
+    if contacts not in CONTACTS:
+        raise ConfigError(f"--contacts: {contacts!r} is not one of {', '.join(CONTACTS)}")
+    return Strategy(forces=forces, contacts=contacts, plan=load_plan(stages))

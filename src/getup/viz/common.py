@@ -1,0 +1,267 @@
+"""Shared helpers of the figures, the animation and the report (all read a run folder only).
+
+Everything here works on a :class:`getup.runio.Run`: the model parameters come from
+``summary["model"]``, the contact law from ``summary["contact"]``, the motion from
+``run.traj`` (and ``run.warm``). Arrays follow the SPEC table: node arrays have N+1 rows,
+interval (midpoint) arrays N rows.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from getup.io.names import CONTACT_NAMES as CONTACT_POINTS
+from getup.io.runs import Run
+
+CONTACT_NAMES = dict(enumerate(CONTACT_POINTS, start=1))
+"""Contact point i = 1..5 (the joint position O_i) by its number."""
+
+FINAL_COLOR = "#5aaee6"
+"""Light blue of the final solution (paper Fig. 5)."""
+
+WARM_COLOR = "#d62728"
+"""Red of the warm start (paper Fig. 5)."""
+
+CONTACT_ON_FRACTION = 0.05
+"""A contact counts as *on* over an interval when its normal force exceeds this fraction
+of the body weight M g (5 %, about 35 N for the nominal 71.0 kg, 696.9 N humanoid of
+Table I)."""
+
+ARROW_LENGTH_PER_WEIGHT = 0.5
+"""Force arrows in the animations: a force equal to the body weight M g is 0.5 m long."""
+
+ARROW_MIN_FRACTION = 0.01
+"""Force arrows below this fraction of the body weight are not drawn."""
+
+
+def model_value(run: Run, key: str, default: Any = None) -> Any:
+    """A field of ``summary["model"]`` (``a``, ``m``, ``h0``, ``a0f``, ``a0b``, ``g`` ...)."""
+    return run.summary.get("model", {}).get(key, default)
+
+
+def foot_geometry(run: Run) -> tuple[float, float, float]:
+    """``(a0f, a0b, h0)`` in m: toe ahead of and heel behind the ankle, ankle height."""
+    return (float(model_value(run, "a0f", 0.2)), float(model_value(run, "a0b", 0.058)),
+            float(model_value(run, "h0", 0.08)))
+
+
+def body_weight(run: Run) -> float:
+    """Total weight M g of the five links, N (the foot is massless)."""
+    masses = model_value(run, "m")
+    g = float(model_value(run, "g", 9.81))
+    if not masses:
+        return 700.0
+    return float(np.sum(np.asarray(masses, dtype=float))) * g
+
+
+def friction_coefficient(run: Run) -> float:
+    """``summary["contact"]["mu"]`` (1 if absent)."""
+    return float(run.summary.get("contact", {}).get("mu", 1.0))
+
+
+def active_contacts(run: Run) -> list[int]:
+    """The modelled contacts F, sorted, as indices 1..5 of O1..O5."""
+    return sorted(int(i) for i in run.summary.get("active_contacts", []) if 1 <= int(i) <= 5)
+
+
+def strategy_label(run: Run) -> str:
+    """E.g. ``"A, F+C, 2S"`` from ``summary["strategy"]``."""
+    strat = run.summary.get("strategy", {})
+    return ", ".join(str(strat.get(k, "?")) for k in ("forces", "contacts", "stages"))
+
+
+def run_title(run: Run) -> str:
+    """A one-line title: task and strategy, e.g. ``"T1 (A, F+C, 2S)"``."""
+    return f"{run.summary.get('task', '?')} ({strategy_label(run)})"
+
+
+def midpoints(t: np.ndarray) -> np.ndarray:
+    """Interval midpoint times, s: shape (N,) from node times of shape (N+1,)."""
+    t = np.asarray(t, dtype=float)
+    return 0.5 * (t[:-1] + t[1:])
+
+
+def contact_on(run: Run, fraction: float = CONTACT_ON_FRACTION) -> np.ndarray:
+    """Which contacts are on over each interval.
+
+    Returns
+    -------
+    ndarray of bool, shape (N, 5)
+        ``fn_i > fraction * M g`` at midpoint k, column i - 1 for contact i.
+    """
+    return run.traj["fc"][:, :, 1] > fraction * body_weight(run)
+
+
+def on_intervals(mask: np.ndarray, t: np.ndarray) -> list[tuple[float, float]]:
+    """Time intervals where a per-interval flag is set.
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (N,)
+        Flag of interval k, which spans ``[t[k], t[k+1]]``.
+    t : ndarray, shape (N+1,)
+        Node times, s.
+
+    Returns
+    -------
+    list of (float, float)
+        Maximal runs of set flags as ``(start, end)`` in s.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(int), [0]))))
+    return [(float(t[s]), float(t[e])) for s, e in zip(edges[::2], edges[1::2], strict=True)]
+
+
+def node_average(mid: np.ndarray) -> np.ndarray:
+    """Midpoint values averaged onto the nodes.
+
+    Node k gets the mean of intervals k-1 and k; the first and last nodes take their only
+    interval. Shape (N, ...) -> (N+1, ...).
+    """
+    mid = np.asarray(mid, dtype=float)
+    nodes = np.empty((mid.shape[0] + 1, *mid.shape[1:]))
+    nodes[0], nodes[-1] = mid[0], mid[-1]
+    nodes[1:-1] = 0.5 * (mid[:-1] + mid[1:])
+    return nodes
+
+
+def forward_kinematics(q: np.ndarray, a: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """Joint positions of the planar chain.
+
+    Parameters
+    ----------
+    q : ndarray, shape (n, 5)
+        Joint angles, rad (q_1 absolute, q_j relative to link j - 1).
+    a : ndarray, shape (5,)
+        Link lengths, m.
+    origin : ndarray, shape (2,) or (n, 2)
+        Position of O0, m.
+
+    Returns
+    -------
+    ndarray, shape (n, 6, 2)
+        O0..O5, m.
+    """
+    theta = np.cumsum(np.asarray(q, dtype=float), axis=1)
+    steps = np.asarray(a, dtype=float)[None, :, None] * np.stack(
+        (np.cos(theta), np.sin(theta)), axis=-1)
+    P = np.zeros((theta.shape[0], 6, 2))
+    P[:, 0] = origin
+    P[:, 1:] = P[:, :1] + np.cumsum(steps, axis=1)
+    return P
+
+
+@dataclass(frozen=True)
+class Frames:
+    """What an animation shows, frame by frame.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Frame times, s.
+    P : ndarray, shape (n, 6, 2)
+        O0..O5 of the final solution, m.
+    warm : ndarray of shape (n, 6, 2) or None
+        O0..O5 of the warm start, m.
+    fc : ndarray, shape (n, 5, 2)
+        [ft, fn] at O1..O5, N (midpoint values averaged onto the nodes).
+    foot : ndarray, shape (n, 3)
+        [ft0, fn0, centre of pressure x], N, N, m.
+    """
+
+    t: np.ndarray
+    P: np.ndarray
+    warm: np.ndarray | None
+    fc: np.ndarray
+    foot: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+
+def frames_of(run: Run, fps: float | None = None) -> Frames:
+    """The animation frames of a run.
+
+    With ``fps`` None there is one frame per trajectory node (N+1 frames). With ``fps``
+    the motion is resampled at ``n = max(2, round(T fps))`` equally spaced times on [0, T]:
+    joint angles are interpolated linearly and the positions recomputed by forward
+    kinematics from ``summary["model"]["a"]``, forces interpolated linearly.
+    Either way, shown at ``n / T`` frames per second the playback lasts T.
+    """
+    traj = run.traj
+    fc, foot = node_average(traj["fc"]), node_average(traj["foot"])
+    warm = None if run.warm is None else run.warm["P"]
+    if fps is None:
+        return Frames(t=traj["t"], P=traj["P"], warm=warm, fc=fc, foot=foot)
+    t0, t1 = float(traj["t"][0]), float(traj["t"][-1])
+    times = np.linspace(t0, t1, max(2, round((t1 - t0) * fps)))
+    a = np.asarray(model_value(run, "a"), dtype=float)
+
+    def interp(src_t: np.ndarray, arr: np.ndarray) -> np.ndarray:
+        flat = arr.reshape(arr.shape[0], -1)
+        cols = [np.interp(times, src_t, flat[:, j]) for j in range(flat.shape[1])]
+        return np.stack(cols, axis=1).reshape(times.shape[0], *arr.shape[1:])
+
+    P = forward_kinematics(interp(traj["t"], traj["q"]), a, interp(traj["t"], traj["P"][:, 0]))
+    if run.warm is not None:
+        wt = run.warm["t"]
+        warm = forward_kinematics(interp(wt, run.warm["q"]), a, interp(wt, run.warm["P"][:, 0]))
+    return Frames(t=times, P=P, warm=warm, fc=interp(traj["t"], fc),
+                  foot=interp(traj["t"], foot))
+
+
+def default_fps(run: Run, n_frames: int) -> float:
+    """Frame rate that makes ``n_frames`` frames last T = ``summary["T"]`` s."""
+    T = float(run.summary.get("T", run.traj["t"][-1] - run.traj["t"][0]))
+    return n_frames / T if T > 0 and math.isfinite(T) else 10.0
+
+
+def force_arrows(run: Run, frames: Frames) -> np.ndarray:
+    """Force arrows of every frame, in m.
+
+    Returns
+    -------
+    ndarray, shape (n, 6, 4)
+        Rows 0..4: contact i = row + 1 as ``[x, y, x + s ft, y + s fn]`` at O_i; row 5: the
+        foot reaction ``[x_cop, 0, x_cop + s ft0, s fn0]``, with s = 0.5 m / (M g). Rows
+        of contacts outside F and forces below 1 % of M g are NaN (not drawn).
+    """
+    weight = body_weight(run)
+    scale = ARROW_LENGTH_PER_WEIGHT / weight
+    n = len(frames)
+    arrows = np.full((n, 6, 4), np.nan)
+    for i in active_contacts(run):
+        base = frames.P[:, i]
+        arrows[:, i - 1] = np.concatenate((base, base + scale * frames.fc[:, i - 1]), axis=1)
+    cop = np.stack((frames.foot[:, 2], np.zeros(n)), axis=1)
+    arrows[:, 5] = np.concatenate((cop, cop + scale * frames.foot[:, :2]), axis=1)
+    small = np.hypot(arrows[..., 2] - arrows[..., 0], arrows[..., 3] - arrows[..., 1])
+    arrows[small < ARROW_MIN_FRACTION * ARROW_LENGTH_PER_WEIGHT] = np.nan
+    return arrows
+
+
+def scene_limits(run: Run, frames: Frames, arrows: np.ndarray | None = None,
+                 margin: float = 0.15) -> tuple[float, float, float, float]:
+    """``(xmin, xmax, ymin, ymax)`` in m enclosing every frame, the foot and the arrows."""
+    a0f, a0b, _ = foot_geometry(run)
+    pts = [frames.P.reshape(-1, 2), np.array([[-a0b, 0.0], [a0f, 0.0]])]
+    if frames.warm is not None:
+        pts.append(frames.warm.reshape(-1, 2))
+    if arrows is not None:
+        tips = arrows[..., 2:].reshape(-1, 2)
+        pts.append(tips[np.all(np.isfinite(tips), axis=1)])
+    allp = np.concatenate(pts)
+    xmin, ymin = allp.min(axis=0)
+    xmax, ymax = allp.max(axis=0)
+    return (float(xmin - margin), float(xmax + margin), float(min(ymin, 0.0) - margin),
+            float(ymax + margin))
+
+
+def foot_outline(run: Run, dx: float = 0.0) -> np.ndarray:
+    """The fixed foot as a closed polygon heel - toe - ankle, shape (3, 2), m."""
+    a0f, a0b, h0 = foot_geometry(run)
+    return np.array([[dx - a0b, 0.0], [dx + a0f, 0.0], [dx, h0]])

@@ -64,14 +64,28 @@ def test_run_folders_follow_the_umask(tmp_path):
 
 def test_a_key_given_twice_is_refused(capsys):
     code, _, err = run_cli(["solve", "T1", "--N", "30", "--set", "N=-3"], capsys)
-    assert code == 2 and "--set N: given twice" in err
+    assert code == 2 and "--set N: given twice (--N and --T count as --set N" in err
+    with pytest.raises(ConfigError, match=r"^overrides: N: given twice$") as info:
+        load_task("T1", ["N=30", "N=-3"])
+    assert (info.value.field, info.value.key) == ("overrides", "N")
 
 
-def test_command_line_values_are_blamed_on_the_command_line():
-    with pytest.raises(ConfigError, match=r"^N: -3 is outside .* \(given on the command line\)"):
+def test_override_values_are_blamed_on_the_override():
+    with pytest.raises(ConfigError, match=r"^N: -3 is outside .* \(given as an override\)"):
         load_task("T1", ["N=-3"])
-    with pytest.raises(ConfigError, match=r"^bounds\.u_max: .*given on the command line"):
+    with pytest.raises(ConfigError, match=r"^bounds\.u_max: .*given as an override"):
         load_task("T1", ["bounds.u_max=[1, 2]"])
+
+
+def test_command_line_values_are_blamed_on_the_command_line(capsys):
+    code, _, err = run_cli(["solve", "T1", "--N", "-3"], capsys)
+    assert code == 2
+    assert err.startswith("getup: error: N: -3 is outside the allowed range [4, 2000] (given "
+                          "on the command line)"), err
+    knee = "bounds.q_max=[2.55, 0.1, 0.35, 0.30, 2.60]"  # the start pose's knee is outside
+    code, _, err = run_cli(["solve", "T1", "--set", knee], capsys)
+    assert code == 2 and err.startswith("getup: error: T1.toml: q_start[1]:"), err
+    assert err.endswith("(with --set bounds.q_max from the command line)\n"), err
 
 
 def test_a_copy_must_not_take_a_shipped_name(tmp_path):

@@ -33,7 +33,8 @@ def test_set_accepts_only_the_listed_keys(key):
     with pytest.raises(ConfigError) as err:
         load_task("T1", [f"{key}=[0.1, 0.2, 0.3, 0.4, 0.5]" if "q_" in key else f"{key}='x'"])
     message = str(err.value)
-    assert message.startswith(f"--set {key}: unknown key") and "\n" not in message
+    assert message.startswith(f"overrides: {key}: unknown key") and "\n" not in message
+    assert (err.value.field, err.value.key) == ("overrides", key)
     assert all(k in message for k in override_keys())
 
 

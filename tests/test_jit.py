@@ -33,9 +33,9 @@ def module_cache(tmp_path_factory):
 def problems(module_cache):
     """The same small scheme-A problem (F+C, dynamic, N = 6) without and with JIT."""
     t = load_task("T1")
-    modelled = (1, 4, 5)
-    u0 = tuple(static_torques(MODEL, NOMINAL, modelled, np.asarray(t.q_start)))
-    form = Formulation("A", modelled, True, 6, NOMINAL, u0)
+    active_contacts = (1, 4, 5)
+    u0 = tuple(static_torques(MODEL, NOMINAL, active_contacts, np.asarray(t.q_start)))
+    form = Formulation("A", active_contacts, True, 6, NOMINAL, u0)
     return Problem(MODEL, t, form), Problem(MODEL, t, form, jit=True)
 
 

@@ -13,24 +13,25 @@ MODEL = load_model()
 NOMINAL = load_contact("nominal")
 
 
-def problem(task="T1", forces="A", modelled=(1, 2, 3, 4, 5), dynamic=True, N=100, cp=NOMINAL):
+def problem(task="T1", forces="A", active_contacts=(1, 2, 3, 4, 5), dynamic=True, N=100,
+            cp=NOMINAL):
     t = load_task(task)
-    u0 = tuple(static_torques(MODEL, NOMINAL, modelled, np.asarray(t.q_start)))
-    return Problem(MODEL, t, Formulation(forces, modelled, dynamic, N, cp, u0))
+    u0 = tuple(static_torques(MODEL, NOMINAL, active_contacts, np.asarray(t.q_start)))
+    return Problem(MODEL, t, Formulation(forces, active_contacts, dynamic, N, cp, u0))
 
 
 def test_variable_counts_match_the_paper():
     # m = 2n(N+1) + nN + 2|F|N - 3n - 2n with n = 5, N = 100 (paper Sec. II-G).
     assert problem(forces="E").n_variables == 1485
     assert problem(forces="A").n_variables == 2485
-    assert problem(forces="A", modelled=(1, 4, 5)).n_variables == 1485 + 600
+    assert problem(forces="A", active_contacts=(1, 4, 5)).n_variables == 1485 + 600
 
 
-@pytest.mark.parametrize(("forces", "modelled", "dynamic"),
+@pytest.mark.parametrize(("forces", "active_contacts", "dynamic"),
                          [("A", (1, 4, 5), True), ("E", (1, 2, 3, 4, 5), True),
                           ("A", (2, 5), False)])
-def test_assembled_derivatives_equal_automatic_differentiation(forces, modelled, dynamic):
-    P = problem(forces=forces, modelled=modelled, dynamic=dynamic, N=6)
+def test_assembled_derivatives_equal_automatic_differentiation(forces, active_contacts, dynamic):
+    P = problem(forces=forces, active_contacts=active_contacts, dynamic=dynamic, N=6)
     x, f, g = P.nlp["x"], P.nlp["f"], P.nlp["g"]
     lam_f, lam_g = ca.MX.sym("lf"), ca.MX.sym("lg", g.shape[0])
     lag = lam_f * f + ca.dot(lam_g, g)
@@ -47,7 +48,7 @@ def test_assembled_derivatives_equal_automatic_differentiation(forces, modelled,
 
 
 def test_jacobian_matches_finite_differences():
-    P = problem(forces="A", modelled=(1, 4, 5), N=5)
+    P = problem(forces="A", active_contacts=(1, 4, 5), N=5)
     gfun = ca.Function("g", [P.nlp["x"]], [P.nlp["g"]])
     rng = np.random.default_rng(4)
     x0 = rng.uniform(-0.5, 0.5, P.n_variables)
@@ -61,7 +62,7 @@ def test_jacobian_matches_finite_differences():
 
 
 def test_hessian_matches_finite_differences_of_the_lagrangian_gradient():
-    P = problem(forces="A", modelled=(1, 4, 5), N=5)
+    P = problem(forces="A", active_contacts=(1, 4, 5), N=5)
     x = P.nlp["x"]
     lf0, lg0 = 0.7, np.random.default_rng(6).uniform(-2, 2, P.nlp["g"].shape[0])
     # The gradient of lam_f f + lam_g^T g from the assembled Jacobian and CasADi's grad f.
@@ -82,7 +83,7 @@ def test_hessian_matches_finite_differences_of_the_lagrangian_gradient():
 
 
 def test_pack_and_trajectory_round_trip():
-    P = problem(forces="A", modelled=(1, 4, 5), N=8)
+    P = problem(forces="A", active_contacts=(1, 4, 5), N=8)
     rng = np.random.default_rng(5)
     x0 = rng.uniform(-1, 1, P.n_variables)
     tr = P.trajectory(x0)

@@ -23,9 +23,9 @@ def test_poses_are_static_equilibria_with_margins(name):
         assert b.ft0 == pytest.approx(0.0, abs=1e-9)  # at rest, no friction anywhere
         assert np.all(np.abs(b.u) <= np.asarray(task.bounds.u_max))
         # Vertical balance: the ground carries the whole weight.
-        assert b.fn0 + b.forces[1].sum() == pytest.approx(MODEL.weight, rel=1e-9)
-        unmodelled = [i for i in range(1, 6) if i not in task.active_contacts]
-        assert np.all(b.heights[[i - 1 for i in unmodelled]] >= 0.02 - 1e-6)
+        assert b.fn0 + b.fc[1].sum() == pytest.approx(MODEL.weight, rel=1e-9)
+        outside = [i for i in range(1, 6) if i not in task.active_contacts]
+        assert np.all(b.heights[[i - 1 for i in outside]] >= 0.02 - 1e-6)
 
 
 @pytest.mark.parametrize("name", ["T1", "T3"])
@@ -39,7 +39,7 @@ def test_stored_poses_are_what_the_equilibrium_solve_gives(name):
 def test_prone_pose_rests_on_knee_elbow_and_hand():
     task = load_task("T1")
     b = balance(MODEL, NOMINAL, task.active_contacts, np.asarray(task.q_start))
-    assert np.all(b.forces[1, [0, 3, 4]] >= 30.0 - 0.1)  # knee, elbow, hand each >= 30 N
+    assert np.all(b.fc[1, [0, 3, 4]] >= 30.0 - 0.1)  # knee, elbow, hand each >= 30 N
     P_x_knee = MODEL.a[0] * np.cos(task.q_start[0])
     assert P_x_knee > MODEL.a0f  # body ahead of the toes
 

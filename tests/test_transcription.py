@@ -36,11 +36,12 @@ def test_defect_equals_hand_formula():
 
 def test_embedded_defect_uses_contact_law_at_midpoint():
     cp = load_contact("nominal")
-    active = (1, 4, 5)
-    FE = embedded_defect_function(MODEL, cp, active)
+    active_contacts = (1, 4, 5)
+    FE = embedded_defect_function(MODEL, cp, active_contacts)
     FA = defect_function(MODEL)
     qs, qds = ca.SX.sym("q", 5), ca.SX.sym("qd", 5)
-    law = ca.Function("law", [qs, qds], [contact.contact_forces(MODEL, cp, qs, qds, active)])
+    fc = contact.contact_forces(MODEL, cp, qs, qds, active_contacts)
+    law = ca.Function("law", [qs, qds], [fc])
     q0 = np.array([-0.17, 1.75, -1.83, -1.3, 1.57])
     q1, qd0, qd1 = q0 + 0.01, RNG.uniform(-1, 1, 5), RNG.uniform(-1, 1, 5)
     u, h = RNG.uniform(-50, 50, 5), 0.05

@@ -82,22 +82,23 @@ def parse_column(text: str) -> Column:
     """
     parts = text.strip().split(":", 2)
     if len(parts) != 3 or not all(parts):
-        raise ConfigError(f"--strategies: {text!r} is not FORCES:CONTACTS:STAGES "
-                          f"(e.g. A:F+C:2S)")
+        raise ConfigError(f"{text!r} is not FORCES:CONTACTS:STAGES (e.g. A:F+C:2S)",
+                          field="strategies")
     forces, contacts, stages = parts
     if forces not in FORCES:
-        raise ConfigError(f"--strategies: {text!r}: forces {forces!r} is not one of "
-                          f"{', '.join(FORCES)}")
+        raise ConfigError(f"{text!r}: forces {forces!r} is not one of {', '.join(FORCES)}",
+                          field="strategies")
     if contacts not in CONTACTS:
-        raise ConfigError(f"--strategies: {text!r}: contacts {contacts!r} is not one of "
-                          f"{', '.join(CONTACTS)}")
+        raise ConfigError(f"{text!r}: contacts {contacts!r} is not one of "
+                          f"{', '.join(CONTACTS)}", field="strategies")
     if not stages.endswith(".toml") and stages not in plan_names():
-        raise ConfigError(f"--strategies: {text!r}: stages {stages!r} is not a stage plan "
-                          f"({', '.join(plan_names())}, or a path to a .toml file)")
+        raise ConfigError(f"{text!r}: stages {stages!r} is not a stage plan "
+                          f"({', '.join(plan_names())}, or a path to a .toml file)",
+                          field="strategies")
     try:
         plan = load_plan(stages)
     except ConfigError as exc:
-        raise ConfigError(f"--strategies: {text!r}: stages: {exc}") from None
+        raise ConfigError(f"{text!r}: stages: {exc}", field="strategies") from None
     return Column(forces, contacts, stages, plan.name)
 
 
@@ -148,11 +149,11 @@ def _split(text: str | None) -> list[str]:
     return [s.strip() for s in (text or "").split(",") if s.strip()]
 
 
-def _unique(items: Sequence[Any], what: str) -> None:
+def _unique(items: Sequence[Any], field: str) -> None:
     seen = set()
     for item in items:
         if item in seen:
-            raise ConfigError(f"{what}: {item!r} is given twice")
+            raise ConfigError(f"{item!r} is given twice", field=field)
         seen.add(item)
 
 
@@ -170,15 +171,15 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     Raises
     ------
     ConfigError
-        Unknown task, bad strategy or stage plan, bad ``--set``, a bad ``--model`` file,
-        or bad numbers.
+        Unknown task, bad strategy or stage plan, bad override, a bad model file, or bad
+        numbers; ``field`` names the argument.
     """
     if jobs is not None and jobs < 1:
-        raise ConfigError(f"--jobs: must be at least 1, got {jobs}")
+        raise ConfigError(f"must be at least 1, got {jobs}", field="jobs")
     if repeat < 1:
-        raise ConfigError(f"--repeat: must be at least 1, got {repeat}")
+        raise ConfigError(f"must be at least 1, got {repeat}", field="repeat")
     if not timeout > 0:
-        raise ConfigError(f"--timeout: must be positive, got {timeout:g}")
+        raise ConfigError(f"must be positive, got {timeout:g}", field="timeout")
     if model is not None:
         load_model(model)  # a bad file fails here, before any cell runs
         model = str(Path(model).resolve())  # results.json names the file unambiguously
@@ -186,10 +187,11 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     columns = [parse_column(c) for c in (_split(strategies) if strategies is not None
                                          else load_bench_data().columns)]
     if not task_args or not columns:
-        raise ConfigError("--tasks, --strategies: nothing to run")
+        raise ConfigError("nothing to run (no task or no strategy)",
+                          field="tasks" if not task_args else "strategies")
     refs = [TaskRef(arg, load_task(arg, list(overrides)).name) for arg in task_args]
-    _unique([r.name for r in refs], "--tasks")
-    _unique([c.slug for c in columns], "--strategies")
+    _unique([r.name for r in refs], "tasks")
+    _unique([c.slug for c in columns], "strategies")
     return BenchConfig(tuple(refs), tuple(columns), Path(out), jobs or os.cpu_count() or 1,
                        repeat, tuple(overrides), float(timeout), reports, model)
 

@@ -133,7 +133,7 @@ def git_state() -> str | None:
     return state
 
 
-def provenance(config: BenchConfig, executions: Sequence[Execution],
+def bench_provenance(config: BenchConfig, executions: Sequence[Execution],
                git_start: str | None = None) -> dict[str, Any]:
     """Versions (from a cell's summary), machine and the bench's own settings.
 
@@ -203,7 +203,7 @@ def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: 
                   interrupted: bool = False, git_start: str | None = None) -> dict[str, Any]:
     """The ``getup.bench/1`` results: one cell per (task, column), repeats folded in.
 
-    ``wall_s`` is the whole bench's wall time, s; ``git_start`` see :func:`provenance`.
+    ``wall_s`` is the whole bench's wall time, s; ``git_start`` see :func:`bench_provenance`.
     """
     data = load_bench_data()
     groups: dict[tuple[str, str], list[Execution]] = {}
@@ -214,7 +214,7 @@ def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: 
                          config.out)
              for t in config.tasks for c in config.columns if (t.name, c.key) in groups]
     return {"format": BENCH_FORMAT, "cells": cells, "wall_s": wall_s, "jobs": config.jobs,
-            "provenance": provenance(config, executions, git_start), "repeat": config.repeat,
+            "provenance": bench_provenance(config, executions, git_start), "repeat": config.repeat,
             "interrupted": interrupted, "paper_setup": dict(data.setup),
             "graph_nodes": graph_nodes(load_model(config.model)),
             "two_stage_reductions": two_stage_reductions(cells, data.targets)}

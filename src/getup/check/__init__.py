@@ -93,7 +93,7 @@ def check_run(run: Run) -> list[CheckResult]:
         raise ConfigError(f"summary.json: T: {T!r} is not a positive number of seconds")
     N, T = run.N, float(T)
     h = T / N
-    modelled = tuple(s["active_contacts"])
+    active_contacts = tuple(s["active_contacts"])
     stages = s.get("stages") or [{}]
     dynamic = stages[-1].get("model", "dynamic") == "dynamic"
     q, qd, u, fc, foot = tr["q"], tr["qd"], tr["u"], tr["fc"], tr["foot"]
@@ -118,11 +118,11 @@ def check_run(run: Run) -> list[CheckResult]:
         reaction = -fc.sum(axis=1) + [0.0, model.weight]
     law_fn = np.array(ca.evalf(normal_force(ca.DM(y), cp)))
     law_ft = np.array(ca.evalf(tangential_force(ca.DM(y), ca.DM(xdot), cp)))
-    idx = [i - 1 for i in modelled]
+    idx = [i - 1 for i in active_contacts]
     law_err = max(np.abs(fc[:, idx, 1] - law_fn[:, idx]).max(initial=0.0),
                   np.abs(fc[:, idx, 0] - law_ft[:, idx]).max(initial=0.0))
-    unmodelled = [i for i in range(NLINK) if i not in idx]
-    law_err = max(law_err, np.abs(fc[:, unmodelled, :]).max(initial=0.0))
+    outside = [i for i in range(NLINK) if i not in idx]
+    law_err = max(law_err, np.abs(fc[:, outside, :]).max(initial=0.0))
     ft0, fn0, u1 = reaction[:, 0], reaction[:, 1], u[:, 0]
     b = s.get("bounds", {})
     goal, tol = np.asarray(s["q_goal"]), float(s.get("goal_tol", 0.0))
@@ -134,7 +134,7 @@ def check_run(run: Run) -> list[CheckResult]:
         ("friction cone", np.max(np.abs(ft0) - cp.mu * fn0), "N"),
         ("centre of pressure", max(np.max(u1 - model.a0f * fn0), np.max(-model.a0b * fn0 - u1)),
          "N m"),
-        ("non-penetration", -y[:, unmodelled].min(initial=0.0), "m"),
+        ("non-penetration", -y[:, outside].min(initial=0.0), "m"),
         ("start pose", np.abs(q[0] - np.asarray(s["q_start"])).max(), "rad"),
         ("rest at start and end", np.abs(qd[[0, N - 1, N]]).max(), "rad/s"),
         ("goal box", max(np.abs(q[N] - goal).max() - tol, 0.0), "rad"),

@@ -13,15 +13,13 @@ import os
 import sys
 
 from getup import __version__
+from getup.cli.errors import UsageError, usage_text
 from getup.io.records import ConfigError
 
 COMMAND_MODULES = ("getup.cli.solve", "getup.cli.viz", "getup.cli.bench", "getup.cli.cache")
 """Modules that add sub-commands; every one must be importable (a missing one is a broken
 installation, reported as such, never a silently shorter command list)."""
 
-
-class UsageError(Exception):
-    """Bad command-line input: printed as ``getup: error: ...`` and exit code 2."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -56,8 +54,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.handler(args))
-    except (UsageError, ConfigError) as exc:
+    except UsageError as exc:
         parser.exit(2, f"getup: error: {exc}\n")
+    except ConfigError as exc:
+        parser.exit(2, f"getup: error: {usage_text(exc)}\n")
     except KeyboardInterrupt:
         print("getup: interrupted", file=sys.stderr)
         return 130

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from getup.cli import UsageError
+from getup.cli.errors import UsageError
 from getup.io.records import data_path
 from getup.io.runs import (
     RunDestinationError,
@@ -42,12 +42,12 @@ def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str
     likely infeasible from its first interval), and how to fix it."""
     from getup.model.balance import unbalanced
     from getup.model.params import load_contact
-    from getup.solve.runner import modelled_contacts
+    from getup.solve.runner import active_contacts_of
 
     law = load_contact(strategy.plan.stages[-1].contact)
-    modelled = modelled_contacts(task, strategy.contacts)
+    active_contacts = active_contacts_of(task, strategy.contacts)
     for key in ("q_start", "q_goal"):
-        why = unbalanced(model, law, modelled, getattr(task, key), task.bounds.u_max)
+        why = unbalanced(model, law, active_contacts, getattr(task, key), task.bounds.u_max)
         if why:
             print(f"getup: warning: {key} is not a static equilibrium of this body: {why}; "
                   f"{_poses_recipe(task_arg, model_path)}", file=sys.stderr)
@@ -124,8 +124,8 @@ def _input_files(task_arg: str, stages: str, model_path: str | None) -> tuple[Pa
     from getup.io.records import shipped_or_path
     from getup.io.task import task_path
 
-    return (task_path(task_arg), shipped_or_path(stages, "strategies", "--stages"),
-            Path(model_path) if model_path else data_path("model.toml"))
+    plan = shipped_or_path(stages, "strategies", "unknown stage plan", "stages")
+    return (task_path(task_arg), plan, Path(model_path) if model_path else data_path("model.toml"))
 
 
 def _save_elsewhere(folder: Path, outcome, logs: dict[str, str]) -> Path:

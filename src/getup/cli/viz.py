@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from getup.cli import UsageError
+from getup.cli.errors import UsageError
 from getup.io.runs import Run, RunFormatError, read_run
 
 ANIMATION_FORMATS = ("gif", "mp4", "html")

@@ -20,21 +20,57 @@ T = TypeVar("T")
 
 
 class ConfigError(ValueError):
-    """Bad user data: the message names the field, the value and the allowed range."""
+    """Bad user data: the message names the field, the value and the allowed range.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, naming the value and what is allowed.
+    field : str, optional
+        The argument at fault when the error is about one of a function's arguments
+        (``forces``, ``stages``, ``overrides`` ...), so that a front end can name it in its
+        own words (the command line names its flag); ``str()`` is ``field: message``.
+    key : str, optional
+        With ``field="overrides"``: the override's key (``weights.qd``).
+    overrides : tuple of str
+        The override keys behind a bad value of a file: the value's own key (``direct``) or
+        those that may have broken a check across fields.
+    direct : bool
+        The bad value was given by the override ``overrides[0]``, not by the file.
+    """
+
+    def __init__(self, message: str, *, field: str | None = None, key: str | None = None,
+                 overrides: tuple[str, ...] = (), direct: bool = False) -> None:
+        super().__init__(message)
+        self.message, self.field, self.key = message, field, key
+        self.overrides, self.direct = tuple(overrides), direct
+
+    def __str__(self) -> str:
+        head = f"{self.field}: " if self.field else ""
+        head += f"{self.key}: " if self.key else ""
+        if self.direct:
+            tail = " (given as an override)"
+        elif self.overrides:
+            tail = f" (with the overrides {', '.join(self.overrides)})"
+        else:
+            tail = ""
+        return head + self.message + tail
 
 
 def spec(lo: float | None = None, hi: float | None = None, *, unit: str = "", doc: str = "",
          strict_lo: bool = False, length: int | None = None,
-         choices: tuple[str, ...] | None = None, options: bool = False, **kwargs: Any) -> Any:
+         choices: tuple[str, ...] | None = None, options: bool = False,
+         key: str | None = None, **kwargs: Any) -> Any:
     """Declare a dataclass field with its allowed closed range ``[lo, hi]`` and unit.
 
     ``strict_lo`` turns the lower bound into an open one (``value > lo``); ``length`` fixes
     the length of a tuple field; ``choices`` lists the allowed strings; ``options`` makes
-    the field a table of scalar options, stored as a tuple of (key, value) pairs.
+    the field a table of scalar options, stored as a tuple of (key, value) pairs; ``key`` is
+    the field's name in the file when it differs from the attribute's.
     Extra keyword arguments (``default`` ...) go to :func:`dataclasses.field`.
     """
     meta = {"lo": lo, "hi": hi, "unit": unit, "doc": doc, "strict_lo": strict_lo,
-            "length": length, "choices": choices, "options": options}
+            "length": length, "choices": choices, "options": options, "key": key}
     return dataclasses.field(metadata=meta, **kwargs)
 
 
@@ -132,7 +168,7 @@ def build(cls: type[T], table: Mapping[str, Any], prefix: str = "") -> T:
         Naming the field (``prefix + name``) and what is wrong with it.
     """
     hints = get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    fields = {file_key(f): f for f in dataclasses.fields(cls) if f.init}
     unknown = sorted(set(table) - set(fields))
     if unknown:
         raise ConfigError(f"{prefix}{unknown[0]}: unknown field (known: {', '.join(fields)})")
@@ -144,12 +180,17 @@ def build(cls: type[T], table: Mapping[str, Any], prefix: str = "") -> T:
             if has_default:
                 continue
             raise ConfigError(f"{prefix}{name}: missing field")
-        values[name] = _coerce(prefix + name, table[name], hints[name], f.metadata)
+        values[f.name] = _coerce(prefix + name, table[name], hints[f.name], f.metadata)
     obj = cls(**values)
     check = getattr(obj, "validate", None)
     if check is not None:
         check(prefix)
     return obj
+
+
+def file_key(f: dataclasses.Field) -> str:
+    """The name of a record's field in its file (:func:`spec`'s ``key``, else the attribute)."""
+    return f.metadata.get("key") or f.name
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
@@ -183,13 +224,14 @@ def data_path(*parts: str) -> Path:
     return Path(str(resources.files("getup").joinpath("data", *parts)))
 
 
-def shipped_or_path(name_or_path: str | Path, folder: str, what: str) -> Path:
+def shipped_or_path(name_or_path: str | Path, folder: str, what: str, field: str) -> Path:
     """A shipped data file ``getup/data/<folder>/<name>.toml`` by name, or a user's .toml path.
 
     Raises
     ------
     ConfigError
-        ``what`` names the field: an unknown name lists the shipped ones.
+        Of ``field`` (the argument that named the file): an unknown name, said as ``what``
+        ('unknown task'), with the shipped ones listed.
     """
     path = Path(name_or_path)
     if path.suffix == ".toml":
@@ -197,14 +239,14 @@ def shipped_or_path(name_or_path: str | Path, folder: str, what: str) -> Path:
     known = sorted(p.stem for p in data_path(folder).glob("*.toml"))
     if str(name_or_path) not in known:
         raise ConfigError(f"{what} {str(name_or_path)!r} (known: {', '.join(known)}, "
-                          f"or a path to a .toml file)")
+                          f"or a path to a .toml file)", field=field)
     return data_path(folder, f"{name_or_path}.toml")
 
 
 def as_dict(obj: Any) -> Any:
     """A JSON-friendly nested dict of a dataclass (tuples become lists)."""
     if dataclasses.is_dataclass(obj):
-        return {f.name: as_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+        return {file_key(f): as_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
     if isinstance(obj, tuple | list):
         return [as_dict(v) for v in obj]
     return obj

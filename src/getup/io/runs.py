@@ -18,8 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from getup.io.names import NLINK
+
 FORMAT = "getup.run/1"
-NJ = 5
 
 TRAJECTORY_KEYS = ("t", "q", "qd", "u", "P", "fc", "foot")
 WARMSTART_KEYS = ("t", "q", "qd", "u", "P")
@@ -95,8 +96,8 @@ def check_destination(path: str | Path, *, force: bool = False,
 
 def expected_shapes(N: int) -> dict[str, tuple[int, ...]]:
     """Shapes of the ``trajectory.npz`` arrays for ``N`` intervals (SPEC table)."""
-    return {"t": (N + 1,), "q": (N + 1, NJ), "qd": (N + 1, NJ), "u": (N, NJ),
-            "P": (N + 1, NJ + 1, 2), "fc": (N, NJ, 2), "foot": (N, 3)}
+    return {"t": (N + 1,), "q": (N + 1, NLINK), "qd": (N + 1, NLINK), "u": (N, NLINK),
+            "P": (N + 1, NLINK + 1, 2), "fc": (N, NLINK, 2), "foot": (N, 3)}
 
 
 @dataclass(frozen=True)

@@ -61,9 +61,9 @@ class PoseMargins:
     cop_margin : float
         Least distance of the centre of pressure from heel and toe, m.
     clearance : float
-        Least height of the unmodelled joints above the ground, m.
+        Least height of the joints outside F above the ground, m.
     fc_min : float
-        Least normal force at each modelled joint that touches in the nominal pose, N.
+        Least normal force at each joint of F that touches in the nominal pose, N.
     reach : float
         Largest change of any joint angle from the nominal pose, rad.
     torque_weight : float
@@ -148,7 +148,7 @@ def task_path(name_or_path: str | Path) -> Path:
     ConfigError
         An unknown task name (the message lists the shipped ones).
     """
-    return shipped_or_path(name_or_path, "tasks", "task: unknown task")
+    return shipped_or_path(name_or_path, "tasks", "unknown task", "task")
 
 
 def _task_table(name_or_path: str | Path) -> tuple[dict[str, Any], Path]:
@@ -159,7 +159,7 @@ def _task_table(name_or_path: str | Path) -> tuple[dict[str, Any], Path]:
 def parse_override(text: str) -> tuple[str, Any]:
     """Split ``key=value``; the value is read as a TOML value (``5``, ``0.1``, ``[1, 2]``)."""
     if "=" not in text:
-        raise ConfigError(f"--set {text!r}: expected key=value")
+        raise ConfigError(f"{text!r}: expected key=value", field="overrides")
     key, raw = (s.strip() for s in text.split("=", 1))
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
@@ -183,17 +183,18 @@ def apply_overrides(table: dict[str, Any], overrides: list[str]) -> dict[str, An
     for text in overrides:
         key, value = parse_override(text)
         if key not in keys:
-            raise ConfigError(f"--set {key}: unknown key (accepted: {', '.join(keys)})")
+            raise ConfigError(f"unknown key (accepted: {', '.join(keys)})", field="overrides",
+                              key=key)
         if key in seen:
-            also = " (--N and --T count as --set N and --set T)" if key in ("N", "T") else ""
-            raise ConfigError(f"--set {key}: given twice{also}")
+            raise ConfigError("given twice", field="overrides", key=key)
         seen.add(key)
         node = table
         parts = key.split(".")
         for part in parts[:-1]:
             node = node.setdefault(part, {})
             if not isinstance(node, dict):
-                raise ConfigError(f"--set {key}: {part} is not a table in the task file")
+                raise ConfigError(f"{part} is not a table in the task file", field="overrides",
+                                  key=key)
         node[parts[-1]] = value
     return table
 
@@ -211,17 +212,17 @@ def override_keys() -> list[str]:
     return keys
 
 
-def _from_command_line(exc: ConfigError, path: Path, overrides: list[str]) -> ConfigError:
-    """``exc`` said of the command line if its field was set there, not in the file."""
+def _from_overrides(exc: ConfigError, path: Path, overrides: list[str]) -> ConfigError:
+    """``exc`` said of the override that gave the bad value, if one did, not of the file."""
     text, prefix = str(exc), f"{path.name}: "
     if text.startswith(prefix):
         rest = text[len(prefix):]
         field = rest.split(":", 1)[0].split("[", 1)[0]
-        keys = [parse_override(o)[0] for o in overrides]
+        keys = tuple(parse_override(o)[0] for o in overrides)
         if field in keys:
-            return ConfigError(f"{rest} (given on the command line)")
-        if keys:  # a check across fields, which a command-line value may have broken
-            return ConfigError(f"{text} (with --set {', '.join(keys)} from the command line)")
+            return ConfigError(rest, overrides=(field,), direct=True)
+        if keys:  # a check across fields, which an override may have broken
+            return ConfigError(text, overrides=keys)
     return exc
 
 
@@ -232,7 +233,7 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
     ------
     ConfigError
         Unknown task, malformed TOML, unknown or repeated ``--set`` key, a value out of range
-        (said of the command line when an override gave it), or a user's task file that
+        (said of the override when one gave it), or a user's task file that
         takes a shipped task's name.
     """
     table, path = _task_table(name_or_path)
@@ -241,7 +242,7 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
     try:
         task = build(Task, table, prefix=f"{path.name}: ")
     except ConfigError as exc:
-        raise _from_command_line(exc, path, overrides or []) from None
+        raise _from_overrides(exc, path, overrides or []) from None
     if task.name in task_names() and not is_shipped_task(path):
         raise ConfigError(f"{path.name}: name: {task.name!r} is the name of a shipped task "
                           f"(run folders, bench rows and the paper's columns go by it); give "

@@ -38,7 +38,7 @@ class Balance:
         Foot reaction, N.
     cop : float
         Centre of pressure u_1 / fn0, m (the sole spans [-a0b, a0f]).
-    forces : ndarray (2, 5)
+    fc : ndarray (2, 5)
         Contact forces [ft; fn] at O1..O5, N.
     heights : ndarray (5,)
         Heights of O1..O5, m.
@@ -48,7 +48,7 @@ class Balance:
     fn0: float
     ft0: float
     cop: float
-    forces: np.ndarray
+    fc: np.ndarray
     heights: np.ndarray
 
 
@@ -110,7 +110,7 @@ def balance(model: ModelParams, cp: ContactParams, active_contacts: tuple[int, .
     u, R, f, y = (np.array(v) for v in fun(np.asarray(q, dtype=float)))
     u, R = u.ravel(), R.ravel()
     return Balance(u=u, fn0=float(R[1]), ft0=float(R[0]), cop=float(u[0] / R[1]),
-                   forces=f, heights=y.ravel())
+                   fc=f, heights=y.ravel())
 
 
 def holding_along(model: ModelParams, cp: ContactParams, active_contacts: tuple[int, ...],

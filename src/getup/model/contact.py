@@ -68,7 +68,7 @@ def tangential_force(y: ca.SX, xdot: ca.SX, cp: ContactParams) -> ca.SX:
 
 
 def contact_forces(model: ModelParams, cp: ContactParams, q: ca.SX, qd: ca.SX,
-                   active: tuple[int, ...]) -> ca.SX:
+                   active_contacts: tuple[int, ...]) -> ca.SX:
     """Contact forces at O1..O5 from the contact law.
 
     Parameters
@@ -77,19 +77,19 @@ def contact_forces(model: ModelParams, cp: ContactParams, q: ca.SX, qd: ca.SX,
     cp : ContactParams
     q, qd : CasADi (5, 1)
         Joint angles (rad) and rates (rad/s).
-    active : tuple of int
+    active_contacts : tuple of int
         1-based contact points that get forces (the set F).
 
     Returns
     -------
     CasADi (2, 5)
-        Column i-1 is [ft; fn] at O_i, N; zero for i not in ``active``.
+        Column i-1 is [ft; fn] at O_i, N; zero for i not in ``active_contacts``.
     """
     P = joint_positions(model, q)
     v = contact_velocities(model, q, qd)
     cols = []
     for i in range(1, NLINK + 1):
-        if i in active:
+        if i in active_contacts:
             y, xdot = P[1, i], v[0, i - 1]
             cols.append(ca.vertcat(tangential_force(y, xdot, cp), normal_force(y, cp)))
         else:

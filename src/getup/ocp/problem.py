@@ -49,7 +49,7 @@ class Problem:
                   Block("qd", NLINK, N - 2, (QD_SCALE,) * NLINK),
                   Block("u", NLINK, N - 1, (U_SCALE,) * NLINK)]
         if form.forces == "A":
-            nf = len(form.modelled)
+            nf = len(form.active_contacts)
             blocks.append(Block("fc", 2 * nf, N, (model.weight / 4,) * (2 * nf)))
         self.layout = Layout(blocks)
         self.stage = stage_function(model, task, form)
@@ -184,12 +184,12 @@ class Problem:
         nd = self.nodes(self.layout.split(x))
         out = self.mapped(**self.stage_args(x))
         reaction = np.array(out["reaction"])
-        forces = np.array(out["forces"]).reshape(2, NLINK, self.N, order="F")
+        fc = np.array(out["contact_forces"]).reshape(2, NLINK, self.N, order="F")
         fn0 = reaction[1]
         with np.errstate(divide="ignore", invalid="ignore"):
             cop = np.where(np.abs(fn0) > 1e-9, nd["u"][0] / fn0, 0.0)
         return {"t": np.linspace(0.0, self.task.T, self.N + 1), "q": nd["q"].T, "qd": nd["qd"].T,
-                "u": nd["u"].T, "fc": forces.transpose(2, 1, 0),
+                "u": nd["u"].T, "fc": fc.transpose(2, 1, 0),
                 "foot": np.stack([reaction[0], fn0, cop], axis=1)}
 
     def pack(self, q: np.ndarray, qd: np.ndarray, u: np.ndarray,
@@ -201,6 +201,6 @@ class Problem:
         N = self.N
         values = {"q": q[1:].T, "qd": qd[1:N - 1].T, "u": u[1:].T}
         if "fc" in self.layout:
-            idx = [i - 1 for i in self.form.modelled]
+            idx = [i - 1 for i in self.form.active_contacts]
             values["fc"] = fc[:, idx, :].reshape(N, -1).T
         return self.layout.join(values)

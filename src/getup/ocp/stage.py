@@ -37,7 +37,7 @@ class Formulation:
     ----------
     forces : {'E', 'A'}
         Contact forces embedded in Q (E) or decision variables with the law as equalities (A).
-    modelled : tuple of int
+    active_contacts : tuple of int
         Contact points (1-based) with a contact force; the others get y_i >= 0.
     dynamic : bool
         Full dynamics (6) or pseudo-static (8).
@@ -54,25 +54,25 @@ class Formulation:
     """
 
     forces: str
-    modelled: tuple[int, ...]
+    active_contacts: tuple[int, ...]
     dynamic: bool
     N: int
     contact: ContactParams
     u0: tuple[float, ...]
 
     @property
-    def unmodelled(self) -> tuple[int, ...]:
+    def outside_contacts(self) -> tuple[int, ...]:
         """Contact points replaced by non-penetration constraints."""
-        return tuple(i for i in range(1, NLINK + 1) if i not in self.modelled)
+        return tuple(i for i in range(1, NLINK + 1) if i not in self.active_contacts)
 
 
-def force_matrix(fvec: ca.SX, modelled: tuple[int, ...]) -> ca.SX:
-    """(2, 5) matrix of [ft; fn] at O1..O5 from the stacked active forces (2|F|,)."""
+def force_matrix(fc_vars: ca.SX, active_contacts: tuple[int, ...]) -> ca.SX:
+    """(2, 5) matrix of [ft; fn] at O1..O5 from the force variables of F stacked (2|F|,)."""
     cols = []
     for i in range(1, NLINK + 1):
-        if i in modelled:
-            k = modelled.index(i)
-            cols.append(fvec[2 * k:2 * k + 2])
+        if i in active_contacts:
+            k = active_contacts.index(i)
+            cols.append(fc_vars[2 * k:2 * k + 2])
         else:
             cols.append(ca.DM.zeros(2, 1))
     return ca.horzcat(*cols)
@@ -85,40 +85,41 @@ def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Func
     (2|F|,) N. Outputs (named): defect, foot, law, clear (scaled, see module docstring),
     cost (1,) the interval's share of the objective without the torque-rate term (w_du
     couples two intervals and is added over the whole grid by ``_du_cost``), reaction (2,)
-    (ft0, fn0) in N, and forces (2, 5) the contact forces at O1..O5 in N.
+    (ft0, fn0) in N, and contact_forces (2, 5) at O1..O5 in N.
     """
     h = task.T / form.N
     w = task.weights
     q0, qd0, q1, qd1, u = (ca.SX.sym(n, NLINK) for n in ("q0", "qd0", "q1", "qd1", "u"))
     qb, qdb = 0.5 * (q0 + q1), 0.5 * (qd0 + qd1)
-    law = contact_forces(model, form.contact, qb, qdb, form.modelled)
+    law = contact_forces(model, form.contact, qb, qdb, form.active_contacts)
     inputs = [q0, qd0, q1, qd1, u]
     names = ["q0", "qd0", "q1", "qd1", "u"]
     if form.forces == "A":
-        fvec = ca.SX.sym("fc", 2 * len(form.modelled))
-        inputs.append(fvec)
+        fc_vars = ca.SX.sym("fc", 2 * len(form.active_contacts))
+        inputs.append(fc_vars)
         names.append("fc")
-        forces = force_matrix(fvec, form.modelled)
-        idx = [i - 1 for i in form.modelled]
-        law_res = ca.vec(forces[:, idx] - law[:, idx]) / form.contact.f0
+        fc = force_matrix(fc_vars, form.active_contacts)
+        idx = [i - 1 for i in form.active_contacts]
+        law_res = ca.vec(fc[:, idx] - law[:, idx]) / form.contact.f0
     else:
-        forces = law
+        fc = law
         law_res = ca.SX(0, 1)
-    defect = midpoint_defect_expr(model, q0, qd0, q1, qd1, u, forces, h, dynamic=form.dynamic)
+    defect = midpoint_defect_expr(model, q0, qd0, q1, qd1, u, fc, h, dynamic=form.dynamic)
     defect = ca.vertcat(defect[:NLINK] / h, defect[NLINK:] / (h * U_SCALE))
     acc = (qd1 - qd0) / h
-    reaction = foot_reaction(model, qb, qdb, acc if form.dynamic else None, forces)
+    reaction = foot_reaction(model, qb, qdb, acc if form.dynamic else None, fc)
     foot = foot_constraints(model, form.contact.mu, reaction, u[0]) * (FOOT_UNITS / model.weight)
     y = joint_positions(model, qb)[1, 1:].T
-    clear = ca.vertcat(*[y[i - 1] for i in form.unmodelled]) if form.unmodelled else ca.SX(0, 1)
+    outside = form.outside_contacts
+    clear = ca.vertcat(*[y[i - 1] for i in outside]) if outside else ca.SX(0, 1)
     cost = h * (ca.dot(ca.DM(w.u), u * u) + 0.5 * w.qd * (ca.sumsqr(qd0) + ca.sumsqr(qd1))
                 + w.dqd * ca.sumsqr(acc))
-    outs = [defect, foot, law_res, clear, cost, reaction, forces]
-    out_names = ["defect", "foot", "law", "clear", "cost", "reaction", "forces"]
+    outs = [defect, foot, law_res, clear, cost, reaction, fc]
+    out_names = ["defect", "foot", "law", "clear", "cost", "reaction", "contact_forces"]
     return ca.Function("stage", inputs, outs, names, out_names)
 
 
-def static_torques(model: ModelParams, cp: ContactParams, modelled: tuple[int, ...],
+def static_torques(model: ModelParams, cp: ContactParams, active_contacts: tuple[int, ...],
                    q: np.ndarray) -> np.ndarray:
     """Torques (5,) N m that hold pose q still: u = G(q) - sum J^T fc(q, 0)."""
-    return balance(model, cp, modelled, q).u
+    return balance(model, cp, active_contacts, q).u

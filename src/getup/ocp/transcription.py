@@ -88,8 +88,9 @@ def defect_function(model: ModelParams, *, dynamic: bool = True) -> ca.Function:
     return ca.Function(name, syms, [out], list(DEFECT_INPUTS), ["defect"])
 
 
-def embedded_defect_function(model: ModelParams, cp: ContactParams, active: tuple[int, ...],
-                             *, dynamic: bool = True) -> ca.Function:
+def embedded_defect_function(model: ModelParams, cp: ContactParams,
+                             active_contacts: tuple[int, ...], *,
+                             dynamic: bool = True) -> ca.Function:
     """Scheme E: SX Function ``defect(q0, qd0, q1, qd1, u, h)`` with the contact law inside Q.
 
     Parameters
@@ -97,7 +98,7 @@ def embedded_defect_function(model: ModelParams, cp: ContactParams, active: tupl
     model : ModelParams
     cp : ContactParams
         Contact law, evaluated at the midpoint state (qbar, qdbar).
-    active : tuple of int
+    active_contacts : tuple of int
         1-based contact points that get forces (the set F).
     dynamic : bool
         True: full model (6b); False: pseudo-static model (8).
@@ -111,7 +112,7 @@ def embedded_defect_function(model: ModelParams, cp: ContactParams, active: tupl
     syms = [ca.SX.sym("q0", NLINK), ca.SX.sym("qd0", NLINK), ca.SX.sym("q1", NLINK),
             ca.SX.sym("qd1", NLINK), ca.SX.sym("u", NLINK), ca.SX.sym("h")]
     q0, qd0, q1, qd1, u, h = syms
-    fc = contact_forces(model, cp, 0.5 * (q0 + q1), 0.5 * (qd0 + qd1), active)
+    fc = contact_forces(model, cp, 0.5 * (q0 + q1), 0.5 * (qd0 + qd1), active_contacts)
     out = midpoint_defect_expr(model, q0, qd0, q1, qd1, u, fc, h, dynamic=dynamic)
     return ca.Function("defect_embedded", syms, [out],
                        ["q0", "qd0", "q1", "qd1", "u", "h"], ["defect"])

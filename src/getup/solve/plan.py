@@ -26,8 +26,9 @@ class Stage:
     Attributes
     ----------
     name : str
-    model : {'dynamic', 'static'}
-        Full dynamics (6) or the pseudo-static model (8).
+    dynamics : {'dynamic', 'static'}
+        Full dynamics (6) or the pseudo-static model (8); ``model`` in a plan file and in
+        the stage's summary entry.
     N : int
         Intervals; 0 means the task's N.
     contact : str
@@ -39,12 +40,8 @@ class Stage:
     warm_rates : {'interpolated', 'differentiated'}
         Rates of a warm start from a pseudo-static stage: its rates interpolated (default,
         the paper), or central differences of the interpolated angles. The pseudo-static
-        model (8) ties the rates only through (6a), so its node rates alternate. Measured
-        on A,F+C,2S at N = 100, differentiating cut the dynamic stage of T4 from 444 to 130
-        iterations and of T2 from 468 to 238 (T1 348 -> 371, T3 66 -> 75), but on T1 at
-        N = 20-30 it made the dynamic stage locally infeasible where interpolation solved.
-        (These counts are with the foot rows in units of M g; README's tuning log has the
-        times with the current scaling.)
+        model (8) ties the rates only through (6a), so its node rates alternate; which
+        choice is faster depends on the task (docs/notes.md).
     guess : {'static', 'paper'}
         Initial guess when this stage is first: interpolated q with torques and forces
         consistent with the pseudo-static model ('static'), or u = fc = 0 ('paper').
@@ -63,7 +60,7 @@ class Stage:
     """
 
     name: str = spec()
-    model: str = spec(choices=("dynamic", "static"))
+    dynamics: str = spec(choices=("dynamic", "static"), key="model")
     N: int = spec(0, 2000, default=0)
     contact: str = spec(default="nominal")
     hessian: str = spec(choices=("exact", "limited-memory"), default="exact")
@@ -124,7 +121,7 @@ def plan_names() -> list[str]:
 
 def load_plan(name_or_path: str | Path) -> StagePlan:
     """Load a stage plan by name (``1S``, ``2S`` ...) or from a TOML path."""
-    path = shipped_or_path(name_or_path, "strategies", "--stages: unknown stage plan")
+    path = shipped_or_path(name_or_path, "strategies", "unknown stage plan", "stages")
     plan = build(StagePlan, read_toml(path), prefix=f"{path.name}: ")
     if not plan.stages:
         raise ConfigError(f"{path.name}: stages: at least one stage is needed")
@@ -143,7 +140,8 @@ def load_plan(name_or_path: str | Path) -> StagePlan:
 def make_strategy(forces: str = "A", contacts: str = "F+C", stages: str = "2S") -> Strategy:
     """Validate the three choices and load the stage plan."""
     if forces not in FORCES:
-        raise ConfigError(f"--forces: {forces!r} is not one of {', '.join(FORCES)}")
+        raise ConfigError(f"{forces!r} is not one of {', '.join(FORCES)}", field="forces")
     if contacts not in CONTACTS:
-        raise ConfigError(f"--contacts: {contacts!r} is not one of {', '.join(CONTACTS)}")
+        raise ConfigError(f"{contacts!r} is not one of {', '.join(CONTACTS)}",
+                          field="contacts")
     return Strategy(forces=forces, contacts=contacts, plan=load_plan(stages))

@@ -5,7 +5,7 @@ equilibrium when the torques u = G(q) - sum J^T fn(y(q)) are within bounds and t
 stays steady. :func:`equilibrium_pose` finds the pose closest to a nominal one that holds
 the foot with a margin (fn0 >= ``fn_min``, centre of pressure at least ``cop_margin`` inside
 the sole) under one contact law (the nominal one, see :func:`task_poses`), with the
-unmodelled joints clear of the ground.
+joints outside F clear of the ground.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ DEFAULT_MARGINS = PoseMargins()
 
 
 def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
-                     modelled: tuple[int, ...], q_nominal: np.ndarray, q_min: np.ndarray,
+                     active_contacts: tuple[int, ...], q_nominal: np.ndarray, q_min: np.ndarray,
                      q_max: np.ndarray, u_max: np.ndarray,
                      margins: PoseMargins = DEFAULT_MARGINS) -> np.ndarray:
     """The static equilibrium pose nearest to ``q_nominal``, solved with IPOPT.
@@ -32,7 +32,7 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     Minimises |q - q_nominal|^2 + torque_weight |u / 100 N m|^2 (the torque term once per
     contact law) subject to, for every contact law in ``contacts``: fn0 >= fn_min, the
     centre of pressure inside [-a0b + cop_margin, a0f - cop_margin], |u| <= u_max;
-    unmodelled joints at least ``clearance`` above the ground, so that modelling them
+    joints outside F at least ``clearance`` above the ground, so that modelling them
     (scheme F) changes little; modelled joints that touch the ground in the nominal pose
     (|y| < 1 cm under ``contacts[0]``) keep touching, each with fn >= ``fc_min``; and
     q_min <= q <= q_max, |q - q_nominal| <= ``reach``, so that a pose far from the
@@ -43,7 +43,7 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     model : ModelParams
     contacts : list of ContactParams
         Contact laws the pose must balance under, all at once.
-    modelled : tuple of int
+    active_contacts : tuple of int
         1-based contact points that get forces (the set F).
     q_nominal : ndarray (5,)
         Nominal pose, rad; also the initial guess.
@@ -68,21 +68,22 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     q = ca.MX.sym("q", NLINK)
     qs = ca.SX.sym("q", NLINK)
     q_nominal = np.asarray(q_nominal, dtype=float)
-    y_nominal = balance(model, contacts[0], modelled, q_nominal).heights
-    touching = [i for i in modelled if abs(y_nominal[i - 1]) < 0.01]
-    unmodelled = [i for i in range(1, NLINK + 1) if i not in modelled]
+    y_nominal = balance(model, contacts[0], active_contacts, q_nominal).heights
+    touching = [i for i in active_contacts if abs(y_nominal[i - 1]) < 0.01]
+    outside = [i for i in range(1, NLINK + 1) if i not in active_contacts]
     g, lbg, ubg = [], [], []
     cost = ca.sumsqr(q - q_nominal)
     for cp in contacts:
-        uq, Rq, fq, yq = ca.Function("b", [qs], list(balance_exprs(model, cp, modelled, qs)))(q)
+        exprs = balance_exprs(model, cp, active_contacts, qs)
+        uq, Rq, fq, yq = ca.Function("b", [qs], list(exprs))(q)
         cost = cost + margins.torque_weight * ca.sumsqr(uq / 100.0)
         g += [Rq[1], uq[0] + (model.a0b - margins.cop_margin) * Rq[1],
               (model.a0f - margins.cop_margin) * Rq[1] - uq[0], uq]
         lbg += [margins.fn_min, 0.0, 0.0, *(-u_max)]
         ubg += [np.inf, np.inf, np.inf, *u_max]
-        g += [yq[i - 1] for i in unmodelled]
-        lbg += [margins.clearance] * len(unmodelled)
-        ubg += [np.inf] * len(unmodelled)
+        g += [yq[i - 1] for i in outside]
+        lbg += [margins.clearance] * len(outside)
+        ubg += [np.inf] * len(outside)
         g += [fq[1, i - 1] for i in touching]
         lbg += [margins.fc_min] * len(touching)
         ubg += [np.inf] * len(touching)
@@ -100,7 +101,7 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
 def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray, np.ndarray]:
     """Static equilibria (q_start, q_goal) of a task, from its nominal poses.
 
-    The modelled contacts are the task's set F and the contact law is ``cp`` (nominal): a
+    The contacts with a force are the task's set F and the contact law is ``cp`` (nominal): a
     stiff penalty law shares the load of several contacts by millimetres of penetration,
     so one pose cannot balance the foot under two laws at once (measured: the relaxed law
     moves the centre of pressure of a nominal equilibrium off the sole), and the pose is the

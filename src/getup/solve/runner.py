@@ -62,7 +62,7 @@ class StageRecord:
         return {"name": self.stage.name, "status": "interrupted" if r.interrupted else r.status,
                 "success": r.success, "iterations": r.iterations,
                 "wall_s": self.build_s + r.build_s + r.solve_s, "objective": r.objective,
-                "N": self.problem.N, "model": self.stage.model, "contact": self.stage.contact,
+                "N": self.problem.N, "model": self.stage.dynamics, "contact": self.stage.contact,
                 "hessian": self.stage.hessian, "n_variables": self.problem.n_variables,
                 "n_constraints": self.problem.n_constraints,
                 "build_s": self.build_s + r.build_s, "solve_s": r.solve_s, "eval_s": r.eval_s,
@@ -90,7 +90,7 @@ class RunOutcome:
             s["status"] == "interrupted" for s in self.summary["stages"])
 
 
-def modelled_contacts(task: Task, contacts: str) -> tuple[int, ...]:
+def active_contacts_of(task: Task, contacts: str) -> tuple[int, ...]:
     """The contact points with a contact force: all five (F) or the task's set (F+C)."""
     return tuple(range(1, NLINK + 1)) if contacts == "F" else tuple(sorted(task.active_contacts))
 
@@ -129,10 +129,11 @@ def _start_point(task: Task, model: ModelParams, stage: Stage, problem: Problem,
     if prev is None:
         guess = linear_guess(task, problem.N)
         if stage.guess == "static":
-            guess = static_consistent(guess, model, problem.form.contact, problem.form.modelled)
+            form = problem.form
+            guess = static_consistent(guess, model, form.contact, form.active_contacts)
     else:
         guess = interpolate(prev.traj, problem.N, task.T)
-        if stage.warm_rates == "differentiated" and prev.stage.model == "static":
+        if stage.warm_rates == "differentiated" and prev.stage.dynamics == "static":
             guess["qd"] = np.gradient(guess["q"], guess["t"], axis=0)
     return guess
 
@@ -154,7 +155,7 @@ def _build_problem(model: ModelParams, task: Task, form: Formulation,
         return Problem(model, task, form), f"unavailable: {exc}"
 
 
-def provenance(settings: dict) -> dict:
+def run_provenance(settings: dict) -> dict:
     """Versions, solver and platform for ``summary.json``."""
     return {"getup": __version__, "casadi": ca.__version__, "ipopt": ipopt_version(),
             "linear_solver": LINEAR_SOLVER, "solver_options": settings,
@@ -180,17 +181,18 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
     saying where. Before the first stage has solved, the KeyboardInterrupt propagates.
     """
     t_run = time.perf_counter()
-    modelled = modelled_contacts(task, strategy.contacts)
+    active_contacts = active_contacts_of(task, strategy.contacts)
     plan = strategy.plan
     final_law = load_contact(plan.stages[-1].contact)
-    u0 = tuple(static_torques(model, final_law, modelled, np.asarray(task.q_start)))
+    u0 = tuple(static_torques(model, final_law, active_contacts, np.asarray(task.q_start)))
     records: list[StageRecord] = []
     fallback: list[str] = []
     prev: StageRecord | None = None
     stopped = None
     for index, stage in enumerate(plan.stages):
-        form = Formulation(stage.forces or strategy.forces, modelled, stage.model == "dynamic",
-                           stage.N or task.N, load_contact(stage.contact), u0)
+        form = Formulation(stage.forces or strategy.forces, active_contacts,
+                           stage.dynamics == "dynamic", stage.N or task.N,
+                           load_contact(stage.contact), u0)
 
         def stage_progress(it, obj, pr, du, _i=index, _s=stage):
             if progress is not None:
@@ -254,14 +256,14 @@ def _outcome(task: Task, strategy: Strategy, model: ModelParams, records: list[S
         "task": task.name, "q_start": list(task.q_start), "q_goal": list(task.q_goal),
         "T": task.T, "N": final.problem.N,
         "strategy": {**strategy.as_summary(), "fallback": fallback},
-        "active_contacts": list(final.problem.form.modelled),
+        "active_contacts": list(final.problem.form.active_contacts),
         "contact": as_dict(final.problem.form.contact), "model": as_dict(model),
         "weights": as_dict(task.weights), "bounds": as_dict(task.bounds),
         "goal_tol": task.goal_tol, "stages": stages,
         "success": completed and final.result.success,
         "iterations": sum(s["iterations"] for s in stages),
         "wall_s": wall_s, "n_variables": final.problem.n_variables,
-        "provenance": provenance(final.result.options),
+        "provenance": run_provenance(final.result.options),
     }
     if stopped:
         summary["interrupted"] = stopped

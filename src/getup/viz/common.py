@@ -64,7 +64,7 @@ def friction_coefficient(run: Run) -> float:
 
 
 def active_contacts(run: Run) -> list[int]:
-    """The modelled contacts F, sorted, as indices 1..5 of O1..O5."""
+    """The set F of contacts with a force, sorted, as indices 1..5 of O1..O5."""
     return sorted(int(i) for i in run.summary.get("active_contacts", []) if 1 <= int(i) <= 5)
 
 

@@ -1,0 +1,44 @@
+"""The command line's errors: bad input is one line on stderr and exit code 2.
+
+The library names the argument at fault (:class:`getup.io.records.ConfigError` ``field``);
+:func:`usage_text` says it in the command line's words, naming the flag that set it.
+"""
+
+from __future__ import annotations
+
+from getup.io.records import ConfigError
+
+
+class UsageError(Exception):
+    """Bad command-line input: printed as ``getup: error: ...`` and exit code 2."""
+
+
+FLAGS = {"forces": "--forces", "contacts": "--contacts", "stages": "--stages",
+         "overrides": "--set", "model": "--model", "tasks": "--tasks",
+         "strategies": "--strategies", "jobs": "--jobs", "repeat": "--repeat",
+         "timeout": "--timeout"}
+"""The flag of each library argument the command line passes on; other fields (a task's
+``task``, a file's field path) are named as the library names them."""
+
+
+def usage_text(exc: ConfigError) -> str:
+    """The one-line message of a library error, in the command line's words.
+
+    Parameters
+    ----------
+    exc : ConfigError
+        Its ``field`` is replaced by the flag of :data:`FLAGS`; overrides are said to come
+        from the command line (``--set``, or ``--N`` / ``--T`` for the keys N and T).
+    """
+    flag = FLAGS.get(exc.field, exc.field)
+    if exc.field == "overrides" and exc.key is not None:
+        text = f"{flag} {exc.key}: {exc.message}"
+        if exc.message == "given twice" and exc.key in ("N", "T"):
+            text += " (--N and --T count as --set N and --set T)"
+        return text
+    text = f"{flag}: {exc.message}" if flag else exc.message
+    if exc.direct:
+        return text + " (given on the command line)"
+    if exc.overrides:
+        return text + f" (with --set {', '.join(exc.overrides)} from the command line)"
+    return text

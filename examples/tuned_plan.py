@@ -12,12 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from getup.check import check_run
-from getup.io.runs import read_run, write_run
-from getup.io.task import load_task
-from getup.model.params import load_model
-from getup.solve.plan import make_strategy
-from getup.solve.runner import run_strategy
+import getup
 
 PLAN = """name = "2S-tuned"
 description = "The paper's 2S, with IPOPT's adaptive barrier update in the dynamic stage."
@@ -43,15 +38,14 @@ def main(task_name: str = "T3", N: int = 30, out: str = "runs/example-tuned") ->
     folder.parent.mkdir(parents=True, exist_ok=True)
     plan = folder.with_suffix(".plan.toml")
     plan.write_text(PLAN)
-    task = load_task(task_name, [f"N={N}"])
-    strategy = make_strategy("A", "F+C", str(plan))  # validated here, IPOPT options included
-    outcome = run_strategy(task, strategy, load_model())
+    task = getup.load_task(task_name, [f"N={N}"])
+    strategy = getup.load_strategy("A", "F+C", str(plan))  # checked here, IPOPT options too
+    outcome = getup.solve_task(task, strategy)
     for stage in outcome.summary["stages"]:
         print(f"{stage['name']:14s} {stage['status']:24s} {stage['iterations']:4d} it  "
               f"objective {stage['objective']:.4f}  options {stage['ipopt']}")
-    logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(outcome.logs)}
-    write_run(folder, outcome.summary, outcome.traj, outcome.warm, force=True, texts=logs)
-    failed = [r.line() for r in check_run(read_run(folder)) if not r.ok]
+    folder = outcome.write(folder, force=True)
+    failed = [r.line() for r in getup.check_run(getup.read_run(folder)) if not r.ok]
     print("\n".join(failed) or f"all checks pass -> {folder}")
     return 0 if outcome.success and not failed else 1
 

@@ -13,10 +13,9 @@ from getup.io.runs import (
     RunFormatError,
     check_destination,
     read_run,
-    write_run,
 )
 from getup.io.task import load_task, override_keys, task_names
-from getup.solve.plan import CONTACTS, FORCES, make_strategy, plan_names
+from getup.solve.plan import CONTACTS, FORCES, load_strategy, plan_names
 
 MODEL_HELP = ("body model: a TOML file with the fields of src/getup/data/model.toml (Table I, "
               "h0, the sole, g); default that file")
@@ -70,7 +69,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
               quiet: bool = False, model_path: str | None = None) -> int:
     """Solve a task and write its run folder; returns the exit code (0, 1 or 130).
 
-    The destination is checked before the solve (:func:`getup.runio.check_destination`).
+    The destination is checked before the solve (:func:`getup.io.runs.check_destination`).
     If it cannot be written once the solve is done (it changed meanwhile), the run goes to
     a new ``<name>-unsaved-*`` folder beside it, the message says where, and the code is 1.
 
@@ -84,11 +83,11 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     from rich.console import Console
 
     from getup.model.params import load_model
-    from getup.solve.runner import run_strategy
+    from getup.solve.runner import solve_task
 
     model = load_model(model_path)
     task = load_task(task_arg, overrides)
-    strategy = make_strategy(forces, contacts, stages)
+    strategy = load_strategy(forces, contacts, stages)
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
     try:
@@ -100,15 +99,14 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
           f"N={task.N}, T={task.T:g} s", flush=True)
     with console.status("building the problem ...") as status:
-        outcome = run_strategy(task, strategy, model,
+        outcome = solve_task(task, strategy, model,
                                progress=_progress_printer(status),
                                on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
     summary = outcome.summary
-    logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(outcome.logs)}
     try:
-        write_run(folder, summary, outcome.traj, outcome.warm, force=force, texts=logs)
+        outcome.write(folder, force=force)
     except (OSError, RunDestinationError) as exc:  # the destination changed during the solve
-        spare = _save_elsewhere(folder, outcome, logs)
+        spare = _save_elsewhere(folder, outcome)
         print(f"getup: error: {folder} could not be written after the solve ({exc}); the run "
               f"is saved in {spare}", file=sys.stderr)
         return 130 if outcome.interrupted else 1
@@ -128,15 +126,14 @@ def _input_files(task_arg: str, stages: str, model_path: str | None) -> tuple[Pa
     return (task_path(task_arg), plan, Path(model_path) if model_path else data_path("model.toml"))
 
 
-def _save_elsewhere(folder: Path, outcome, logs: dict[str, str]) -> Path:
+def _save_elsewhere(folder: Path, outcome) -> Path:
     """Write a finished run into a new folder beside ``folder`` (or in the current one)."""
     import tempfile
 
     for where in (folder.parent, Path.cwd()):
         try:
             spare = Path(tempfile.mkdtemp(prefix=f"{folder.name}-unsaved-", dir=where))
-            return write_run(spare, outcome.summary, outcome.traj, outcome.warm, force=True,
-                             texts=logs)
+            return outcome.write(spare, force=True)
         except (OSError, RunDestinationError):
             continue
     raise UsageError(f"{folder}: the run could not be written anywhere")

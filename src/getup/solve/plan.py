@@ -137,7 +137,7 @@ def load_plan(name_or_path: str | Path) -> StagePlan:
     return plan
 
 
-def make_strategy(forces: str = "A", contacts: str = "F+C", stages: str = "2S") -> Strategy:
+def load_strategy(forces: str = "A", contacts: str = "F+C", stages: str = "2S") -> Strategy:
     """Validate the three choices and load the stage plan."""
     if forces not in FORCES:
         raise ConfigError(f"{forces!r} is not one of {', '.join(FORCES)}", field="forces")

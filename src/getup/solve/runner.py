@@ -1,6 +1,6 @@
 """Run a strategy on a task: fold over the stages of its plan, each warm-starting the next.
 
-:func:`run_strategy` returns a :class:`RunOutcome` holding everything the run folder needs
+:func:`solve_task` returns a :class:`RunOutcome` holding everything the run folder needs
 (SPEC: ``trajectory.npz``, ``warmstart.npz`` for multi-stage runs, ``summary.json``).
 """
 
@@ -12,6 +12,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -20,9 +21,10 @@ from getup import __version__
 from getup.io.grid import interpolate, resample
 from getup.io.names import NLINK
 from getup.io.records import as_dict
+from getup.io.runs import write_run
 from getup.io.task import Task
 from getup.model.kinematics import positions_array
-from getup.model.params import ModelParams, load_contact
+from getup.model.params import ModelParams, load_contact, load_model
 from getup.ocp.guess import linear_guess, static_consistent
 from getup.ocp.problem import Problem
 from getup.ocp.stage import Formulation, static_torques
@@ -34,7 +36,7 @@ from getup.solve.ipopt import (
     ipopt_version,
     solve,
 )
-from getup.solve.plan import Stage, Strategy
+from getup.solve.plan import Stage, Strategy, load_strategy
 
 StageProgress = Callable[[int, Stage, int, float, float, float], None]
 """progress(stage_index, stage, iteration, objective, inf_pr, inf_du)."""
@@ -71,12 +73,33 @@ class StageRecord:
 
 @dataclass
 class RunOutcome:
-    """What a run produced: summary dict, final trajectory, optional warm start, IPOPT logs."""
+    """What a run produced: summary dict, final trajectory, optional warm start, IPOPT logs.
+
+    Attributes
+    ----------
+    summary : dict
+        ``summary.json`` of the run folder (SPEC keys and more).
+    traj : dict of str to ndarray
+        ``trajectory.npz`` arrays (t, q, qd, u, P, fc, foot), SI units.
+    warm : dict of str to ndarray or None
+        ``warmstart.npz`` arrays (t, q, qd, u, P) of a multi-stage run.
+    logs : list of str
+        IPOPT's output of each stage.
+    """
 
     summary: dict
     traj: dict[str, np.ndarray]
     warm: dict[str, np.ndarray] | None
     logs: list[str] = field(default_factory=list)
+
+    def write(self, path: str | Path, *, force: bool = False) -> Path:
+        """Write the run folder (atomically, :func:`getup.io.runs.write_run`) with the logs.
+
+        Returns the folder written, ``..`` and links resolved; raises
+        :class:`getup.io.runs.RunDestinationError` for a place that may not be written.
+        """
+        logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(self.logs)}
+        return write_run(path, self.summary, self.traj, self.warm, force=force, texts=logs)
 
     @property
     def success(self) -> bool:
@@ -163,13 +186,18 @@ def run_provenance(settings: dict) -> dict:
             "date": datetime.now(timezone.utc).isoformat(timespec="seconds")}
 
 
-def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
-                 progress: StageProgress | None = None,
-                 on_stage: Callable[[int, dict], None] | None = None) -> RunOutcome:
+def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams | None = None,
+               *, progress: StageProgress | None = None,
+               on_stage: Callable[[int, dict], None] | None = None) -> RunOutcome:
     """Solve ``task`` with ``strategy``: one IPOPT solve per stage of the plan.
 
     Parameters
     ----------
+    task : Task
+    strategy : Strategy, optional
+        Default :func:`getup.solve.plan.load_strategy` (A, F+C, 2S).
+    model : ModelParams, optional
+        The body; default the shipped Table I model.
     progress : callable, optional
         Live IPOPT iterations, see :data:`StageProgress`.
     on_stage : callable, optional
@@ -181,6 +209,8 @@ def run_strategy(task: Task, strategy: Strategy, model: ModelParams, *,
     saying where. Before the first stage has solved, the KeyboardInterrupt propagates.
     """
     t_run = time.perf_counter()
+    strategy = load_strategy() if strategy is None else strategy
+    model = load_model() if model is None else model
     active_contacts = active_contacts_of(task, strategy.contacts)
     plan = strategy.plan
     final_law = load_contact(plan.stages[-1].contact)

@@ -161,7 +161,7 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
     Parameters
     ----------
     run : Run
-        A run folder read by :func:`getup.runio.read_run`.
+        A run folder read by :func:`getup.io.runs.read_run`.
     out_path : str or Path
         The file to write; its folder is created if missing.
     fmt : {"gif", "mp4", "html"}

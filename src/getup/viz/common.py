@@ -1,6 +1,6 @@
 """Shared helpers of the figures, the animation and the report (all read a run folder only).
 
-Everything here works on a :class:`getup.runio.Run`: the model parameters come from
+Everything here works on a :class:`getup.io.runs.Run`: the model parameters come from
 ``summary["model"]``, the contact law from ``summary["contact"]``, the motion from
 ``run.traj`` (and ``run.warm``). Arrays follow the SPEC table: node arrays have N+1 rows,
 interval (midpoint) arrays N rows.
@@ -10,12 +10,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
+from getup.io.grid import resample
 from getup.io.names import CONTACT_NAMES as CONTACT_POINTS
+from getup.io.records import build
 from getup.io.runs import Run
+from getup.model.kinematics import positions_array
+from getup.model.params import ContactParams, ModelParams
 
 CONTACT_NAMES = dict(enumerate(CONTACT_POINTS, start=1))
 """Contact point i = 1..5 (the joint position O_i) by its number."""
@@ -38,29 +41,26 @@ ARROW_MIN_FRACTION = 0.01
 """Force arrows below this fraction of the body weight are not drawn."""
 
 
-def model_value(run: Run, key: str, default: Any = None) -> Any:
-    """A field of ``summary["model"]`` (``a``, ``m``, ``h0``, ``a0f``, ``a0b``, ``g`` ...)."""
-    return run.summary.get("model", {}).get(key, default)
+def body(run: Run) -> ModelParams:
+    """The run's body, rebuilt from ``summary["model"]``.
+
+    Raises
+    ------
+    ConfigError
+        Naming the missing or bad field of summary.json.
+    """
+    return build(ModelParams, run.summary["model"], prefix="summary.json: model.")
+
+
+def contact_law(run: Run) -> ContactParams:
+    """The run's final contact law, from ``summary["contact"]`` (raises like :func:`body`)."""
+    return build(ContactParams, run.summary["contact"], prefix="summary.json: contact.")
 
 
 def foot_geometry(run: Run) -> tuple[float, float, float]:
     """``(a0f, a0b, h0)`` in m: toe ahead of and heel behind the ankle, ankle height."""
-    return (float(model_value(run, "a0f", 0.2)), float(model_value(run, "a0b", 0.058)),
-            float(model_value(run, "h0", 0.08)))
-
-
-def body_weight(run: Run) -> float:
-    """Total weight M g of the five links, N (the foot is massless)."""
-    masses = model_value(run, "m")
-    g = float(model_value(run, "g", 9.81))
-    if not masses:
-        return 700.0
-    return float(np.sum(np.asarray(masses, dtype=float))) * g
-
-
-def friction_coefficient(run: Run) -> float:
-    """``summary["contact"]["mu"]`` (1 if absent)."""
-    return float(run.summary.get("contact", {}).get("mu", 1.0))
+    m = body(run)
+    return m.a0f, m.a0b, m.h0
 
 
 def active_contacts(run: Run) -> list[int]:
@@ -79,12 +79,6 @@ def run_title(run: Run) -> str:
     return f"{run.summary.get('task', '?')} ({strategy_label(run)})"
 
 
-def midpoints(t: np.ndarray) -> np.ndarray:
-    """Interval midpoint times, s: shape (N,) from node times of shape (N+1,)."""
-    t = np.asarray(t, dtype=float)
-    return 0.5 * (t[:-1] + t[1:])
-
-
 def contact_on(run: Run, fraction: float = CONTACT_ON_FRACTION) -> np.ndarray:
     """Which contacts are on over each interval.
 
@@ -93,7 +87,7 @@ def contact_on(run: Run, fraction: float = CONTACT_ON_FRACTION) -> np.ndarray:
     ndarray of bool, shape (N, 5)
         ``fn_i > fraction * M g`` at midpoint k, column i - 1 for contact i.
     """
-    return run.traj["fc"][:, :, 1] > fraction * body_weight(run)
+    return run.traj["fc"][:, :, 1] > fraction * body(run).weight
 
 
 def on_intervals(mask: np.ndarray, t: np.ndarray) -> list[tuple[float, float]]:
@@ -129,32 +123,6 @@ def node_average(mid: np.ndarray) -> np.ndarray:
     return nodes
 
 
-def forward_kinematics(q: np.ndarray, a: np.ndarray, origin: np.ndarray) -> np.ndarray:
-    """Joint positions of the planar chain.
-
-    Parameters
-    ----------
-    q : ndarray, shape (n, 5)
-        Joint angles, rad (q_1 absolute, q_j relative to link j - 1).
-    a : ndarray, shape (5,)
-        Link lengths, m.
-    origin : ndarray, shape (2,) or (n, 2)
-        Position of O0, m.
-
-    Returns
-    -------
-    ndarray, shape (n, 6, 2)
-        O0..O5, m.
-    """
-    theta = np.cumsum(np.asarray(q, dtype=float), axis=1)
-    steps = np.asarray(a, dtype=float)[None, :, None] * np.stack(
-        (np.cos(theta), np.sin(theta)), axis=-1)
-    P = np.zeros((theta.shape[0], 6, 2))
-    P[:, 0] = origin
-    P[:, 1:] = P[:, :1] + np.cumsum(steps, axis=1)
-    return P
-
-
 @dataclass(frozen=True)
 class Frames:
     """What an animation shows, frame by frame.
@@ -188,8 +156,9 @@ def frames_of(run: Run, fps: float | None = None) -> Frames:
 
     With ``fps`` None there is one frame per trajectory node (N+1 frames). With ``fps``
     the motion is resampled at ``n = max(2, round(T fps))`` equally spaced times on [0, T]:
-    joint angles are interpolated linearly and the positions recomputed by forward
-    kinematics from ``summary["model"]["a"]``, forces interpolated linearly.
+    joint angles are interpolated linearly and the positions recomputed by the body's
+    forward kinematics (:func:`getup.model.kinematics.positions_array`), forces
+    interpolated linearly.
     Either way, shown at ``n / T`` frames per second the playback lasts T.
     """
     traj = run.traj
@@ -199,19 +168,12 @@ def frames_of(run: Run, fps: float | None = None) -> Frames:
         return Frames(t=traj["t"], P=traj["P"], warm=warm, fc=fc, foot=foot)
     t0, t1 = float(traj["t"][0]), float(traj["t"][-1])
     times = np.linspace(t0, t1, max(2, round((t1 - t0) * fps)))
-    a = np.asarray(model_value(run, "a"), dtype=float)
-
-    def interp(src_t: np.ndarray, arr: np.ndarray) -> np.ndarray:
-        flat = arr.reshape(arr.shape[0], -1)
-        cols = [np.interp(times, src_t, flat[:, j]) for j in range(flat.shape[1])]
-        return np.stack(cols, axis=1).reshape(times.shape[0], *arr.shape[1:])
-
-    P = forward_kinematics(interp(traj["t"], traj["q"]), a, interp(traj["t"], traj["P"][:, 0]))
+    model = body(run)
+    P = positions_array(model, resample(times, traj["t"], traj["q"]))
     if run.warm is not None:
-        wt = run.warm["t"]
-        warm = forward_kinematics(interp(wt, run.warm["q"]), a, interp(wt, run.warm["P"][:, 0]))
-    return Frames(t=times, P=P, warm=warm, fc=interp(traj["t"], fc),
-                  foot=interp(traj["t"], foot))
+        warm = positions_array(model, resample(times, run.warm["t"], run.warm["q"]))
+    return Frames(t=times, P=P, warm=warm, fc=resample(times, traj["t"], fc),
+                  foot=resample(times, traj["t"], foot))
 
 
 def default_fps(run: Run, n_frames: int) -> float:
@@ -230,7 +192,7 @@ def force_arrows(run: Run, frames: Frames) -> np.ndarray:
         foot reaction ``[x_cop, 0, x_cop + s ft0, s fn0]``, with s = 0.5 m / (M g). Rows
         of contacts outside F and forces below 1 % of M g are NaN (not drawn).
     """
-    weight = body_weight(run)
+    weight = body(run).weight
     scale = ARROW_LENGTH_PER_WEIGHT / weight
     n = len(frames)
     arrows = np.full((n, 6, 4), np.nan)

@@ -1,6 +1,6 @@
 """The paper's figures (Figs. 5-8) from a run folder: frame strip, angles, torques, forces.
 
-:func:`make_figures` builds the four matplotlib figures of a :class:`getup.runio.Run`,
+:func:`make_figures` builds the four matplotlib figures of a :class:`getup.io.runs.Run`,
 :func:`write_figures` saves them as PNG and SVG. Only the run folder is read.
 """
 
@@ -14,6 +14,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from getup.io.grid import midpoints
 from getup.io.names import JOINT_NAMES
 from getup.io.runs import Run
 from getup.viz.common import (
@@ -22,12 +23,11 @@ from getup.viz.common import (
     FINAL_COLOR,
     WARM_COLOR,
     active_contacts,
-    body_weight,
+    body,
+    contact_law,
     contact_on,
     foot_geometry,
     foot_outline,
-    friction_coefficient,
-    midpoints,
     on_intervals,
     run_title,
 )
@@ -241,7 +241,7 @@ def contacts_figure(run: Run) -> Figure:
     tm = midpoints(t)
     F = active_contacts(run)
     on = contact_on(run)
-    mu = friction_coefficient(run)
+    mu = contact_law(run).mu
     a0f, a0b, _ = foot_geometry(run)
     heights = [0.45 + 0.18 * max(1, len(F))] + [1.0] * len(F) + [1.2, 0.9]
     fig, axes = plt.subplots(len(heights), 1, sharex=True, figsize=(8.0, 1.6 * sum(heights)),
@@ -254,7 +254,7 @@ def contacts_figure(run: Run) -> Figure:
     timeline.set_ylim(-0.6, max(1, len(F)) - 0.4)
     timeline.set_title(f"{run_title(run)}: contact forces (shaded: fn > "
                        f"{CONTACT_ON_FRACTION:.0%} of M g = "
-                       f"{CONTACT_ON_FRACTION * body_weight(run):.0f} N)")
+                       f"{CONTACT_ON_FRACTION * body(run).weight:.0f} N)")
     if not F:
         timeline.text(0.5, 0.5, "no modelled contacts", transform=timeline.transAxes,
                       ha="center", va="center")
@@ -303,7 +303,7 @@ def write_figures(run: Run, out_dir: str | Path) -> list[Path]:
     Parameters
     ----------
     run : Run
-        A run folder read by :func:`getup.runio.read_run`.
+        A run folder read by :func:`getup.io.runs.read_run`.
     out_dir : str or Path
         Created if missing.
 

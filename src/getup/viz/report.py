@@ -232,7 +232,7 @@ def write_report(runs: Sequence[Run], out_path: str | Path) -> Path:
     Parameters
     ----------
     runs : sequence of Run
-        One or more runs read by :func:`getup.runio.read_run`.
+        One or more runs read by :func:`getup.io.runs.read_run`.
     out_path : str or Path
         The HTML file; its folder is created if missing.
 

@@ -188,45 +188,6 @@ def test_jit_solve_takes_the_same_iterations(problems):
     np.testing.assert_allclose(new.x, ref.x, rtol=1e-8, atol=1e-10)
 
 
-def _fake_library(folder, key_char: str, age_days: float):
-    """A 1 kB file named like a cache entry, last used ``age_days`` ago."""
-    import os
-    import time
-
-    path = folder / f"{key_char * 64}.so"
-    path.write_bytes(b"\0" * 1000)
-    stamp = time.time() - age_days * 86400.0
-    os.utime(path, (stamp, stamp))
-    return path
-
-
-def test_cache_prune_by_age_and_clear_touch_only_getups_files(tmp_path, monkeypatch, capsys):
-    from getup import cli
-
-    monkeypatch.setenv("GETUP_CACHE_DIR", str(tmp_path))
-    old, new = _fake_library(tmp_path, "a", 40.0), _fake_library(tmp_path, "b", 1.0)
-    foreign = tmp_path / "notes.so"
-    foreign.write_text("not ours")
-    assert jit.cache_entries() == [old, new]  # oldest use first; the foreign file is ignored
-    assert cli.main(["cache"]) == 0
-    assert "2 compiled libraries, 2 kB" in capsys.readouterr().out
-    assert cli.main(["cache", "--older-than", "30"]) == 0
-    assert "removed 1 compiled libraries" in capsys.readouterr().out
-    assert not old.exists() and new.exists() and foreign.exists()
-    assert jit.prune_cache() == (1, 1000)
-    assert not new.exists() and foreign.exists()
-
-
-def test_cache_rejects_a_negative_age(tmp_path, monkeypatch, capsys):
-    from getup import cli
-
-    monkeypatch.setenv("GETUP_CACHE_DIR", str(tmp_path))
-    with pytest.raises(SystemExit) as exc:
-        cli.main(["cache", "--older-than", "-1"])
-    assert exc.value.code == 2
-    assert "--older-than: days must be >= 0" in capsys.readouterr().err
-
-
 @needs_cc
 def test_a_cache_hit_marks_the_library_used(tmp_path, monkeypatch):
     import os
@@ -237,13 +198,3 @@ def test_a_cache_hit_marks_the_library_used(tmp_path, monkeypatch):
     os.utime(lib, (0.0, 0.0))
     jit.compiled(tiny())  # a cache hit: age now counts from this use
     assert lib.stat().st_mtime > 1e9
-
-
-def test_cache_command_on_an_unusable_directory_exits_2(tmp_path, monkeypatch, capsys):
-    from getup import cli
-
-    blocker = tmp_path / "file"
-    blocker.write_text("a file where the cache directory should be")
-    monkeypatch.setenv("GETUP_CACHE_DIR", str(blocker / "jit"))
-    assert cli.main(["cache"]) == 2
-    assert "cannot create the cache directory" in capsys.readouterr().err

@@ -6,6 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+import getup
 from getup.check import check_run
 from getup.io.runs import FORMAT, RunFormatError, expected_shapes, read_run
 from getup.model.params import ContactParams, ModelParams
@@ -102,15 +103,12 @@ def test_optimal_controls_resimulate(solve_small):
 
 def test_jit_falls_back_without_a_compiler(monkeypatch, tmp_path):
     """A stage that asks for JIT still solves when compiling fails, and says so."""
-    from getup.cli.solve import run_solve
-
     def no_compiler(*args, **kwargs):
         raise RuntimeError("jit: no C compiler on PATH (test)")
 
     monkeypatch.setattr("getup.ocp.problem.compiled", no_compiler)
     monkeypatch.setattr("getup.ocp.assembly.compiled", no_compiler)
-    code = run_solve("T1", stages="1S", overrides=["N=30"], out=str(tmp_path / "run"),
-                     quiet=True)
-    run = read_run(tmp_path / "run")
-    assert code == 0 and run.summary["success"]
+    outcome = getup.solve_task(getup.load_task("T1", ["N=30"]), getup.load_strategy(stages="1S"))
+    run = getup.read_run(outcome.write(tmp_path / "run"))
+    assert run.summary["success"]
     assert run.summary["stages"][0]["jit"].startswith("unavailable: jit: no C compiler")

@@ -20,8 +20,7 @@ behind these names (``getup.io``, ``getup.model``, ``getup.ocp``, ``getup.solve`
 ``docs/architecture.md``; only the names below are the supported interface.
 """
 
-__version__ = "0.2.0"
-
+from getup._version import __version__
 from getup.check import CheckResult, check_run
 from getup.io.records import ConfigError
 from getup.io.runs import Run, RunFormatError, read_run, write_run

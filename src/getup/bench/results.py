@@ -18,7 +18,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from getup import __version__
+from getup._version import __version__
 from getup.bench.cells import BenchConfig, Execution, TaskRef
 from getup.bench.paper import PaperCell, Targets, load_bench_data
 from getup.io.task import task_names

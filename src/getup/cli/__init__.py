@@ -12,7 +12,7 @@ import importlib
 import os
 import sys
 
-from getup import __version__
+from getup._version import __version__
 from getup.cli.errors import UsageError, usage_text
 from getup.io.records import ConfigError
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from getup import __version__
+from getup._version import __version__
 from getup.io.grid import interpolate, resample
 from getup.io.names import NLINK
 from getup.io.records import as_dict

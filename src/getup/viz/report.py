@@ -21,7 +21,7 @@ from typing import Any
 import matplotlib
 import numpy as np
 
-from getup import __version__
+from getup._version import __version__
 from getup.io.names import JOINT_NAMES
 from getup.io.runs import Run
 from getup.viz.common import (

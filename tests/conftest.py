@@ -30,3 +30,12 @@ def solve_small(tmp_path_factory):
         return cache[key]
 
     return get
+
+
+@pytest.fixture(scope="module")
+def synthetic_run_dir(tmp_path_factory):
+    """A two-stage synthetic run (N = 12, T = 2 s) with a warm start and torque bounds."""
+    from viz_fixtures import make_run
+
+    return make_run(tmp_path_factory.mktemp("runs") / "t1", N=12, T=2.0,
+                    bounds={"u_max": [150.0, 200.0, 200.0, 60.0, 40.0]})

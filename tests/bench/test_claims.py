@@ -1,4 +1,4 @@
-"""The bench's target section, on synthetic results (no solves): each verdict can flip."""
+"""The paper's claims in table.md, on synthetic results (no solves): each verdict can flip."""
 
 from __future__ import annotations
 
@@ -6,150 +6,115 @@ import copy
 
 import pytest
 
-from getup.bench.claims import target_rows, targets_markdown
+from getup.bench.claims import claim_rows, claims_markdown
+from getup.bench.paper import load_bench_data
 from getup.bench.results import two_stage_reductions
 
-PAPER_COLUMNS = ("E:F:1S", "A:F:1S", "A:F+C:1S", "A:F+C:2S")
+DATA = load_bench_data()
 TASKS = ("T1", "T2", "T3", "T4")
+COLUMNS = ("E:F:1S", "A:F:1S", "A:F+C:1S", "A:F+C:2S")
+# Whole-run seconds and iterations of a bench that confirms every claim: F+C faster than F
+# except on T3 (as in the paper), 2S 90 % faster than 1S with 80 % fewer dynamic iterations.
+WALL = {"E:F:1S": 4.0, "A:F:1S": 5.0, "A:F+C:1S": 4.0, "A:F+C:2S": 0.4}
+ITS = {"E:F:1S": [300], "A:F:1S": [300], "A:F+C:1S": [200], "A:F+C:2S": [60, 40]}
 
 
-def _cell(task: str, column: str, *, its=(50, 20), wall=1.0, objective=10.0, paper=True,
-          success=True, check=True) -> dict:
-    return {"task": task, "column": column, "success": success, "check_passed": check,
-            "status": "Solve_Succeeded" if success else "Infeasible_Problem_Detected",
-            "iterations": list(its), "total_wall_s": {"median": wall, "min": wall, "max": wall},
-            "objective": [objective], "deterministic": True,
-            "paper": ({"status": "solved", "iterations": [100, 30], "seconds": [10.0, 40.0]}
-                      if paper else None)}
+def _cell(task: str, column: str) -> dict:
+    wall, its = WALL[column], list(ITS[column])
+    if task == "T3" and column == "A:F+C:1S":  # the paper's exception: F+C slower on T3
+        wall, its = 6.0, [400]
+    paper = DATA.paper[task, column].record()
+    return {"task": task, "column": column, "success": True, "check_passed": True,
+            "status": "Solve_Succeeded", "iterations": its,
+            "total_wall_s": {"median": wall, "min": wall, "max": wall},
+            "objective": [12.0, 10.0] if len(its) > 1 else [10.0], "paper": paper}
 
 
-def _results(**changes) -> dict:
-    """16 paper cells that meet every target, plus one column of ours that does too."""
-    cells = []
-    for t in TASKS:
-        for col in PAPER_COLUMNS:
-            wall = 10.0 if col == "A:F+C:1S" else 1.0
-            cells.append(_cell(t, col, wall=wall))
-        cells.append(_cell(t, "A:F+C:3S-E", wall=0.5, objective=9.0, paper=False))
-    reductions = [{"task": t, "one_stage_s": 10.0, "two_stage_s": 1.0, "reduction": 0.9,
-                   "paper_reduction": 0.8, "both_solved": True} for t in TASKS]
-    results = {"cells": cells, "wall_s": 100.0, "jobs": 2, "repeat": 2,
-               "provenance": {"overrides": []}, "two_stage_reductions": reductions}
-    results.update(changes)
-    return results
+def _results() -> dict:
+    cells = [_cell(t, c) for t in TASKS for c in COLUMNS]
+    return {"cells": cells, "provenance": {"overrides": []},
+            "two_stage_reductions": two_stage_reductions(cells)}
 
 
 def _verdicts(results: dict) -> list[str]:
-    return [r.verdict for r in target_rows(results)]
+    return [r.verdict for r in claim_rows(results)]
 
 
-def test_all_targets_met_when_every_number_is_inside():
+def _cell_of(results: dict, task: str, column: str) -> dict:
+    return next(c for c in results["cells"] if (c["task"], c["column"]) == (task, column))
+
+
+def _refresh(results: dict) -> dict:
+    results["two_stage_reductions"] = two_stage_reductions(results["cells"])
+    return results
+
+
+def test_every_claim_is_met_when_every_number_agrees():
     assert _verdicts(_results()) == ["met"] * 7
-    assert "| met |" in targets_markdown(_results())
+    text = claims_markdown(_results())
+    assert text.startswith("### The paper's claims, checked on this machine")
+    assert "T3 400 / 300 it, 6.00 / 5.00 s (the paper's exception)" in text
+    assert "the paper's failed cells: T1 E:F:1S solves here, T2 E:F:1S solves here" in text
 
 
-@pytest.mark.parametrize("index, change", [
-    (0, lambda r: r["cells"][0].update(check_passed=False)),       # a paper cell fails check
-    (1, lambda r: r["cells"][3].update(total_wall_s={"median": 3.5})),   # 2S over 3 s
-    (2, lambda r: r["cells"][3].update(iterations=[50, 31])),       # more than the paper's 30
-    (3, lambda r: r["two_stage_reductions"][1].update(reduction=0.7)),   # below the paper's
-    (6, lambda r: r["cells"][4].update(total_wall_s={"median": 2.0})),   # ours slower on T1
-    (6, lambda r: r["cells"][9].update(objective=[10.2])),          # ours 2 % above 2S
-    (5, lambda r: r["cells"][7].update(deterministic=False)),       # repeats disagree
-    (6, lambda r: r["cells"][4].update(check_passed=False)),        # ours fails the check
-    (3, lambda r: r["two_stage_reductions"][2].update(both_solved=False)),  # a cell failed
+@pytest.mark.parametrize("failing, task, column, change", [
+    ({0}, "T2", "A:F:1S", {"check_passed": False}),                # a paper cell fails check
+    ({0, 1}, "T4", "A:F:1S", {"success": False}),                  # scheme A fails a task
+    ({2}, "T3", "E:F:1S", {"objective": [10.5]}),                  # E and A end apart
+    ({3}, "T1", "A:F+C:1S", {"iterations": [301]}),                # F+C slower than F on T1
+    ({4}, "T2", "A:F+C:2S", {"total_wall_s": {"median": 1.0}}),    # 2S only 75 % faster
+    ({5}, "T4", "A:F+C:2S", {"iterations": [60, 60]}),             # dynamic iterations -70 %
+    ({6}, "T1", "A:F+C:2S", {"objective": [12.0, 10.2]}),          # 2S 2 % above 1S
 ])
-def test_each_target_can_fail(index, change):
+def test_each_claim_can_fail(failing, task, column, change):
     results = copy.deepcopy(_results())
-    change(results)
-    verdicts = _verdicts(results)
-    assert verdicts[index] == "not met"
-    assert verdicts.count("not met") == 1
-    assert "**not met**" in targets_markdown(results)
+    _cell_of(results, task, column).update(change)
+    verdicts = _verdicts(_refresh(results))
+    assert {i for i, v in enumerate(verdicts) if v == "not met"} == failing, verdicts
+    assert "**not met**" in claims_markdown(results)
 
 
-def test_a_crashed_or_timed_out_cell_is_a_failed_target_not_a_crash():
+def test_a_crashed_cell_is_a_failed_claim_not_a_crash():
     crashed = {"success": False, "check_passed": None, "status": "timeout", "iterations": [],
                "objective": [], "total_wall_s": {"median": None, "min": None, "max": None}}
     results = copy.deepcopy(_results())
-    results["cells"][3].update(crashed)  # T1's 2S cell: no stage ran
-    verdicts = _verdicts(results)
-    assert [verdicts[i] for i in (0, 1, 2, 6)] == ["not met"] * 4
-    text = targets_markdown(results)
-    assert "T1 — (30)" in text and "T1: no A:F+C:2S solution to compare with" in text
-    results["two_stage_reductions"] = two_stage_reductions(results["cells"])
-    assert _verdicts(results)[3] == "not met"  # no 2S time on T1: the reduction is short
-    assert "T1 — (" in targets_markdown(results)
-    results = copy.deepcopy(_results())
-    results["cells"][4].update(crashed)  # our column's T1 cell
-    assert _verdicts(results)[6] == "not met"
-    assert "T1 timeout" in targets_markdown(results)
+    _cell_of(results, "T1", "A:F+C:2S").update(crashed)
+    verdicts = _verdicts(_refresh(results))
+    assert [verdicts[i] for i in (0, 4, 5)] == ["not met"] * 3
+    assert "T1 — (90 %)" in claims_markdown(results)
 
 
-def test_our_column_without_any_2s_cell_is_not_judged():
-    results = copy.deepcopy(_results())
-    results["cells"] = [c for c in results["cells"] if c["column"] != "A:F+C:2S"]
-    assert _verdicts(results)[-1] == "not judged"
+def test_missing_cells_are_not_judged():
+    results = _results()
+    results["cells"] = [c for c in results["cells"] if c["task"] != "T4"]
+    verdicts = _verdicts(_refresh(results))
+    assert [verdicts[i] for i in (0, 1, 4, 5)] == ["not judged"] * 4
+    only = _results()
+    only["cells"] = [c for c in only["cells"] if c["column"] == "A:F+C:2S"]
+    assert _verdicts(_refresh(only))[2] == "not judged"  # no task with both E and A
 
 
-def test_the_table_wall_is_judged_only_on_a_comparable_bench():
-    over = _results(wall_s=200.0)  # more solves than the 16 cells once: not comparable
-    assert _verdicts(over)[4] == "not judged"
-    exact = _results(wall_s=200.0, repeat=1)
-    exact["cells"] = [c for c in exact["cells"] if c["paper"] is not None]
-    assert _verdicts(exact)[4] == "not met"
-    assert _verdicts(_results(jobs=4))[4] == "not judged"
-
-
-def test_one_repeat_or_missing_cells_are_not_judged():
-    assert _verdicts(_results(repeat=1))[5] == "not judged"
-    partial = _results()
-    partial["cells"] = [c for c in partial["cells"] if c["task"] != "T4"]
-    partial["two_stage_reductions"] = partial["two_stage_reductions"][:3]
-    assert _verdicts(partial)[:4] == ["not judged"] * 4
-
-
-def test_a_bench_of_another_problem_has_no_target_section():
-    assert target_rows(_results(provenance={"overrides": ["N=20"]})) == []
-    assert targets_markdown(_results(provenance={"overrides": ["N=20"]})) == ""
-
-
-def test_a_bench_without_the_papers_cells_has_no_target_section():
+def test_a_bench_of_another_problem_has_no_claims_section():
+    assert claim_rows({**_results(), "provenance": {"overrides": ["N=20"]}}) == []
+    assert claims_markdown({**_results(), "provenance": {"model": "mine.toml"}}) == ""
     results = _results()
     for c in results["cells"]:
         c["paper"] = None  # e.g. a task file of the user's
-    assert target_rows(results) == []
+    assert claim_rows(results) == []
 
 
-def test_the_targets_are_data_and_a_bad_value_is_named(tmp_path):
-    from getup.bench.paper import load_bench_data
+def test_the_claims_are_data_and_a_bad_value_is_named(tmp_path):
     from getup.io.records import ConfigError, data_path
 
     text = data_path("bench.toml").read_text()
-    assert load_bench_data().targets.two_stage == "A:F+C:2S"
+    assert DATA.claims.two_stage == "A:F+C:2S" and DATA.claims.time_reduction == 0.78
     bad = tmp_path / "bench.toml"
-    bad.write_text(text.replace("two_stage_wall_s = 3.0", "two_stage_wall_s = -3.0"))
-    with pytest.raises(ConfigError, match=r"bench.toml: targets.two_stage_wall_s"):
+    bad.write_text(text.replace("time_reduction = 0.78", "time_reduction = 1.5"))
+    with pytest.raises(ConfigError, match=r"bench.toml: claims.time_reduction"):
         load_bench_data(bad)
     bad.write_text(text.replace('two_stage = "A:F+C:2S"', 'two_stage = "A:F+C:2s"'))
-    with pytest.raises(ConfigError, match=r"targets.two_stage: 'A:F\+C:2s' is not a column"):
+    with pytest.raises(ConfigError, match=r"claims.two_stage: 'A:F\+C:2s' is not a column"):
         load_bench_data(bad)
-    bad.write_text(text.replace("[targets]", "[not_targets]"))
-    with pytest.raises(ConfigError, match=r"targets: missing table"):
+    bad.write_text(text.replace("[claims]", "[not_claims]"))
+    with pytest.raises(ConfigError, match=r"claims: missing table"):
         load_bench_data(bad)
-
-
-def test_a_failed_cell_fails_its_targets_even_when_its_numbers_look_fine():
-    results = copy.deepcopy(_results())
-    results["cells"][1].update(success=False)  # A:F:1S on T1: checked, fast, but failed
-    assert _verdicts(results)[0] == "not met"
-    results = copy.deepcopy(_results())
-    results["cells"][3].update(success=False)  # 2S on T1, 1 s: not a solved run
-    verdicts = _verdicts(results)
-    assert verdicts[0] == "not met" and verdicts[1] == "not met"
-
-
-def test_as_many_iterations_as_the_paper_is_met():
-    results = copy.deepcopy(_results())
-    results["cells"][3].update(iterations=[50, 30])  # the paper's 30 exactly
-    assert _verdicts(results)[2] == "met"

@@ -1,50 +1,9 @@
-"""JIT compilation of the stage functions: same values and derivatives, on-disk cache."""
+"""`getup cache`: what the JIT cache holds, pruning it, and an unusable cache directory."""
 
-
-import casadi as ca
-import numpy as np
 import pytest
 
-from getup.io.task import load_task
-from getup.model.params import load_contact, load_model
+from getup import cli
 from getup.ocp import jit
-from getup.ocp.problem import Problem
-from getup.ocp.stage import Formulation, static_torques
-
-needs_cc = pytest.mark.skipif(jit.find_compiler() is None,
-                              reason="no C compiler (cc or gcc) on PATH")
-MODEL = load_model()
-NOMINAL = load_contact("nominal")
-RTOL = 1e-12
-
-
-@pytest.fixture(scope="module")
-def module_cache(tmp_path_factory):
-    """One cache directory for the module, so the stage functions compile once."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("GETUP_CACHE_DIR", str(tmp_path_factory.mktemp("jit-cache")))
-        yield
-
-
-@pytest.fixture(scope="module")
-def problems(module_cache):
-    """The same small scheme-A problem (F+C, dynamic, N = 6) without and with JIT."""
-    t = load_task("T1")
-    active_contacts = (1, 4, 5)
-    u0 = tuple(static_torques(MODEL, NOMINAL, active_contacts, np.asarray(t.q_start)))
-    form = Formulation("A", active_contacts, True, 6, NOMINAL, u0)
-    return Problem(MODEL, t, form), Problem(MODEL, t, form, jit=True)
-
-
-def tiny() -> ca.Function:
-    x = ca.SX.sym("x", 3)
-    return ca.Function("tiny", [x], [ca.sin(x) * x[0], ca.sumsqr(x)])
-
-
-def close(a, b) -> None:
-    a, b = np.array(ca.densify(ca.DM(a))), np.array(ca.densify(ca.DM(b)))
-    assert a.shape == b.shape
-    np.testing.assert_allclose(a, b, rtol=RTOL, atol=RTOL * max(1.0, np.abs(b).max()))
 
 
 def _fake_library(folder, key_char: str, age_days: float):
@@ -60,7 +19,6 @@ def _fake_library(folder, key_char: str, age_days: float):
 
 
 def test_cache_prune_by_age_and_clear_touch_only_getups_files(tmp_path, monkeypatch, capsys):
-    from getup import cli
 
     monkeypatch.setenv("GETUP_CACHE_DIR", str(tmp_path))
     old, new = _fake_library(tmp_path, "a", 40.0), _fake_library(tmp_path, "b", 1.0)
@@ -77,8 +35,6 @@ def test_cache_prune_by_age_and_clear_touch_only_getups_files(tmp_path, monkeypa
 
 
 def test_cache_rejects_a_negative_age(tmp_path, monkeypatch, capsys):
-    from getup import cli
-
     monkeypatch.setenv("GETUP_CACHE_DIR", str(tmp_path))
     with pytest.raises(SystemExit) as exc:
         cli.main(["cache", "--older-than", "-1"])
@@ -87,8 +43,6 @@ def test_cache_rejects_a_negative_age(tmp_path, monkeypatch, capsys):
 
 
 def test_cache_command_on_an_unusable_directory_exits_2(tmp_path, monkeypatch, capsys):
-    from getup import cli
-
     blocker = tmp_path / "file"
     blocker.write_text("a file where the cache directory should be")
     monkeypatch.setenv("GETUP_CACHE_DIR", str(blocker / "jit"))

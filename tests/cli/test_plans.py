@@ -7,41 +7,7 @@ import pytest
 from getup.cli import main
 from getup.io.runs import read_run
 from getup.solve.plan import load_plan
-
-PLAN = """name = "bad"
-description = "a middle stage names a contact set that does not exist"
-
-[[stages]]
-name = "one"
-model = "static"
-N = 30
-contact = "relaxed"
-
-[[stages]]
-name = "two"
-model = "dynamic"
-contact = "stiff"
-"""
-
-
-IPOPT_PLAN = """name = "tuned"
-description = "2S with IPOPT options of its own on the pseudo-static stage"
-
-[[stages]]
-name = "pseudo-static"
-model = "static"
-N = 30
-contact = "relaxed"
-[stages.ipopt]
-mu_init = 0.01
-max_soc = 2
-
-[[stages]]
-name = "dynamic"
-model = "dynamic"
-contact = "nominal"
-max_iter = 5
-"""
+from plan_fixtures import IPOPT_PLAN, PLAN
 
 
 def test_solve_with_such_a_plan_exits_2_before_solving(tmp_path, capsys):

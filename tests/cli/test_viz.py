@@ -1,82 +1,21 @@
-"""Figures, animations, the HTML report and the viz CLI, on a small synthetic run (N = 12)."""
+"""`getup plot`, `animate` and `report`: outputs, and bad input as one-line errors."""
 
 from __future__ import annotations
 
-import io
 import json
 import shutil
-from html.parser import HTMLParser
 from pathlib import Path
 
-import numpy as np
 import pytest
 from PIL import Image
 
 from getup import cli
-from getup.io.runs import read_run
-from getup.viz.report import write_report
 from viz_fixtures import make_run
 
-N, T = 12, 2.0
-CHROMIUM = shutil.which("chromium")
-needs_chromium = pytest.mark.skipif(
-    CHROMIUM is None,
-    reason="no `chromium` binary on PATH (apt-get install chromium; .ci/run installs it), "
-           "so the browser checks of the report are skipped")
-
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A two-stage synthetic run with a warm start and torque bounds (read-only in tests)."""
-    return make_run(tmp_path_factory.mktemp("runs") / "t1", N=N, T=T,
-                    bounds={"u_max": [150.0, 200.0, 200.0, 60.0, 40.0]})
-
-
-@pytest.fixture(scope="module")
-def run(run_dir: Path):
-    return read_run(run_dir)
-
-
-@pytest.fixture(scope="module")
-def report_path(run, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return write_report([run], tmp_path_factory.mktemp("report") / "report.html")
-
-
-class _Dom(HTMLParser):
-    """Start tags of an HTML document: ``by_id`` id -> attrs, ``tags`` (tag, attrs), texts."""
-
-    def __init__(self, text: str) -> None:
-        super().__init__()
-        self.by_id: dict[str, dict[str, str]] = {}
-        self.tags: list[tuple[str, dict[str, str]]] = []
-        self.text_of: dict[str, str] = {}
-        self._open_id: str | None = None
-        self.feed(text)
-
-    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
-        d = {k: v or "" for k, v in attrs}
-        self.tags.append((tag, d))
-        if "id" in d:
-            self.by_id[d["id"]] = d
-            self._open_id = d["id"]
-
-    def handle_data(self, data: str) -> None:
-        if self._open_id is not None:
-            self.text_of[self._open_id] = self.text_of.get(self._open_id, "") + data
-
-    def handle_endtag(self, tag: str) -> None:
-        self._open_id = None
-
-    def find(self, tag: str, cls: str | None = None) -> list[dict[str, str]]:
-        return [a for t, a in self.tags
-                if t == tag and (cls is None or cls in a.get("class", "").split())]
-
-
-def _png_std(data: bytes) -> float:
-    return float(np.asarray(Image.open(io.BytesIO(data)).convert("L"), dtype=float).std())
-
-
-# ---- figures -------------------------------------------------------------------------------
+def run_dir(synthetic_run_dir: Path) -> Path:
+    return synthetic_run_dir
 
 
 def _corrupt(run_dir: Path, kind: str) -> None:
@@ -104,7 +43,7 @@ def test_cli_plot_animate_report(run_dir: Path, tmp_path: Path, capsys,
     assert cli.main(["animate", str(run_dir), "--out", str(gif), "--fps", "4"]) == 0
     assert capsys.readouterr().out.strip() == str(gif)
     with Image.open(gif) as im:
-        assert im.n_frames == round(4 * T)
+        assert im.n_frames == round(4 * 2.0)  # T = 2 s at 4 fps
     monkeypatch.chdir(tmp_path)
     assert cli.main(["report", str(run_dir), str(run_dir)]) == 0
     assert capsys.readouterr().out.strip() == "report.html"

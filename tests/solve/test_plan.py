@@ -7,21 +7,7 @@ import pytest
 from getup.io.records import ConfigError
 from getup.solve.ipopt import RESERVED_OPTIONS
 from getup.solve.plan import load_plan
-
-PLAN = """name = "bad"
-description = "a middle stage names a contact set that does not exist"
-
-[[stages]]
-name = "one"
-model = "static"
-N = 30
-contact = "relaxed"
-
-[[stages]]
-name = "two"
-model = "dynamic"
-contact = "stiff"
-"""
+from plan_fixtures import IPOPT_PLAN, PLAN
 
 
 def test_unknown_contact_set_of_any_stage_is_refused_by_name(tmp_path):
@@ -30,26 +16,6 @@ def test_unknown_contact_set_of_any_stage_is_refused_by_name(tmp_path):
     with pytest.raises(ConfigError, match=r"bad.toml: stages\[1\].contact: 'stiff' is not one of "
                                           r"nominal, relaxed"):
         load_plan(path)
-
-
-IPOPT_PLAN = """name = "tuned"
-description = "2S with IPOPT options of its own on the pseudo-static stage"
-
-[[stages]]
-name = "pseudo-static"
-model = "static"
-N = 30
-contact = "relaxed"
-[stages.ipopt]
-mu_init = 0.01
-max_soc = 2
-
-[[stages]]
-name = "dynamic"
-model = "dynamic"
-contact = "nominal"
-max_iter = 5
-"""
 
 
 @pytest.mark.parametrize("table, message", [

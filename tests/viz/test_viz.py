@@ -1,4 +1,4 @@
-"""Figures, animations, the HTML report and the viz CLI, on a small synthetic run (N = 12)."""
+"""Figures, animations and the HTML report, on a small synthetic run (N = 12)."""
 
 from __future__ import annotations
 
@@ -38,15 +38,8 @@ needs_chromium = pytest.mark.skipif(
 
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A two-stage synthetic run with a warm start and torque bounds (read-only in tests)."""
-    return make_run(tmp_path_factory.mktemp("runs") / "t1", N=N, T=T,
-                    bounds={"u_max": [150.0, 200.0, 200.0, 60.0, 40.0]})
-
-
-@pytest.fixture(scope="module")
-def run(run_dir: Path):
-    return read_run(run_dir)
+def run(synthetic_run_dir: Path):
+    return read_run(synthetic_run_dir)
 
 
 @pytest.fixture(scope="module")

@@ -28,10 +28,10 @@ from typing import Any
 
 from getup.bench.paper import load_bench_data
 from getup.io.records import ConfigError
-from getup.model.params import load_model
 from getup.io.runs import RunFormatError, read_run
-from getup.solve.plan import CONTACTS, FORCES, load_plan, plan_names
 from getup.io.task import load_task, task_names
+from getup.model.params import load_model
+from getup.solve.plan import CONTACTS, FORCES, load_plan, plan_names
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,9 @@
-"""The targets of the bench issue, checked from a bench's own ``getup.bench/1`` results.
+"""The paper's claims about its Table II, checked on a bench's own ``getup.bench/1`` results.
 
-:func:`target_rows` turns the results into one row per target: what was required, what
-this bench measured, and whether it is met, not met, or cannot be judged from this bench
-(a target whose cells were not run, or a bench of another problem than the paper's). The
-section appears at the end of ``table.md``; nothing here runs a solve.
+:func:`claim_rows` gives one row per claim: what the paper says, what this bench measured,
+and whether this machine confirms it ('met'), contradicts it ('not met'), or cannot tell
+('not judged': the bench lacks the cells, or solved another problem than the paper's).
+The section ends ``table.md``; nothing here runs a solve.
 """
 
 from __future__ import annotations
@@ -16,16 +16,16 @@ from getup.bench.results import total_wall
 
 
 @dataclass(frozen=True)
-class TargetRow:
-    """One target: its text, what this bench measured, and the verdict.
+class ClaimRow:
+    """One claim: the paper's words, what this bench measured, and the verdict.
 
     Attributes
     ----------
-    target, measured : str
+    claim, measured : str
     verdict : {'met', 'not met', 'not judged'}
     """
 
-    target: str
+    claim: str
     measured: str
     verdict: str
 
@@ -38,159 +38,171 @@ def _join(parts: Sequence[str]) -> str:
     return ", ".join(parts) if parts else "no such cells in this bench"
 
 
-def _n_tasks(data: BenchData) -> int:
-    """Number of tasks in the paper's table (a target needing every task needs this many)."""
-    return len({task for task, _ in data.paper})
+def _tasks(data: BenchData) -> list[str]:
+    return list(dict.fromkeys(task for task, _ in data.paper))
 
 
-def _paper_cells(cells: Sequence[dict], data: BenchData) -> TargetRow:
-    paper = [c for c in cells if c["paper"] is not None]
-    good = [c for c in paper if c["success"] and c["check_passed"]]
-    bad = [f"{c['task']} {c['column']}" for c in paper if c not in good]
-    measured = f"{len(good)} of {len(paper)}" + (f" (not: {', '.join(bad)})" if bad else "")
-    ok = None if len(paper) < len(data.paper) else not bad
-    return TargetRow(f"every one of the paper's {len(data.paper)} cells solves and passes "
-                     "`getup check`", measured, _verdict(ok))
+def _by(cells: Sequence[dict]) -> dict[tuple[str, str], dict]:
+    return {(c["task"], c["column"]): c for c in cells}
 
 
-def _two_stage_wall(cells: Sequence[dict], data: BenchData) -> TargetRow:
-    column, limit = data.targets.two_stage, data.targets.two_stage_wall_s
-    two = [c for c in cells if c["column"] == column]
-    walls = [(c, total_wall(c)) for c in two]
-    slow = [c for c, w in walls if not (c["success"] and w is not None and w < limit)]
-    return TargetRow(f"{column} under {limit:g} s a task, construction included",
-                     _join([f"{c['task']} {w:.2f} s" if w is not None else f"{c['task']} —"
-                            for c, w in walls]),
-                     _verdict(None if len(two) < _n_tasks(data) else not slow))
+def _solved(cell: dict | None) -> bool:
+    return bool(cell and cell["success"] and cell["iterations"])
 
 
-def _two_stage_iterations(cells: Sequence[dict], data: BenchData) -> TargetRow:
-    column = data.targets.two_stage
-    its, over = [], []
-    for c in cells:
-        paper = c["paper"]
-        if c["column"] != column or not paper or paper["status"] != "solved":
+def _paper_cells(cells: Sequence[dict], data: BenchData) -> ClaimRow:
+    by = _by(cells)
+    solved = [k for k, p in data.paper.items() if p.status == "solved"]
+    present = [k for k in solved if k in by]
+    bad = [f"{t} {c}" for t, c in present if not (_solved(by[t, c]) and by[t, c]["check_passed"])]
+    failed = [f"{t} {c} {'solves' if _solved(by.get((t, c))) else 'fails'} here"
+              for (t, c), p in data.paper.items() if p.status == "failed" and (t, c) in by]
+    measured = f"{len(present) - len(bad)} of {len(present)}"
+    measured += f" (not: {', '.join(bad)})" if bad else ""
+    measured += f"; the paper's failed cells: {', '.join(failed)}" if failed else ""
+    ok = None if len(present) < len(solved) else not bad
+    return ClaimRow(f"every one of the {len(solved)} cells the paper solved solves and passes "
+                    "`getup check`", measured, _verdict(ok))
+
+
+def _augmented_robust(cells: Sequence[dict], data: BenchData) -> ClaimRow:
+    by, c = _by(cells), data.claims
+    tasks = [t for t in _tasks(data) if (t, c.augmented) in by]
+    word = {True: "solves", False: "fails"}
+    parts = [f"{t} A {word[_solved(by[t, c.augmented])]}"
+             + (f", E {word[_solved(by[t, c.embedded])]}" if (t, c.embedded) in by else "")
+             for t in tasks]
+    failed = [t for t in tasks if not _solved(by[t, c.augmented])]
+    ok = None if len(tasks) < len(_tasks(data)) else not failed
+    return ClaimRow(f"scheme A is robust: {c.augmented} solves every task ({c.embedded} fails "
+                    "some in the paper)", _join(parts), _verdict(ok))
+
+
+def _relative(a: dict, b: dict) -> float:
+    return a["objective"][-1] / b["objective"][-1] - 1.0
+
+
+def _same_objective(cells: Sequence[dict], data: BenchData, col: str, ref: str,
+                    claim: str) -> ClaimRow:
+    """Where both columns solve, their final objectives agree within ``same_objective``."""
+    by, tol = _by(cells), data.claims.same_objective
+    parts, bad = [], []
+    for task in _tasks(data):
+        a, b = by.get((task, col)), by.get((task, ref))
+        if not (_solved(a) and _solved(b)):
             continue
-        theirs = paper["iterations"][-1]
-        ours = c["iterations"][-1] if c["iterations"] else None  # none: crashed, timed out
-        its.append(f"{c['task']} {'—' if ours is None else ours} ({theirs})")
-        if not c["success"] or ours is None or ours > theirs:
-            over.append(c["task"])
-    return TargetRow(f"{column}: dynamic stage within the paper's iterations (paper's "
-                     "in brackets)", _join(its),
-                     _verdict(None if len(its) < _n_tasks(data) else not over))
+        rel = _relative(a, b)
+        parts.append(f"{task} {100 * rel:+.1f} %")
+        if abs(rel) > tol:
+            bad.append(task)
+    return ClaimRow(f"{claim} (final objectives within {100 * tol:g} %)", _join(parts),
+                    _verdict(None if not parts else not bad))
 
 
-def _reduction(results: dict, data: BenchData) -> TargetRow:
-    rows = results["two_stage_reductions"]
+def _fc_better(cells: Sequence[dict], data: BenchData) -> ClaimRow:
+    """F+C needs fewer iterations and less time than F, on the tasks where the paper says so."""
+    by, c = _by(cells), data.claims
+    parts, claimed, bad, missing = [], [], [], False
+    for task in _tasks(data):
+        pf, pfc = data.paper.get((task, c.augmented)), data.paper.get((task, c.one_stage))
+        if not (pf and pfc and pf.status == pfc.status == "solved"):
+            continue
+        paper_says = (sum(pfc.iterations) < sum(pf.iterations)
+                      and sum(pfc.seconds) < sum(pf.seconds))
+        f, fc = by.get((task, c.augmented)), by.get((task, c.one_stage))
+        if f is None or fc is None:
+            missing = missing or paper_says
+            continue
+        if not (_solved(f) and _solved(fc)):
+            parts.append(f"{task} —")
+            bad += [task] if paper_says else []
+            continue
+        its = (sum(fc["iterations"]), sum(f["iterations"]))
+        secs = (total_wall(fc), total_wall(f))
+        parts.append(f"{task} {its[0]} / {its[1]} it, {secs[0]:.2f} / {secs[1]:.2f} s"
+                     + ("" if paper_says else " (the paper's exception)"))
+        if paper_says:
+            claimed.append(task)
+            if not (its[0] < its[1] and secs[0] < secs[1]):
+                bad.append(task)
+    ok = None if missing or not claimed else not bad
+    return ClaimRow(f"F+C takes fewer iterations and less time than F ({c.one_stage} / "
+                    f"{c.augmented}), on the tasks where the paper found so", _join(parts),
+                    _verdict(ok))
+
+
+def _time_reduction(results: dict, data: BenchData) -> ClaimRow:
+    least, c = data.claims.time_reduction, data.claims
     parts, short = [], []
-    for r in rows:
+    for r in results["two_stage_reductions"]:
         ours, paper = r["reduction"], r["paper_reduction"]
-        if paper is None:  # not the paper's problem
-            continue
         if ours is None or not r["both_solved"]:  # crashed, timed out or failed: no time
-            parts.append(f"{r['task']} — ({100 * paper:.0f} %)")
+            parts.append(f"{r['task']} —" + ("" if paper is None else f" ({100 * paper:.0f} %)"))
             short.append(r["task"])
             continue
-        parts.append(f"{r['task']} {100 * ours:.0f} % ({100 * paper:.0f} %)")
-        if ours < paper:
+        parts.append(f"{r['task']} {100 * ours:.0f} %"
+                     + ("" if paper is None else f" ({100 * paper:.0f} %)"))
+        if ours < least:
             short.append(r["task"])
-    t = data.targets
-    return TargetRow(f"{t.two_stage} against {t.one_stage}: at least the paper's time "
-                     "reduction (paper's in brackets)", _join(parts),
-                     _verdict(None if len(parts) < _n_tasks(data) else not short))
+    judged = len(results["two_stage_reductions"]) >= len(_tasks(data))
+    return ClaimRow(f"{c.two_stage} cuts the whole-run time of {c.one_stage} by at least "
+                    f"{100 * least:.0f} % on every task (the paper's in brackets)", _join(parts),
+                    _verdict(not short if judged else None))
 
 
-def _table_wall(results: dict, data: BenchData) -> TargetRow:
-    """Met when all the paper's cells ran with ``table_jobs`` jobs within the limit; a bench
-    with more solves (other columns, repeats) that went over the limit is not judged."""
-    limit, n_jobs, n_cells = data.targets.table_wall_s, data.targets.table_jobs, len(data.paper)
-    cells, wall, jobs = results["cells"], results["wall_s"], results["jobs"]
-    paper = sum(1 for c in cells if c["paper"] is not None)
-    extra = len(cells) > paper or results["repeat"] > 1
-    measured = (f"{wall:.1f} s for {len(cells)} cells x {results['repeat']} repeats "
-                f"({paper} of them the paper's) with {jobs} jobs")
-    if paper < n_cells or jobs != n_jobs:
-        ok = None
-    elif wall < limit:
-        ok = True
-    else:
-        ok = None if extra else False
-    return TargetRow(f"the {n_cells}-cell table under {limit:g} s with `--jobs {n_jobs}`",
-                     measured, _verdict(ok))
+def _iteration_reduction(cells: Sequence[dict], data: BenchData) -> ClaimRow:
+    by, c, least = _by(cells), data.claims, data.claims.iteration_reduction
+    parts, short, missing = [], [], False
+    for task in _tasks(data):
+        one, two = by.get((task, c.one_stage)), by.get((task, c.two_stage))
+        if one is None or two is None:
+            missing = True
+            continue
+        if not (_solved(one) and _solved(two)):
+            parts.append(f"{task} —")
+            short.append(task)
+            continue
+        cut = 1.0 - two["iterations"][-1] / sum(one["iterations"])
+        parts.append(f"{task} {100 * cut:.0f} % ({two['iterations'][-1]} against "
+                     f"{sum(one['iterations'])})")
+        if cut < least:
+            short.append(task)
+    return ClaimRow(f"{c.two_stage} cuts the iterations with dynamic constraints of "
+                    f"{c.one_stage} by at least {100 * least:.0f} % on every task",
+                    _join(parts), _verdict(None if missing else not short))
 
 
-def _own_columns(cells: Sequence[dict], data: BenchData) -> list[TargetRow]:
-    """Each column the paper does not have, against the two-stage column task by task.
-
-    Kept only if faster on every task, passing the check, with an objective at most
-    ``objective_slack`` above 2S's (a lower objective is a better solution of the same
-    problem).
-    """
-    column, slack = data.targets.two_stage, data.targets.objective_slack
-    two = {c["task"]: c for c in cells if c["column"] == column}
-    papers = {key for _, key in data.paper}
-    own = dict.fromkeys(c["column"] for c in cells if c["column"] not in papers)
-    rows = []
-    for own_column in own:
-        parts, failed, missing = [], False, False
-        for c in (c for c in cells if c["column"] == own_column):
-            ref = two.get(c["task"])
-            if ref is None:  # no 2S cell of this task in the bench: nothing to compare
-                missing = True
-                continue
-            if not ref["success"]:
-                parts.append(f"{c['task']}: no {column} solution to compare with")
-                failed = True
-                continue
-            ours, theirs = total_wall(c), total_wall(ref)
-            if not (c["success"] and c["objective"] and ours is not None):
-                parts.append(f"{c['task']} {c['status']}")  # crashed, timed out or failed
-                failed = True
-                continue
-            rel = c["objective"][-1] / ref["objective"][-1] - 1.0
-            parts.append(f"{c['task']} {ours:.2f} s ({theirs:.2f} s), objective {100 * rel:+.1f} %")
-            failed = failed or not (c["check_passed"] and ours < theirs and rel <= slack)
-        ok = False if failed else (None if missing or not parts else True)
-        rows.append(TargetRow(f"ours, {own_column}: faster than {column} on every task (2S "
-                              f"in brackets), passing the check, objective at most "
-                              f"{100 * slack:g} % above 2S's", "; ".join(parts),
-                              _verdict(ok)))
-    return rows
-
-
-def _determinism(results: dict) -> TargetRow:
-    cells = results["cells"]
-    if results["repeat"] < 2:
-        return TargetRow("identical iterations when a cell runs twice", "one repeat only",
-                         "not judged")
-    odd = [f"{c['task']} {c['column']}" for c in cells if not c["deterministic"]]
-    return TargetRow("identical iterations when a cell runs twice",
-                     f"{len(cells) - len(odd)} of {len(cells)} cells"
-                     + (f" (not: {', '.join(odd)})" if odd else ""), _verdict(not odd))
-
-
-def target_rows(results: dict) -> list[TargetRow]:
-    """The issue's targets against ``results``; empty for a bench of another problem (with
-    ``--set``, or without any of the paper's cells)."""
+def claim_rows(results: dict) -> list[ClaimRow]:
+    """The paper's claims against ``results``; empty for a bench of another problem (an
+    override, another body, or none of the paper's cells)."""
     prov = results["provenance"]
     if prov.get("overrides") or prov.get("model") or all(c["paper"] is None
                                                          for c in results["cells"]):
         return []
     cells, data = results["cells"], load_bench_data()
-    return [_paper_cells(cells, data), _two_stage_wall(cells, data),
-            _two_stage_iterations(cells, data), _reduction(results, data),
-            _table_wall(results, data), _determinism(results), *_own_columns(cells, data)]
+    c = data.claims
+    return [
+        _paper_cells(cells, data),
+        _augmented_robust(cells, data),
+        _same_objective(cells, data, c.embedded, c.augmented,
+                        f"where {c.embedded} and {c.augmented} both solve, they end at the "
+                        "same trajectory"),
+        _fc_better(cells, data),
+        _time_reduction(results, data),
+        _iteration_reduction(cells, data),
+        _same_objective(cells, data, c.two_stage, c.one_stage,
+                        f"{c.two_stage} ends at the trajectory of {c.one_stage}"),
+    ]
 
 
-def targets_markdown(results: dict) -> str:
-    """The ``### Targets`` section of table.md ('' when there is nothing to judge)."""
-    rows = target_rows(results)
+def claims_markdown(results: dict) -> str:
+    """The ``### The paper's claims`` section of table.md ('' when there is nothing to judge)."""
+    rows = claim_rows(results)
     if not rows:
         return ""
-    lines = ["### Targets of the bench issue\n", "| target | this bench | verdict |",
-             "|---|---|---|"]
+    lines = ["### The paper's claims, checked on this machine\n",
+             "| the paper's claim | this bench | verdict |", "|---|---|---|"]
     for r in rows:
         verdict = f"**{r.verdict}**" if r.verdict == "not met" else r.verdict
-        lines.append(f"| {r.target} | {r.measured} | {verdict} |")
+        lines.append(f"| {r.claim} | {r.measured} | {verdict} |")
     return "\n".join(lines) + "\n"

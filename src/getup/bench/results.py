@@ -20,7 +20,7 @@ from typing import Any
 
 from getup._version import __version__
 from getup.bench.cells import BenchConfig, Execution, TaskRef
-from getup.bench.paper import PaperCell, Targets, load_bench_data
+from getup.bench.paper import Claims, PaperCell, load_bench_data
 from getup.io.task import task_names
 from getup.model.params import load_model
 from getup.ocp.transcription import graph_nodes
@@ -159,14 +159,14 @@ def total_wall(cell: dict) -> float | None:
 
 
 def two_stage_reductions(cells: Sequence[dict],
-                         targets: Targets | None = None) -> list[dict[str, Any]]:
-    """Per task with both target columns (bench.toml's ``[targets]``, A:F+C:1S and A:F+C:2S):
+                         claims: Claims | None = None) -> list[dict[str, Any]]:
+    """Per task with both claim columns (bench.toml's ``[claims]``, A:F+C:1S and A:F+C:2S):
     1 - t(2S) / t(1S), ours and the paper's."""
-    targets = targets or load_bench_data().targets
+    claims = claims or load_bench_data().claims
     by = {(c["task"], c["column"]): c for c in cells}
     out = []
     for task in dict.fromkeys(c["task"] for c in cells):
-        one, two = by.get((task, targets.one_stage)), by.get((task, targets.two_stage))
+        one, two = by.get((task, claims.one_stage)), by.get((task, claims.two_stage))
         if one is None or two is None:
             continue
         t1, t2 = total_wall(one), total_wall(two)
@@ -217,4 +217,4 @@ def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: 
             "provenance": bench_provenance(config, executions, git_start), "repeat": config.repeat,
             "interrupted": interrupted, "paper_setup": dict(data.setup),
             "graph_nodes": graph_nodes(load_model(config.model)),
-            "two_stage_reductions": two_stage_reductions(cells, data.targets)}
+            "two_stage_reductions": two_stage_reductions(cells, data.claims)}

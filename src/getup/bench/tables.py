@@ -16,9 +16,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from getup.bench.claims import claims_markdown
 from getup.bench.paper import load_bench_data
 from getup.bench.results import paper_exclusions, total_wall
-from getup.bench.claims import targets_markdown
 
 
 def _num(x: float | None) -> str:
@@ -129,8 +129,8 @@ def _reductions(results: dict) -> str:
     rows = results["two_stage_reductions"]
     if not rows:
         return ""
-    targets = load_bench_data().targets
-    lines = [f"### Two-stage vs one-stage ({targets.two_stage} against {targets.one_stage}, "
+    claims = load_bench_data().claims
+    lines = [f"### Two-stage vs one-stage ({claims.two_stage} against {claims.one_stage}, "
              "whole-run "
              "seconds)\n", "| task | 1S s | 2S s | reduction | paper's reduction | both solved |",
              "|---|---|---|---|---|---|"]
@@ -139,6 +139,31 @@ def _reductions(results: dict) -> str:
               f"{_pct(r['paper_reduction'])} | "
               f"{'yes' if r['both_solved'] else 'no'} |" for r in rows]
     return "\n".join(lines) + "\n"
+
+
+def _against_one_stage(results: dict) -> str:
+    """Every column's whole-run time as a fraction of the one-stage column's, task by task,
+    with its fine-grid iterations and its objective against the task's best column."""
+    one = load_bench_data().claims.one_stage
+    cells = results["cells"]
+    by = {(c["task"], c["column"]): c for c in cells}
+    rows = []
+    for task in dict.fromkeys(c["task"] for c in cells):
+        ref = by.get((task, one))
+        solved = [c for c in cells if c["task"] == task and c["success"] and c["objective"]]
+        best = min((c["objective"][-1] for c in solved), default=None)
+        for c in (c for c in cells if c["task"] == task):
+            t, t1 = total_wall(c), total_wall(ref) if ref and ref["success"] else None
+            ok = c["success"] and c["objective"]
+            ratio = f"{t / t1:.2f}" if ok and t and t1 else "—"
+            vs = f"{100 * (c['objective'][-1] / best - 1):+.1f} %" if ok and best else "—"
+            last = str(c["iterations"][-1]) if c["iterations"] else "—"
+            rows.append(f"| {task} | {c['column']} | {_num(t)} | {ratio} | {last} | {vs} |")
+    if not rows:
+        return ""
+    return "\n".join([f"### Every column against {one} (whole-run seconds of this bench)\n",
+                      f"| task | column | s | / {one} | final-stage it | objective vs best |",
+                      "|---|---|---|---|---|---|", *rows]) + "\n"
 
 
 def _bench_paragraph(results: dict) -> str:
@@ -181,7 +206,7 @@ def md_notes(results: dict) -> str:
             "cell. Eval share: evaluation time / IPOPT's solve time.\n\n"
             + _not_the_papers(p)
             + _where_time_goes(results) + "\n" + _reductions(results)
-            + "\n" + targets_markdown(results))
+            + "\n" + _against_one_stage(results) + "\n" + claims_markdown(results))
 
 
 def table_markdown(results: dict) -> str:

@@ -92,11 +92,8 @@ def balance(model: ModelParams, cp: ContactParams, active_contacts: tuple[int, .
 
     Parameters
     ----------
-    model : ModelParams
-    cp : ContactParams
-        Contact law.
-    active_contacts : tuple of int
-        1-based contact points that get forces (the set F).
+    model, cp, active_contacts
+        The body, the contact law and the set F, as in :func:`balance_exprs`.
     q : ndarray (5,)
         Joint angles, rad.
 
@@ -119,11 +116,9 @@ def holding_along(model: ModelParams, cp: ContactParams, active_contacts: tuple[
 
     Parameters
     ----------
-    model : ModelParams
-    cp : ContactParams
-        Contact law.
-    active_contacts : tuple of int
-        1-based contact points that get forces (the set F); the others get fc = 0.
+    model, cp, active_contacts
+        The body, the contact law and the set F (the others get fc = 0), as in
+        :func:`balance_exprs`.
     q, qd : ndarray (K, 5)
         Joint angles (rad) and rates (rad/s).
 
@@ -152,11 +147,9 @@ def unbalanced(model: ModelParams, cp: ContactParams, active_contacts: tuple[int
 
     Parameters
     ----------
-    model : ModelParams
-    cp : ContactParams
-        Contact law (the final stage's).
-    active_contacts : tuple of int
-        1-based contact points that get forces (the set F).
+    model, cp, active_contacts
+        The body, the contact law (the final stage's) and the set F, as in
+        :func:`balance_exprs`.
     q : ndarray (5,)
         Joint angles, rad.
     u_max : ndarray (5,)

@@ -2,7 +2,7 @@
 
 The motion rises from a crouch to standing with a smooth ramp of the joint angles; the
 positions come from planar forward kinematics, the forces are made up but finite and
-consistent with the conventions of SPEC (fn >= 0, |ft| <= mu fn, CoP on the sole).
+consistent with the conventions of docs/conventions.md (fn >= 0, |ft| <= mu fn, CoP on the sole).
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ from getup.io.runs import read_run
 
 SMALL = ["--tasks", "T3", "--set", "N=20", "--jobs", "2"]
 COLUMNS = ("A:F+C:2S", "A:F+C:1S")
-SPEC_KEYS = {"task", "strategy", "run", "success", "status", "iterations", "wall_s",
+FORMAT_KEYS = {"task", "strategy", "run", "success", "status", "iterations", "wall_s",
              "total_wall_s", "eval_s", "paper"}
 TINY_PLAN = """name = "tiny"
 description = "One dynamic stage stopped after 3 IPOPT iterations."
@@ -59,7 +59,7 @@ def test_results_json_has_the_spec_format_and_exactly_the_cells(small):
     assert results["jobs"] == 2 and results["wall_s"] > 0
     assert [(c["task"], c["column"]) for c in results["cells"]] == [("T3", k) for k in COLUMNS]
     for cell, stages in zip(results["cells"], ("2S", "1S")):
-        assert SPEC_KEYS <= set(cell)
+        assert FORMAT_KEYS <= set(cell)
         assert cell["strategy"] == {"forces": "A", "contacts": "F+C", "stages": stages}
         n = 2 if stages == "2S" else 1
         assert len(cell["iterations"]) == len(cell["wall_s"]) == n

@@ -6,7 +6,7 @@ CELL [--report]``, see :func:`getup.bench_post.main`) that re-checks the run fol
 :func:`getup.check.check_run` and writes its ``report.html``; the output of both goes to
 ``DIR/cells/<name>.log``. :func:`run_cells` keeps ``jobs`` cells running at a time (a thread
 pool driving the subprocesses); :func:`getup.bench_table.bench_results` folds them into
-the ``getup.bench/1`` results of SPEC and :mod:`getup.bench.tables` writes them out. A failed cell
+the ``getup.bench/1`` results of docs/conventions.md and :mod:`getup.bench.tables` writes them out. A failed cell
 (solver failure, crash, missing run folder, timeout) is a row with its status, never an
 exception.
 """

@@ -1,4 +1,4 @@
-"""The bench's numbers: the ``getup.bench/1`` results of SPEC.
+"""The bench's numbers: the ``getup.bench/1`` results (docs/conventions.md).
 
 :func:`bench_results` folds the executions of :mod:`getup.bench.cells` into one cell per
 (task, column), repeats aggregated; :mod:`getup.bench.tables` writes them out.
@@ -64,7 +64,7 @@ STAGE_LISTS = (("stages", "name"), ("stage_status", "status"), ("objective", "ob
 
 
 def cell_record(execs: Sequence[Execution], paper: PaperCell | None, out: Path) -> dict:
-    """One results cell (SPEC keys first) from the repeats of one (task, column).
+    """One results cell (the format's keys first) from the repeats of one (task, column).
 
     Parameters
     ----------

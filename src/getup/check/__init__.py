@@ -42,7 +42,7 @@ TOL = {
     "rate bounds": 1e-6,                # rad/s beyond qd_max, times max(1, qd_max / 2 rad/s)
     "torque bounds": 1e-5,              # N m beyond u_max, times max(1, u_max / 100 N m)
     "start torques": 1e-6,              # N m beyond u_max of the fixed interval-0 torques
-    "warm start file": 0.0,             # warmstart.npz missing from a multi-stage run (SPEC)
+    "warm start file": 0.0,             # a multi-stage run must have warmstart.npz
 }
 """Worst allowed value of each check. IPOPT relaxes a bound by 1e-8 max(1, |bound|) in the
 scaled variables (the planner scales rates by RATE_UNIT and torques by TORQUE_UNIT), so

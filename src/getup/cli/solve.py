@@ -221,8 +221,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "solve", help="plan a motion and write its run folder",
         description="Plan a motion for TASK (a shipped task name or a .toml path) and write "
-                    "its run folder (SPEC). Exit 0 solved, 1 solver failure (or the run "
-                    "saved elsewhere, as the message says), 2 bad input, 130 interrupted.",
+                    "its run folder (docs/conventions.md). Exit 0 solved, 1 solver failure "
+                    "(or the run saved elsewhere, as the message says), 2 bad input, 130 "
+                    "interrupted.",
         epilog=f"--set accepts the task keys: {keys}. Values are TOML values, e.g. "
                f"--set weights.qd=0.2 --set 'bounds.u_max=[300, 500, 500, 200, 150]'.")
     p.add_argument("task", help=f"task name ({', '.join(task_names())}) or path to a task .toml")

@@ -1,7 +1,7 @@
 """Trajectories on time grids: linear resampling, the one implementation getup uses.
 
-A trajectory in run-folder layout (SPEC) has node arrays t (N+1,), q and qd (N+1, 5) and
-interval arrays u (N, 5) and fc (N, 5, 2) that belong to the interval midpoints.
+A trajectory in run-folder layout (docs/conventions.md) has node arrays t (N+1,), q and qd
+(N+1, 5) and interval arrays u (N, 5) and fc (N, 5, 2) that belong to the interval midpoints.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The run folder: ``trajectory.npz`` + ``summary.json`` (+ ``warmstart.npz``), as SPEC fixes.
+"""The run folder: ``trajectory.npz``, ``summary.json`` and ``warmstart.npz`` (docs/conventions.md).
 
 Writers go through :func:`write_run` (atomic: a temporary sibling folder renamed at the
 end); every reader (check, plots, animation, report, bench) goes through :func:`read_run`,
@@ -95,7 +95,7 @@ def check_destination(path: str | Path, *, force: bool = False,
 
 
 def expected_shapes(N: int) -> dict[str, tuple[int, ...]]:
-    """Shapes of the ``trajectory.npz`` arrays for ``N`` intervals (SPEC table)."""
+    """Shapes of the ``trajectory.npz`` arrays for ``N`` intervals (docs/conventions.md)."""
     return {"t": (N + 1,), "q": (N + 1, NLINK), "qd": (N + 1, NLINK), "u": (N, NLINK),
             "P": (N + 1, NLINK + 1, 2), "fc": (N, NLINK, 2), "foot": (N, 3)}
 
@@ -234,7 +234,7 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     RunDestinationError
         ``path`` exists and ``force`` is false, or it is not a place for a run folder.
     RunFormatError
-        The summary misses a key, or the arrays do not have the SPEC shapes or hold
+        The summary misses a key, or the arrays do not have the run folder's shapes or hold
         non-finite values (nothing is written).
     """
     path = Path(path)

@@ -1,4 +1,4 @@
-"""Smooth penalty contact law (paper eqs. 3-4, SPEC) and its generalised forces.
+"""Smooth penalty contact law (paper eqs. 3-4, docs/conventions.md) and its generalised forces.
 
     fn(y)       = f0 log2(1 + 2^(-kappa y / f0))            N,  y the height of the point, m
     ft(y, xdot) = -mu fn(y) tanh(xdot / xdot_hat)           N,  xdot its horizontal velocity, m/s

@@ -1,4 +1,4 @@
-"""Foot reaction and the steady-foot constraints (paper eqs. 5a-c, SPEC signs).
+"""Foot reaction and the steady-foot constraints (paper eqs. 5a-c, signs of docs/conventions.md).
 
 The massless foot is held by the ground reaction (ft0, fn0), the force of link 1 and the
 ankle torque -u_1. Whole-body translational dynamics give

@@ -1,4 +1,4 @@
-"""Planar kinematics of the humanoid (SPEC: frame, links, signs).
+"""Planar kinematics of the humanoid (docs/conventions.md: frame, links, signs).
 
 Angles: ``q`` are the relative joint angles (q_1 = theta_1, q_j = theta_j - theta_(j-1)),
 ``theta = cumsum(q)`` the absolute link angles from +x, rad. Joint O_i is the distal end of

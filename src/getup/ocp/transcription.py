@@ -1,4 +1,4 @@
-"""Implicit midpoint transcription (paper eq. 6, SPEC) of the full and pseudo-static models.
+"""Implicit midpoint transcription (paper eq. 6) of the full and pseudo-static models.
 
 On interval k with midpoint qbar = (q_k + q_(k+1)) / 2, qdbar = (qd_k + qd_(k+1)) / 2:
 

@@ -109,7 +109,7 @@ class Strategy:
         return f"{self.forces},{self.contacts},{self.plan.name}"
 
     def as_summary(self) -> dict:
-        """The ``strategy`` entry of summary.json (SPEC)."""
+        """The ``strategy`` entry of summary.json (docs/conventions.md)."""
         return {"forces": self.forces, "contacts": self.contacts, "stages": self.plan.name,
                 "on_failure": self.plan.on_failure}
 

@@ -1,7 +1,7 @@
 """Run a strategy on a task: fold over the stages of its plan, each warm-starting the next.
 
 :func:`solve_task` returns a :class:`RunOutcome` holding everything the run folder needs
-(SPEC: ``trajectory.npz``, ``warmstart.npz`` for multi-stage runs, ``summary.json``).
+(docs/conventions.md: ``trajectory.npz``, ``warmstart.npz`` for multi-stage runs, ``summary.json``).
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ class StageRecord:
     start: dict[str, np.ndarray] = field(default_factory=dict)
 
     def summary(self) -> dict:
-        """The stage's entry in ``summary.json`` (SPEC keys first)."""
+        """The stage's entry in ``summary.json`` (the format's keys first)."""
         r = self.result
         return {"name": self.stage.name, "status": "interrupted" if r.interrupted else r.status,
                 "success": r.success, "iterations": r.iterations,
@@ -78,7 +78,7 @@ class RunOutcome:
     Attributes
     ----------
     summary : dict
-        ``summary.json`` of the run folder (SPEC keys and more).
+        ``summary.json`` of the run folder (the format's keys and more).
     traj : dict of str to ndarray
         ``trajectory.npz`` arrays (t, q, qd, u, P, fc, foot), SI units.
     warm : dict of str to ndarray or None

@@ -1,9 +1,9 @@
 """Shared helpers of the figures, the animation and the report (all read a run folder only).
 
-Everything here works on a :class:`getup.io.runs.Run`: the model parameters come from
-``summary["model"]``, the contact law from ``summary["contact"]``, the motion from
-``run.traj`` (and ``run.warm``). Arrays follow the SPEC table: node arrays have N+1 rows,
-interval (midpoint) arrays N rows.
+Everything here works on a :class:`getup.io.runs.Run`: the body comes from
+``summary["model"]`` (:func:`body`), the contact law from ``summary["contact"]``, the motion
+from ``run.traj`` (and ``run.warm``). Arrays follow the run-folder table of
+docs/conventions.md: node arrays have N+1 rows, interval (midpoint) arrays N rows.
 """
 
 from __future__ import annotations

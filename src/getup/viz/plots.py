@@ -206,7 +206,7 @@ def torques_figure(run: Run) -> Figure:
     """Torques u1..u5 vs time, N m, piecewise constant on the intervals.
 
     Drawn with the bounds of :func:`torque_bounds` when present, and the band of ankle
-    torques the sole can carry, ``-a0b fn0 <= u1 <= a0f fn0`` (SPEC's form of eq. 5c).
+    torques the sole can carry, ``-a0b fn0 <= u1 <= a0f fn0`` (eq. 5c, docs/conventions.md).
     """
     t, u = run.traj["t"], run.traj["u"]
     a0f, a0b, _ = foot_geometry(run)

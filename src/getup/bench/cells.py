@@ -2,11 +2,12 @@
 
 A cell runs ``python -m getup solve TASK ... --out DIR/cells/<name> --force --quiet``
 with ``OMP_NUM_THREADS=1``, then a post-processing process (``python -m getup.bench.post
-CELL [--report]``, see :func:`getup.bench_post.main`) that re-checks the run folder with
+CELL [--report]``, see :func:`getup.bench.post.main`) that re-checks the run folder with
 :func:`getup.check.check_run` and writes its ``report.html``; the output of both goes to
 ``DIR/cells/<name>.log``. :func:`run_cells` keeps ``jobs`` cells running at a time (a thread
-pool driving the subprocesses); :func:`getup.bench_table.bench_results` folds them into
-the ``getup.bench/1`` results of docs/conventions.md and :mod:`getup.bench.tables` writes them out. A failed cell
+pool driving the subprocesses); :func:`getup.bench.results.bench_results` folds them into
+the ``getup.bench/1`` results (docs/conventions.md) and :mod:`getup.bench.tables` writes
+them out. A failed cell
 (solver failure, crash, missing run folder, timeout) is a row with its status, never an
 exception.
 """

@@ -1,7 +1,7 @@
 """Rendering of the bench results: ``table.md``, ``table.csv`` and ``results.json``.
 
 :func:`write_outputs` writes the three files from the ``getup.bench/1`` results that
-:func:`getup.bench_table.bench_results` builds: our iterations and seconds beside the
+:func:`getup.bench.results.bench_results` builds: our iterations and seconds beside the
 paper's, cell by cell, then the machine, versions, where the time goes and the 2S vs 1S
 time reduction.
 """

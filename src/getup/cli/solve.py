@@ -93,7 +93,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     try:
         check_destination(folder, force=force, inputs=_input_files(task_arg, stages, model_path))
     except RunDestinationError as exc:
-        raise UsageError(str(exc)) from None
+        raise UsageError(exc.say("--force")) from None
     _warn_unbalanced_poses(model, task, strategy, task_arg, model_path)
     console = Console(stderr=True, quiet=quiet)
     print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
@@ -107,7 +107,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
         outcome.write(folder, force=force)
     except (OSError, RunDestinationError) as exc:  # the destination changed during the solve
         spare = _save_elsewhere(folder, outcome)
-        print(f"getup: error: {folder} could not be written after the solve ({exc}); the run "
+        why = exc.say("--force") if isinstance(exc, RunDestinationError) else exc
+        print(f"getup: error: {folder} could not be written after the solve ({why}); the run "
               f"is saved in {spare}", file=sys.stderr)
         return 130 if outcome.interrupted else 1
     word = "interrupted" if outcome.interrupted else ("solved" if outcome.success else "FAILED")
@@ -180,7 +181,7 @@ def cmd_poses(args: argparse.Namespace) -> int:
     """Print the equilibrium poses; with ``--write``, rewrite them into the task files.
 
     The files are written only once every task's poses are computed, each to the file
-    :func:`getup.task.load_task` read (a shipped task or the user's .toml path).
+    :func:`getup.io.task.load_task` read (a shipped task or the user's .toml path).
     """
     import numpy as np
 

@@ -34,7 +34,22 @@ class RunFormatError(ValueError):
 
 
 class RunDestinationError(ValueError):
-    """A place where a run folder cannot (or may not) be written; see :func:`check_destination`."""
+    """A place where a run folder cannot (or may not) be written; see :func:`check_destination`.
+
+    ``template`` may name the overwrite switch as ``{force}``: ``str()`` says it as the
+    library's argument (``force=True``), :meth:`say` in another front end's words.
+    """
+
+    def __init__(self, template: str) -> None:
+        super().__init__(template)
+        self.template = template
+
+    def say(self, force: str) -> str:
+        """The message with the overwrite switch called ``force`` (e.g. ``--force``)."""
+        return self.template.replace("{force}", force)
+
+    def __str__(self) -> str:
+        return self.say("force=True")
 
 
 def check_destination(path: str | Path, *, force: bool = False,
@@ -78,10 +93,10 @@ def check_destination(path: str | Path, *, force: bool = False,
         if not target.is_dir():
             raise RunDestinationError(f"{path}: exists and is not a folder")
         if not force:
-            raise RunDestinationError(f"{path} exists (use --force to overwrite)")
+            raise RunDestinationError(f"{path} exists (use {{force}} to overwrite)")
         if any(target.iterdir()) and not (target / "summary.json").is_file():
             raise RunDestinationError(f"{path}: exists and is not a run folder (no summary.json);"
-                                      f" --force only replaces run folders")
+                                      f" {{force}} only replaces run folders")
     ancestor = target.parent
     while not ancestor.exists():
         ancestor = ancestor.parent

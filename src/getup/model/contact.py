@@ -102,7 +102,7 @@ def generalized_force_abs(model: ModelParams, q: ca.SX, f: ca.SX) -> ca.SX:
 
     Q_abs[k] = a_k (-sin theta_k, cos theta_k) . sum_(i >= k) f_i (0-based: f_i = f[:, i]
     acts at O_(i+1)); the force on the relative angles is T^T Q_abs
-    (see :func:`getup.dynamics.rcumsum`).
+    (see :func:`getup.model.dynamics.rcumsum`).
 
     Parameters
     ----------

@@ -52,7 +52,7 @@ class Assembly:
     extra_hessian : casadi.DM, optional
         Constant Hessian (n, n) of an extra cost term, added times lam_f.
     jit : bool
-        Compile the stage Jacobian and Hessian functions to C (:func:`getup.jit.compiled`)
+        Compile the stage Jacobian and Hessian functions to C (:func:`getup.ocp.jit.compiled`)
         before mapping them.
     """
 

@@ -56,7 +56,7 @@ class Stage:
     ipopt : tuple of (str, value)
         Further IPOPT options of this stage, from a ``[stages.ipopt]`` table (e.g.
         ``mu_strategy = "adaptive"``); checked by IPOPT itself when the plan is loaded.
-        getup's own settings (see :data:`getup.solver.RESERVED_OPTIONS`) are refused.
+        getup's own settings (see :data:`getup.solve.ipopt.RESERVED_OPTIONS`) are refused.
     """
 
     name: str = spec()

@@ -6,7 +6,7 @@ With ``fps=None`` there is exactly one frame per trajectory node, N+1 frames, sh
 ``(N+1) / T`` frames per second so that the playback lasts T = ``summary["T"]`` s (each
 node is on screen for T/(N+1) s, a hair shorter than the node spacing T/N). With an
 explicit ``fps`` the motion is resampled at ``max(2, round(T fps))`` equally spaced times
-(:func:`getup.viz_common.frames_of`), which again lasts about T.
+(:func:`getup.viz.common.frames_of`), which again lasts about T.
 
 A GIF stores frame durations in hundredths of a second: the durations are rounded so that
 the cumulative time of each frame is right to 10 ms (the total is T to 10 ms).

@@ -49,7 +49,7 @@ def player_data(run: Run, frames: Frames | None = None, name: str | None = None)
     ----------
     run : Run
     frames : Frames, optional
-        Default: one frame per node (:func:`getup.viz_common.frames_of` without fps).
+        Default: one frame per node (:func:`getup.viz.common.frames_of` without fps).
     name : str, optional
         Label of the run in the selector (default: the run folder's name).
 

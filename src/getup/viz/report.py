@@ -179,7 +179,7 @@ def comparison_table(runs: Sequence[Run]) -> str:
 
 
 def figure_images(run: Run, index: int) -> str:
-    """The figures of :func:`getup.plots.make_figures` as inline base64 PNG ``<img>``."""
+    """The figures of :func:`getup.viz.plots.make_figures` as inline base64 PNG ``<img>``."""
     parts = []
     for name, fig in make_figures(run).items():
         buf = io.BytesIO()

@@ -9,7 +9,7 @@ OUT     ?= runs
 export OMP_NUM_THREADS := 1
 export MPLBACKEND := Agg
 
-.PHONY: run test bench grid lint clean
+.PHONY: run test bench grid lint mutate clean
 GRID    ?= 20 30 40 50 60 80 100 150 200
 
 $(BIN)/python:
@@ -41,7 +41,7 @@ run: $(STAMP)
 ## test: install the test extras and run the fast suite, then ruff
 test: $(TSTAMP)
 	$(BIN)/python -m pytest -q
-	$(BIN)/ruff check src tests examples
+	$(BIN)/ruff check src tests examples tools
 
 ## bench: reproduce Table II (its 16 cells and our column, 20 cells) and write bench/table.md
 bench: $(STAMP)
@@ -55,8 +55,13 @@ grid: $(STAMP)
 	    --out bench-grid/N$$n --no-reports || exit 1; \
 	done
 
+## mutate: apply each one-line physics mutation of tools/mutations.toml to a copy of the
+## tree; say whether the fast suite and `getup check` (of this tree) catch it (about 30 min)
+mutate: $(TSTAMP)
+	$(BIN)/python tools/mutate.py $(MUTATE_ARGS)
+
 lint: $(TSTAMP)
-	$(BIN)/ruff check src tests examples
+	$(BIN)/ruff check src tests examples tools
 
 clean:
 	rm -rf $(VENV) runs bench bench-grid .pytest_cache

@@ -19,7 +19,7 @@ ALLOWED = {
     "model": {"io", "model"},
     "ocp": {"io", "model", "ocp"},
     "solve": {"io", "model", "ocp", "solve"},
-    "check": {"io", "model", "check"},
+    "check": {"io", "check"},
     "viz": {"io", "model", "viz"},
     "sim": {"io", "model", "ocp", "sim"},
     "sweep": {"io", "model", "ocp", "solve", "check", "viz", "sim", "sweep"},

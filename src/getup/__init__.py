@@ -17,18 +17,41 @@ Other bodies, contact laws and strategies: :func:`load_model`, :func:`load_conta
 :func:`load_strategy`; equilibrium poses for another body: :func:`task_poses`. The modules
 behind these names (``getup.io``, ``getup.model``, ``getup.ocp``, ``getup.solve``,
 ``getup.check``, ``getup.viz``, ``getup.bench``, ``getup.cli``) are documented in
-``docs/architecture.md``; only the names below are the supported interface.
+``docs/architecture.md``; only the names below are the supported interface. They are
+loaded on first use, so ``import getup`` (and the command line's start-up) stays cheap and
+importing :mod:`getup.check` loads nothing of the planner.
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from getup._version import __version__
-from getup.check import CheckResult, check_run
-from getup.io.records import ConfigError
-from getup.io.runs import Run, RunFormatError, read_run, write_run
-from getup.io.task import Task, load_task
-from getup.model.params import ContactParams, ModelParams, load_contact, load_model
-from getup.solve.plan import Strategy, load_strategy
-from getup.solve.poses import task_poses
-from getup.solve.runner import RunOutcome, solve_task
+
+if TYPE_CHECKING:
+    from getup.check import CheckResult, check_run
+    from getup.io.records import ConfigError
+    from getup.io.runs import Run, RunFormatError, read_run, write_run
+    from getup.io.task import Task, load_task
+    from getup.model.params import ContactParams, ModelParams, load_contact, load_model
+    from getup.solve.plan import Strategy, load_strategy
+    from getup.solve.poses import task_poses
+    from getup.solve.runner import RunOutcome, solve_task
+
+_API = {
+    "CheckResult": "getup.check", "check_run": "getup.check",
+    "ConfigError": "getup.io.records",
+    "Run": "getup.io.runs", "RunFormatError": "getup.io.runs", "read_run": "getup.io.runs",
+    "write_run": "getup.io.runs",
+    "Task": "getup.io.task", "load_task": "getup.io.task",
+    "ContactParams": "getup.model.params", "ModelParams": "getup.model.params",
+    "load_contact": "getup.model.params", "load_model": "getup.model.params",
+    "Strategy": "getup.solve.plan", "load_strategy": "getup.solve.plan",
+    "task_poses": "getup.solve.poses",
+    "RunOutcome": "getup.solve.runner", "solve_task": "getup.solve.runner",
+}
+"""Each public name and the module that defines it."""
 
 __all__ = [
     "CheckResult",
@@ -51,3 +74,16 @@ __all__ = [
     "task_poses",
     "write_run",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Load a public name from its module on first use (PEP 562)."""
+    if name not in _API:
+        raise AttributeError(f"module 'getup' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_API[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_API))

@@ -1,4 +1,4 @@
-"""getup check: the bound rows can fail, and a tampered summary is a usage error."""
+"""getup check: every row can fail, and a tampered summary is a usage error."""
 
 from __future__ import annotations
 
@@ -8,9 +8,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from getup.check import check_run
-from getup.io.records import ConfigError
-from getup.io.runs import read_run
+from getup.check import SummaryError, check_run
+from getup.io.runs import RunFormatError, read_run
 
 
 def _with_summary(run, **changes):
@@ -53,11 +52,15 @@ def test_rate_and_torque_bounds_are_checked(solve_small):
     ("model.colour", "red", r"model\.colour: unknown field"),
     ("T", None, r"T: None is not a positive number"),
     ("contact.kappa", -1.0, r"contact\.kappa"),
+    ("model.c", [0.208, 0.173, 0.179, 0.119, 0.5], r"model\.c\[4\]: 0\.5 m exceeds"),
+    ("margins", {"name": "m", "cop": "centre"}, r"margins\.cop_margin: missing"),
+    ("active_contacts", [1, 1], r"active_contacts"),
 ])
 def test_a_tampered_summary_names_the_field(solve_small, key, value, message):
     run = read_run(solve_small("T1", "A", "F+C", "2S", N=30)[1])
-    with pytest.raises(ConfigError, match=message):
+    with pytest.raises(SummaryError, match=message) as caught:
         check_run(_with_summary(run, **{key: value}))
+    assert isinstance(caught.value, RunFormatError)  # the CLI's usage error
 
 
 def test_a_multi_stage_run_without_its_warm_start_fails_the_check(tmp_path):
@@ -102,6 +105,8 @@ TAMPERS = {
     "friction cone": ({"contact.mu": 0.02}, None),
     "centre of pressure": ({"model.a0f": 1e-4}, None),             # the toe side
     "non-penetration": ({"active_contacts": [4, 5]}, None),       # the loaded knee unmodelled
+    "foot normal force (5a)": ({}, _nudge("fc", (20, 0, 1), 2000.0)),  # the knee lifts the body
+    "joint positions P": ({}, _nudge("P", (7, 3, 1), 1e-6)),
     "start pose": ({}, _nudge("q", (0, 1), 0.01)),
     "rest at start and end": ({}, _nudge("qd", (-1, 3), 0.1)),     # the last node only
 }

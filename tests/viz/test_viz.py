@@ -287,3 +287,13 @@ def test_report_says_where_a_run_was_interrupted(tmp_path):
     stopped = {**run.summary, "interrupted": "at stage 2 (dynamic), outside IPOPT's iterations"}
     assert "interrupted at stage 2 (dynamic)" in summary_row(dataclasses.replace(run,
                                                                                  summary=stopped))
+
+
+def test_report_gives_the_exact_centre_of_pressure(run) -> None:
+    """x_p = (u_1 - h0 ft0) / fn0 (docs/conventions.md), beside the paper's u_1 / fn0."""
+    from getup.viz.report import run_metrics
+
+    metrics = run_metrics(run)
+    u1, (ft0, fn0) = run.traj["u"][:, 0], run.traj["foot"][:, :2].T
+    x_p = (u1 - run.summary["model"]["h0"] * ft0) / fn0
+    assert metrics["exact CoP x_p range, m"] == f"{x_p.min():.3g} .. {x_p.max():.3g}"

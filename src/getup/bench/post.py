@@ -24,13 +24,13 @@ def main(argv: Sequence[str]) -> int:
     """
     from getup.check import check_run
 
+    t0 = time.perf_counter()
     try:
         run = read_run(argv[0])
-    except RunFormatError as exc:
+        results = check_run(run)
+    except RunFormatError as exc:  # includes a summary the checker cannot judge
         print(f"getup bench: {exc}", file=sys.stderr)
         return 1
-    t0 = time.perf_counter()
-    results = check_run(run)
     for r in results:
         print("  " + r.line(), file=sys.stderr)
     failed = [r.name for r in results if not r.ok]

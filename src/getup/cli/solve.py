@@ -165,11 +165,11 @@ def cmd_check(args: argparse.Namespace) -> int:
 
     try:
         run = read_run(args.run)
+        results = check_run(run)
     except RunFormatError as exc:
         raise UsageError(str(exc)) from None
-    results = check_run(run)
     print(f"getup check {run.path}: task {run.summary['task']}, N={run.N}, "
-          f"recomputed with the reference (AD Lagrangian) dynamics")
+          f"recomputed independently (Pinocchio dynamics, the contact law in NumPy)")
     for r in results:
         print("  " + r.line())
     failed = [r.name for r in results if not r.ok]

@@ -137,7 +137,7 @@ def summary_table(runs: Sequence[Run]) -> str:
 def run_metrics(run: Run) -> dict[str, str]:
     """Comparable numbers of a run, label -> formatted value (units in the labels)."""
     s, traj = run.summary, run.traj
-    a0f, a0b, _ = foot_geometry(run)
+    a0f, a0b, h0 = foot_geometry(run)
     stages = list(s.get("stages", []))
     out = {
         "task": str(s.get("task")),
@@ -162,6 +162,11 @@ def run_metrics(run: Run) -> dict[str, str]:
     out["foot: min fn0, N"] = _fmt(np.min(traj["foot"][:, 1]))
     out[f"CoP range, m (sole {-a0b:g} .. {a0f:g})"] = (
         f"{_fmt(cop.min(), 3)} .. {_fmt(cop.max(), 3)}")
+    ft0, fn0 = traj["foot"][:, 0], traj["foot"][:, 1]
+    loaded = fn0 > 0  # the exact centre of pressure x_p = (u_1 - h0 ft0) / fn0
+    x_p = (traj["u"][loaded, 0] - h0 * ft0[loaded]) / fn0[loaded]
+    out["exact CoP x_p range, m"] = (f"{_fmt(x_p.min(), 3)} .. {_fmt(x_p.max(), 3)}"
+                                     if x_p.size else MISSING)
     return out
 
 

@@ -1,0 +1,192 @@
+"""The physics rows of ``getup check``: dynamics, contact law, foot and non-penetration.
+
+Each row is re-derived from the run folder with code of its own: the midpoint states from
+the node arrays (docs/conventions.md: Transcription), the rigid-body dynamics and
+contact-point kinematics from Pinocchio (:mod:`.body`), the contact law from the formula of
+docs/conventions.md (:mod:`.contact_law`), the foot rows from Pinocchio's joint-1 force.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from getup.check.body import Evaluation, PinocchioBody
+from getup.check.contact_law import normal_force, tangential_force
+from getup.check.summary import NLINK, PAPER, Body, Law, Margins
+
+Row = tuple[str, float, str, bool, str]
+"""(name, worst, unit, info, detail) of one row, before its tolerance is attached."""
+
+
+@dataclass(frozen=True)
+class Midpoints:
+    """The state of interval k at its midpoint (docs/conventions.md: Transcription), k = 0..N-1.
+
+    Attributes
+    ----------
+    q, qd : ndarray (N, 5)
+        qbar = (q_k + q_(k+1)) / 2 (rad) and qdbar (rad/s).
+    qdd : ndarray (N, 5)
+        (qd_(k+1) - qd_k) / h, rad/s^2.
+    kin : ndarray (N, 5)
+        The kinematic defect (6a) q_(k+1) - q_k - h qdbar, rad.
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    kin: np.ndarray
+
+    @classmethod
+    def of(cls, q: np.ndarray, qd: np.ndarray, h: float) -> Midpoints:
+        """From the node arrays q, qd (N+1, 5) and the interval h (s)."""
+        qb, qdb = 0.5 * (q[1:] + q[:-1]), 0.5 * (qd[1:] + qd[:-1])
+        return cls(q=qb, qd=qdb, qdd=(qd[1:] - qd[:-1]) / h, kin=q[1:] - q[:-1] - h * qdb)
+
+
+def dynamics_rows(ev: Evaluation, u: np.ndarray, foot: np.ndarray, mid: Midpoints,
+                  dynamic: bool) -> list[Row]:
+    """(6a), (6b) or the pseudo-static row, and the stored foot reaction.
+
+    Parameters
+    ----------
+    ev : Evaluation
+        Pinocchio at the N midpoints, with the stored contact forces.
+    u : ndarray (N, 5)
+        Stored torques, N m.
+    foot : ndarray (N, 3)
+        Stored [ft0, fn0, u_1 / fn0].
+    mid : Midpoints
+    dynamic : bool
+        The final stage's model: full dynamics (6b) or pseudo-static (8).
+
+    Returns
+    -------
+    list of Row
+    """
+    name = "dynamic defect (6b)" if dynamic else "pseudo-static"
+    return [("kinematic defect (6a)", float(np.abs(mid.kin).max()), "rad", False, ""),
+            (name, float(np.abs(ev.tau - u).max()), "N m", False, ""),
+            ("foot reaction", float(np.abs(ev.reaction - foot[:, :2]).max()), "N", False, "")]
+
+
+def contact_rows(ev: Evaluation, fc: np.ndarray, law: Law, active: tuple[int, ...],
+                 margins: Margins | None) -> list[Row]:
+    """The contact law at the points of F, zero forces outside F, and non-penetration.
+
+    Parameters
+    ----------
+    ev : Evaluation
+        Heights ``points[:, 1:, 1]`` and horizontal velocities ``velocity[:, :, 0]`` of
+        O1..O5 at the midpoints.
+    fc : ndarray (N, 5, 2)
+        Stored [ft, fn] at O1..O5, N.
+    law : Law
+    active : tuple of int
+        The set F (1-based).
+    margins : Margins or None
+        With margins, the points outside F must stay ``clearance`` above the ground.
+
+    Returns
+    -------
+    list of Row
+    """
+    y, xdot = ev.points[:, 1:, 1], ev.velocity[:, :, 0]
+    inside = [i - 1 for i in active]
+    outside = [i for i in range(NLINK) if i not in inside]
+    fn, ft = normal_force(y[:, inside], law), tangential_force(y[:, inside], xdot[:, inside], law)
+    law_err = max(np.abs(fc[:, inside, 1] - fn).max(initial=0.0),
+                  np.abs(fc[:, inside, 0] - ft).max(initial=0.0),
+                  np.abs(fc[:, outside, :]).max(initial=0.0))
+    clearance = (margins or PAPER).clearance
+    low = float(y[:, outside].min(initial=np.inf))
+    detail = f"lowest {low:.4f} m" if outside else "no point outside F"
+    if margins is not None:
+        detail += f", clearance {clearance:g} m ({margins.name})"
+    below = float((clearance - y[:, outside]).max(initial=-np.inf))
+    return [("contact law", float(law_err), "N", False, ""),
+            ("non-penetration", max(below, 0.0) if outside else 0.0, "m", False, detail)]
+
+
+def foot_rows(reaction: np.ndarray, u1: np.ndarray, body: Body, law: Law,
+              margins: Margins | None) -> list[Row]:
+    """Friction cone (5b), the foot's normal force (5a), and both centres of pressure.
+
+    The paper's (5c) bounds u_1 / fn0; the exact centre of pressure of the massless foot is
+    x_p = (u_1 - h0 ft0) / fn0 (docs/conventions.md). Both rows are multiplied out by fn0
+    (N m). Without margins (the paper's problem) (5c) is judged and x_p is information only;
+    a margin set judges the one its ``cop`` names, ``cop_margin`` inside the sole, and
+    reports the other.
+
+    Parameters
+    ----------
+    reaction : ndarray (N, 2)
+        (ft0, fn0) from Pinocchio, N.
+    u1 : ndarray (N,)
+        Stored ankle torque, N m.
+    body : Body
+        Uses a0f, a0b, h0.
+    law : Law
+        Uses mu, the foot's friction coefficient.
+    margins : Margins or None
+
+    Returns
+    -------
+    list of Row
+    """
+    ft0, fn0 = reaction[:, 0], reaction[:, 1]
+    m = margins or PAPER
+    named = f" ({margins.name})" if margins is not None else ""
+    friction = float(np.max(np.abs(ft0) - m.friction * law.mu * fn0))
+    rows = [("friction cone", friction, "N", False,
+             f"|ft0| <= {m.friction:g} mu fn0{named}" if margins is not None else ""),
+            ("foot normal force (5a)", float(np.max(m.fn_min - fn0)), "N", False,
+             f"min fn0 {fn0.min():.1f} N" + (f" >= {m.fn_min:g} N{named}" if margins else ""))]
+    toe, heel = body.a0f - m.cop_margin, body.a0b - m.cop_margin
+    for name, moment, kind in (("centre of pressure", u1, "paper"),
+                               ("exact centre of pressure", u1 - body.h0 * ft0, "exact")):
+        worst = float(max(np.max(moment - toe * fn0), np.max(-heel * fn0 - moment)))
+        loaded = fn0 > 0
+        x = moment[loaded] / fn0[loaded]
+        where = "u_1/fn0" if kind == "paper" else "x_p"
+        detail = (f"{where} in [{x.min():+.4f}, {x.max():+.4f}] m, sole [{-body.a0b:+.3f}, "
+                  f"{body.a0f:+.3f}] m" if x.size else "fn0 <= 0 everywhere")
+        if margins is not None and kind == m.cop:
+            detail += f", margin {m.cop_margin:g} m{named}"
+        rows.append((name, worst, "N m", kind != m.cop, detail))
+    return rows
+
+
+def physics_rows(body: Body, law: Law, margins: Margins | None, traj: dict[str, np.ndarray],
+                 h: float, active: tuple[int, ...], dynamic: bool) -> list[Row]:
+    """Every physics row of a run (see :func:`dynamics_rows`, :func:`contact_rows`,
+    :func:`foot_rows`) plus the stored positions P against forward kinematics.
+
+    Parameters
+    ----------
+    body, law, margins
+        From ``summary.json``.
+    traj : dict of str to ndarray
+        ``trajectory.npz`` (the run folder's shapes and units).
+    h : float
+        Interval length T / N, s.
+    active : tuple of int
+        The set F.
+    dynamic : bool
+        The final stage's model is the full dynamics (else pseudo-static).
+
+    Returns
+    -------
+    list of Row
+    """
+    pb = PinocchioBody(body)
+    mid = Midpoints.of(traj["q"], traj["qd"], h)
+    ev = pb.evaluate(mid.q, mid.qd, mid.qdd if dynamic else None, traj["fc"])
+    rows = dynamics_rows(ev, traj["u"], traj["foot"], mid, dynamic)
+    rows += contact_rows(ev, traj["fc"], law, active, margins)
+    rows += foot_rows(ev.reaction, traj["u"][:, 0], body, law, margins)
+    P = pb.positions(traj["q"])
+    rows.append(("joint positions P", float(np.abs(P - traj["P"]).max()), "m", False, ""))
+    return rows

@@ -143,3 +143,22 @@ def test_the_pseudo_static_row_fails_on_a_tampered_static_run(solve_small, tmp_p
     run = read_run(folder)
     assert code == 0 and _verdicts(run)["pseudo-static"]
     assert not _verdicts(_tampered(run, traj_change=_nudge("u", (12, 2), 5.0)))["pseudo-static"]
+
+
+def test_a_run_planned_with_margins_is_judged_against_them(tmp_path):
+    import getup
+    from getup.io.margins import load_margins
+
+    margins = load_margins("robust", "T4")
+    outcome = getup.solve_task(getup.load_task("T4", ["N=30"]), margins=margins)
+    run = read_run(outcome.write(tmp_path / "robust"))
+    assert run.summary["margins"]["name"] == "robust"
+    rows = {r.name: r for r in check_run(run)}
+    assert all(r.ok for r in rows.values()), [r.line() for r in rows.values() if not r.ok]
+    assert not rows["exact centre of pressure"].info  # the margin set asks for x_p
+    slower = _with_summary(run, **{"margins.approach_speed": 1e-3})
+    assert not {r.name: r.ok for r in check_run(slower)}["approach speed"]
+    weaker = _with_summary(run, **{"margins.torque": 0.1})
+    assert not {r.name: r.ok for r in check_run(weaker)}["torque bounds"]
+    paper = _with_summary(run, margins=None)
+    assert {r.name: r.info for r in check_run(paper)}["exact centre of pressure"]

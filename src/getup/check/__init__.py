@@ -82,7 +82,7 @@ def check_run(run) -> list[CheckResult]:
     bounds = read_bounds(s.get("bounds", {}))
     rows = physics_rows(body, law, margins, traj, h, _active(s.get("active_contacts")),
                         _dynamic(s.get("stages")))
-    rows += data_rows(s, traj, bounds, run.warm is not None)
+    rows += data_rows(s, traj, bounds, run.warm is not None, margins)
     tols = {**TOL, **bound_tolerances(bounds)}
     return [CheckResult(name, worst, tols[name], unit, info, detail)
             for name, worst, unit, info, detail in rows]

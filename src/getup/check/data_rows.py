@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from getup.check.rows import Row
-from getup.check.summary import NLINK, SummaryError, number, numbers
+from getup.check.summary import NLINK, Margins, SummaryError, number, numbers
 
 
 def read_bounds(value: Any) -> dict[str, Any]:
@@ -41,7 +41,7 @@ def read_bounds(value: Any) -> dict[str, Any]:
 
 
 def data_rows(summary: dict, traj: dict[str, np.ndarray], bounds: dict[str, Any],
-              has_warm: bool) -> list[Row]:
+              has_warm: bool, margins: Margins | None = None) -> list[Row]:
     """Start pose, rest at start and end, goal box, the bounds and the warm-start file.
 
     Parameters
@@ -54,6 +54,8 @@ def data_rows(summary: dict, traj: dict[str, np.ndarray], bounds: dict[str, Any]
         From :func:`read_bounds`.
     has_warm : bool
         The folder holds ``warmstart.npz``.
+    margins : Margins, optional
+        A margin set's ``torque`` fraction limits the planned torques of intervals 1..N-1.
 
     Returns
     -------
@@ -79,9 +81,11 @@ def data_rows(summary: dict, traj: dict[str, np.ndarray], bounds: dict[str, Any]
         rows.append(("rate bounds", max(float(np.abs(qd).max()) - bounds["qd_max"], 0.0),
                      "rad/s", False, ""))
     if "u_max" in bounds:
+        fraction = 1.0 if margins is None else margins.torque
         over = np.abs(u) - bounds["u_max"]
-        rows.append(("torque bounds", max(float(over[1:].max(initial=0.0)), 0.0), "N m",
-                     False, ""))
+        planned = np.abs(u[1:]) - fraction * bounds["u_max"]
+        rows.append(("torque bounds", max(float(planned.max(initial=0.0)), 0.0), "N m", False,
+                     "" if fraction == 1.0 else f"{fraction:g} u_max ({margins.name})"))
         rows.append(("start torques", max(float(over[0].max()), 0.0), "N m", False, ""))
     stages = summary.get("stages") or []
     if len(stages) > 1:

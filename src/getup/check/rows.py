@@ -106,8 +106,16 @@ def contact_rows(ev: Evaluation, fc: np.ndarray, law: Law, active: tuple[int, ..
     if margins is not None:
         detail += f", clearance {clearance:g} m ({margins.name})"
     below = float((clearance - y[:, outside]).max(initial=-np.inf))
-    return [("contact law", float(law_err), "N", False, ""),
+    rows = [("contact law", float(law_err), "N", False, ""),
             ("non-penetration", max(below, 0.0) if outside else 0.0, "m", False, detail)]
+    if margins is not None and margins.approach_speed > 0:  # soft landings of the points in F
+        v, band = margins.approach_speed, margins.approach_height
+        ydot = ev.velocity[:, :, 1]
+        excess = -(ydot[:, inside] + v * (1.0 + y[:, inside] / band))
+        rows.append(("approach speed", max(float(excess.max(initial=0.0)), 0.0), "m/s", False,
+                     f"points of F come down at most {v:g} (1 + y / {band:g}) m/s "
+                     f"({margins.name})"))
+    return rows
 
 
 def foot_rows(reaction: np.ndarray, u1: np.ndarray, body: Body, law: Law,

@@ -81,6 +81,13 @@ class Margins:
         Smallest foot normal force, N.
     clearance : float
         Height kept by the contact points outside F, m.
+    approach_speed, approach_height : float
+        The points of F come down at most approach_speed (1 + y / approach_height) m/s
+        (0: no such limit), m/s and m.
+    torque : float
+        Fraction of the torque limits the plan may use (intervals 1..N-1).
+    N : float
+        The margin set's own grid (0: the task's); information, not judged.
     """
 
     name: str
@@ -89,6 +96,10 @@ class Margins:
     friction: float
     fn_min: float
     clearance: float
+    approach_speed: float = 0.0
+    approach_height: float = 0.05
+    torque: float = 1.0
+    N: float = 0.0
 
 
 PAPER = Margins(name="paper", cop="paper", cop_margin=0.0, friction=1.0, fn_min=0.0,
@@ -103,7 +114,12 @@ _BODY_RANGES = {  # field: (low, high, low is strict, length or None)
 _LAW_RANGES = {"kappa": (0.0, 1e9, True, None), "f0": (0.0, 1e6, True, None),
                "xdot_hat": (0.0, 100.0, True, None), "mu": (0.0, 10.0, False, None)}
 _MARGIN_RANGES = {"cop_margin": (0.0, 0.5, False, None), "friction": (0.0, 1.0, True, None),
-                  "fn_min": (0.0, 1e5, False, None), "clearance": (0.0, 1.0, False, None)}
+                  "fn_min": (0.0, 1e5, False, None), "clearance": (0.0, 1.0, False, None),
+                  "approach_speed": (0.0, 100.0, False, None),
+                  "approach_height": (0.0, 10.0, True, None), "torque": (0.0, 1.0, True, None),
+                  "N": (0.0, 1e6, False, None)}
+_MARGIN_DEFAULTS = {"approach_speed": 0.0, "approach_height": 0.05, "torque": 1.0, "N": 0.0}
+"""Margin fields a set may leave out (no landing-speed limit, the full torque limits)."""
 
 
 def number(where: str, value: Any, lo: float | None = None, hi: float | None = None,
@@ -174,7 +190,7 @@ def read_margins(value: Any) -> Margins | None:
         return None
     if not isinstance(value, dict):
         raise SummaryError(f"summary.json: margins: expected an object or null, got {value!r}")
-    rest = {k: v for k, v in value.items() if k not in ("name", "cop")}
+    rest = {**_MARGIN_DEFAULTS, **{k: v for k, v in value.items() if k not in ("name", "cop")}}
     fields = _table("margins", rest, _MARGIN_RANGES)
     name, cop = value.get("name"), value.get("cop")
     if not isinstance(name, str):

@@ -66,7 +66,8 @@ def _poses_recipe(task_arg: str, model_path: str | None) -> str:
 
 def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages: str = "2S",
               overrides: list[str] | None = None, out: str | None = None, force: bool = False,
-              quiet: bool = False, model_path: str | None = None) -> int:
+              quiet: bool = False, model_path: str | None = None,
+              margins: str | None = None) -> int:
     """Solve a task and write its run folder; returns the exit code (0, 1 or 130).
 
     The destination is checked before the solve (:func:`getup.io.runs.check_destination`).
@@ -74,6 +75,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     a new ``<name>-unsaved-*`` folder beside it, the message says where, and the code is 1.
 
     ``model_path`` is a model TOML of the user's (default: the shipped Table I model).
+    ``margins`` is a margin set (:mod:`getup.io.margins`, shipped name or TOML path); its
+    ``N``, when not 0, replaces the task's N (a ``--N`` / ``--set N`` still wins).
 
     Raises
     ------
@@ -87,6 +90,13 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
 
     model = load_model(model_path)
     task = load_task(task_arg, overrides)
+    margin_set = None
+    if margins is not None:
+        from getup.io.margins import load_margins
+
+        margin_set = load_margins(margins, task.name)
+        if margin_set.N and not any(o.split("=")[0].strip() == "N" for o in overrides or []):
+            task = load_task(task_arg, [*(overrides or []), f"N={margin_set.N}"])
     strategy = load_strategy(forces, contacts, stages)
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
@@ -101,7 +111,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     with console.status("building the problem ...") as status:
         outcome = solve_task(task, strategy, model,
                                progress=_progress_printer(status),
-                               on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
+                               on_stage=lambda i, s: print(_stage_line(i, s), flush=True),
+                               margins=margin_set)
     summary = outcome.summary
     try:
         outcome.write(folder, force=force)
@@ -148,7 +159,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         overrides.append(f"T={args.T}")
     return run_solve(args.task, forces=args.forces, contacts=args.contacts, stages=args.stages,
                      overrides=overrides, out=args.out, force=args.force, quiet=args.quiet,
-                     model_path=args.model)
+                     model_path=args.model, margins=args.margins)
 
 
 def cmd_tasks(args: argparse.Namespace) -> int:
@@ -241,6 +252,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
     p.add_argument("--quiet", action="store_true", help="no live progress")
     p.add_argument("--model", metavar="TOML", help=MODEL_HELP)
+    p.add_argument("--margins", metavar="NAME",
+                   help="execution margins: a shipped margin set (robust) or a .toml path; "
+                        "default none (the paper's problem)")
     p.set_defaults(handler=cmd_solve)
 
     p = sub.add_parser("tasks", help="list the shipped tasks and stage plans")

@@ -12,6 +12,7 @@ import os
 import shutil
 import tempfile
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -264,24 +265,48 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
         warm = {k: np.asarray(warm[k], dtype=float) for k in WARMSTART_KEYS}
         _check_arrays("warmstart", warm, WARMSTART_KEYS, N)
     path = check_destination(path, force=force)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    holder = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-    tmp = holder / "run"
-    try:
-        tmp.mkdir()  # mode 0o777 less the umask (mkdtemp's own folder is 0o700)
+
+    def fill(tmp: Path) -> None:
         np.savez(tmp / "trajectory.npz", **{k: traj[k] for k in TRAJECTORY_KEYS})
         if warm is not None:
             np.savez(tmp / "warmstart.npz", **warm)
         for name, text in (texts or {}).items():
             (tmp / name).write_text(text)
-        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=json_default))
+
+    return write_folder(path, fill)
+
+
+def write_folder(path: Path, fill: Callable[[Path], None]) -> Path:
+    """Fill a new folder and rename it to ``path``, so a reader never sees it half-written.
+
+    Parameters
+    ----------
+    path : Path
+        The folder; an existing one is replaced (put back if the rename fails), its parent
+        created if needed.
+    fill : callable
+        ``fill(tmp)`` writes the files into the empty temporary folder ``tmp`` (a sibling of
+        ``path``, with the umask's permissions).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    path.parent.mkdir(parents=True, exist_ok=True)
+    holder = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    tmp = holder / "new"
+    try:
+        tmp.mkdir()  # mode 0o777 less the umask (mkdtemp's own folder is 0o700)
+        fill(tmp)
         if path.exists():
             old = holder / "old"
             os.replace(path, old)
             try:
                 os.replace(tmp, path)
             except OSError:
-                os.replace(old, path)  # put the previous run back, then report
+                os.replace(old, path)  # put the previous folder back, then report
                 raise
         else:
             os.replace(tmp, path)
@@ -290,7 +315,8 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     return path
 
 
-def _json_default(obj: Any) -> Any:
+def json_default(obj: Any) -> Any:
+    """JSON of NumPy arrays and scalars and of paths (``json.dumps(default=...)``)."""
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     if isinstance(obj, np.generic):

@@ -114,7 +114,8 @@ class Problem:
         z = ca.SX.sym("z", sum(sizes))
         parts = dict(zip(names, ca.vertsplit(z, np.cumsum([0, *sizes]).tolist())))
         out = self.stage(**parts)
-        self.g_blocks = {k: out[k].shape[0] for k in ("defect", "foot", "law", "clear")}
+        keys = ("defect", "foot", "law", "clear") + (("margin",) if "margin" in out else ())
+        self.g_blocks = {k: out[k].shape[0] for k in keys}
         packed = ca.Function("stage_packed", [z], [ca.vertcat(*[out[k] for k in self.g_blocks]),
                                                    out["cost"]])
         x = ca.MX.sym("x", self.layout.size)
@@ -139,24 +140,28 @@ class Problem:
                                     ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"]),
         }
         self.lbx, self.ubx = self._variable_bounds()
-        lo = {"defect": 0.0, "foot": 0.0, "law": 0.0, "clear": 0.0}
-        hi = {"defect": 0.0, "foot": np.inf, "law": 0.0, "clear": np.inf}
+        lo = {"defect": 0.0, "foot": 0.0, "law": 0.0, "clear": 0.0, "margin": 0.0}
+        hi = {"defect": 0.0, "foot": np.inf, "law": 0.0, "clear": np.inf, "margin": np.inf}
         lo_k = np.concatenate([np.full(r, lo[k]) for k, r in self.g_blocks.items()])
         hi_k = np.concatenate([np.full(r, hi[k]) for k, r in self.g_blocks.items()])
         self.lbg, self.ubg = np.tile(lo_k, N), np.tile(hi_k, N)
         self.nc = lo_k.size
+        if "margin" in self.g_blocks:  # interval 0 has the start pose's fixed torques
+            start = self.nc - self.g_blocks["margin"]
+            self.lbg[start:self.nc] = -np.inf
 
     def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         b, N = self.task.bounds, self.N
+        u_max = np.asarray(b.u_max) * (self.form.margins.torque if self.form.margins else 1.0)
         qlo = np.tile(np.asarray(b.q_min)[:, None], (1, N))
         qhi = np.tile(np.asarray(b.q_max)[:, None], (1, N))
         goal, tol = np.asarray(self.task.q_goal), self.task.goal_tol
         qlo[:, -1] = np.maximum(goal - tol, b.q_min)
         qhi[:, -1] = np.minimum(goal + tol, b.q_max)
         lo = {"q": qlo, "qd": np.full((5, N - 2), -b.qd_max),
-              "u": -np.tile(np.asarray(b.u_max)[:, None], (1, N - 1))}
+              "u": -np.tile(u_max[:, None], (1, N - 1))}
         hi = {"q": qhi, "qd": np.full((5, N - 2), b.qd_max),
-              "u": np.tile(np.asarray(b.u_max)[:, None], (1, N - 1))}
+              "u": np.tile(u_max[:, None], (1, N - 1))}
         if "fc" in self.layout:
             rows = self.layout.by_name["fc"].rows
             flo = np.full((rows, N), -np.inf)

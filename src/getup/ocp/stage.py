@@ -18,12 +18,13 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from getup.io.margins import Margins
 from getup.io.names import NLINK
 from getup.io.task import Task
 from getup.model.balance import balance
 from getup.model.contact import contact_forces
 from getup.model.foot import foot_constraints, foot_reaction
-from getup.model.kinematics import joint_positions
+from getup.model.kinematics import contact_velocities, joint_positions
 from getup.model.params import ContactParams, ModelParams
 from getup.ocp.scaling import FOOT_UNITS, U_SCALE
 from getup.ocp.transcription import midpoint_defect_expr
@@ -51,6 +52,9 @@ class Formulation:
         them, since the relaxed law's own holding torques of a pose balanced under the
         nominal law put the foot's centre of pressure metres off the sole (measured on T1:
         u_1 = -253 N m, fn0 = -168 N), which makes the stage infeasible at interval 0.
+    margins : Margins or None
+        Execution margins (:mod:`getup.io.margins`): a ``margin`` block of rows, >= 0; None
+        is the paper's problem, unchanged.
     """
 
     forces: str
@@ -59,6 +63,7 @@ class Formulation:
     N: int
     contact: ContactParams
     u0: tuple[float, ...]
+    margins: Margins | None = None
 
     @property
     def outside_contacts(self) -> tuple[int, ...]:
@@ -116,7 +121,35 @@ def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Func
                 + w.dqd * ca.sumsqr(acc))
     outs = [defect, foot, law_res, clear, cost, reaction, fc]
     out_names = ["defect", "foot", "law", "clear", "cost", "reaction", "contact_forces"]
+    if form.margins is not None:
+        outs.append(margin_rows(model, form, reaction, u[0], qb, qdb))
+        out_names.append("margin")
     return ca.Function("stage", inputs, outs, names, out_names)
+
+
+def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.SX,
+                qb: ca.SX, qdb: ca.SX) -> ca.SX:
+    """The execution-margin rows of one interval, >= 0 (see :mod:`getup.io.margins`).
+
+    Rows: fn0 - fn_min; friction mu fn0 -+ ft0; the centre of pressure's toe and heel rows
+    (all in units of M g / FOOT_UNITS, like the foot rows); y_i - clearance for the points
+    outside F (m); ydot_i + v (1 + y_i / y_band) for the points in F (m/s), when
+    approach_speed v > 0.
+    """
+    mg = form.margins
+    ft0, fn0 = reaction[0], reaction[1]
+    fm = mg.friction * form.contact.mu
+    moment = u1 - model.h0 * ft0 if mg.cop == "exact" else u1
+    foot = ca.vertcat(fn0 - mg.fn_min, fm * fn0 - ft0, fm * fn0 + ft0,
+                      moment + (model.a0b - mg.cop_margin) * fn0,
+                      (model.a0f - mg.cop_margin) * fn0 - moment) * (FOOT_UNITS / model.weight)
+    y = joint_positions(model, qb)[1, 1:].T
+    rows = [foot] + [y[i - 1] - mg.clearance for i in form.outside_contacts]
+    if mg.approach_speed > 0:
+        vy = contact_velocities(model, qb, qdb)[1, :].T
+        rows += [vy[i - 1] + mg.approach_speed * (1 + y[i - 1] / mg.approach_height)
+                 for i in form.active_contacts]
+    return ca.vertcat(*rows)
 
 
 def static_torques(model: ModelParams, cp: ContactParams, active_contacts: tuple[int, ...],

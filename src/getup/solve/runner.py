@@ -19,6 +19,7 @@ import numpy as np
 
 from getup._version import __version__
 from getup.io.grid import interpolate, resample
+from getup.io.margins import Margins
 from getup.io.names import NLINK
 from getup.io.records import as_dict
 from getup.io.runs import write_run
@@ -188,7 +189,8 @@ def run_provenance(settings: dict) -> dict:
 
 def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams | None = None,
                *, progress: StageProgress | None = None,
-               on_stage: Callable[[int, dict], None] | None = None) -> RunOutcome:
+               on_stage: Callable[[int, dict], None] | None = None,
+               margins: Margins | None = None) -> RunOutcome:
     """Solve ``task`` with ``strategy``: one IPOPT solve per stage of the plan.
 
     Parameters
@@ -202,6 +204,11 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         Live IPOPT iterations, see :data:`StageProgress`.
     on_stage : callable, optional
         Called with (stage_index, stage summary dict) after each stage.
+    margins : Margins, optional
+        Execution margins (:mod:`getup.io.margins`) of the dynamic stages (a pseudo-static
+        stage under the relaxed law cannot hold them: its own equilibrium of the start pose
+        has the centre of pressure off the sole); None: the paper's problem. Recorded as
+        ``summary["margins"]``.
 
     A Ctrl-C inside IPOPT ends the run after that iteration (the stage's status is
     'interrupted'); one anywhere else in a later stage (building or compiling its problem,
@@ -220,9 +227,10 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     prev: StageRecord | None = None
     stopped = None
     for index, stage in enumerate(plan.stages):
-        form = Formulation(stage.forces or strategy.forces, active_contacts,
-                           stage.dynamics == "dynamic", stage.N or task.N,
-                           load_contact(stage.contact), u0)
+        dynamic = stage.dynamics == "dynamic"
+        form = Formulation(stage.forces or strategy.forces, active_contacts, dynamic,
+                           stage.N or task.N, load_contact(stage.contact), u0,
+                           margins if dynamic else None)
 
         def stage_progress(it, obj, pr, du, _i=index, _s=stage):
             if progress is not None:
@@ -248,8 +256,10 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
             prev = None if plan.on_failure == "restart" else record
         else:
             prev = record
-    return _outcome(task, strategy, model, records, fallback, time.perf_counter() - t_run,
-                    stopped)
+    outcome = _outcome(task, strategy, model, records, fallback, time.perf_counter() - t_run,
+                       stopped)
+    outcome.summary["margins"] = None if margins is None else margins.summary()
+    return outcome
 
 
 def _solve_stage(task: Task, model: ModelParams, stage: Stage, form: Formulation,

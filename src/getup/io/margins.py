@@ -1,0 +1,69 @@
+"""Margin sets for plans a closed loop can execute (``getup solve --margins NAME``).
+
+A margin set is TOML data (``getup/data/margins/<name>.toml`` or a user's path): top-level
+values for every task and an optional ``[tasks.<task name>]`` table overriding some of them
+for one task. With a margin set, each stage of the plan gets a block of ``margin`` rows on
+top of the paper's constraints (:func:`getup.ocp.stage.stage_function`), evaluated at the
+interval midpoints like the others and left free on interval 0 (its torques are fixed to
+the start pose's holding torques, which satisfy the paper's rows only):
+
+    fn0 >= fn_min
+    friction * mu fn0 -+ ft0 >= 0
+    centre of pressure (``cop = "exact"``: x_p = (u_1 - h0 ft0) / fn0, ``"paper"``: u_1 / fn0)
+        at least cop_margin inside the sole, multiplied by fn0
+    y_i >= clearance                       for the contact points outside F
+    ydot_i + approach_speed (1 + y_i / approach_height) >= 0
+                                            for the points in F (a soft landing:
+                                            at most approach_speed towards the ground at
+                                            y = 0, more higher up); approach_speed = 0: off
+
+``torque`` plans with that fraction of the task's torque limits (the controller keeps the
+full limits for its feedback). ``N`` (0: the task's) sets a finer final grid. Without a
+margin set nothing changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from getup.io.records import ConfigError, as_dict, build, read_toml, shipped_or_path, spec
+
+
+@dataclass(frozen=True)
+class Margins:
+    """One task's margins (see the module docstring); units m, N, m/s, fractions of mu."""
+
+    name: str = spec()
+    cop: str = spec(choices=("paper", "exact"), default="exact")
+    cop_margin: float = spec(0.0, 0.1, unit="m", default=0.0)
+    friction: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
+    fn_min: float = spec(0.0, 1e4, unit="N", default=0.0)
+    clearance: float = spec(0.0, 0.2, unit="m", default=0.0)
+    approach_speed: float = spec(0.0, 10.0, unit="m/s", default=0.0)
+    approach_height: float = spec(0.0, 1.0, unit="m", strict_lo=True, default=0.05)
+    torque: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
+    N: int = spec(0, 2000, default=0)
+
+    def summary(self) -> dict:
+        """The ``margins`` entry of summary.json."""
+        return as_dict(self)
+
+
+def load_margins(name_or_path: str | Path, task: str) -> Margins:
+    """The margins of ``task`` in the margin set ``name_or_path`` (shipped name or TOML path).
+
+    Raises
+    ------
+    ConfigError
+        Unknown set (``field`` 'margins'), malformed file, unknown field or a value out of
+        range.
+    """
+    path = shipped_or_path(name_or_path, "margins", "unknown margin set", "margins")
+    table = read_toml(path)
+    per_task = table.pop("tasks", {})
+    if not isinstance(per_task, dict):
+        raise ConfigError(f"{path.name}: tasks: expected a table of task tables")
+    merged = {**table, **per_task.get(task, {})}
+    merged.setdefault("name", path.stem)
+    return build(Margins, merged, prefix=f"{path.name}: ")

@@ -1,0 +1,141 @@
+"""Simulation and Monte-Carlo folders, ``RUN/sim/<label>/`` and ``RUN/sim/mc-<label>/``.
+
+The formats are those of docs/conventions.md (Simulation): a simulation is
+``simulation.npz`` (M steps of a fixed step dt) and ``summary.json`` (``getup.sim/1``); a
+Monte Carlo is ``results.json`` (``getup.mc/1``). Writers are atomic (:func:`write_folder`);
+readers refuse a format they do not know with a :class:`RunFormatError`.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from getup.io.names import NLINK
+from getup.io.runs import RunFormatError, json_default, write_folder
+
+SIM_FORMAT = "getup.sim/1"
+MC_FORMAT = "getup.mc/1"
+ARRAYS = ("t", "q", "qd", "u", "u_ff", "q_ref", "fc", "foot")
+SUMMARY_KEYS = ("format", "run", "controller", "plant", "perturbation", "duration", "success",
+                "fall", "max_error", "final_error", "final_rate", "divergence_t", "saturated",
+                "touches_outside_F", "wall_s", "provenance")
+MC_KEYS = ("format", "run", "controller", "n", "seed", "kick", "success_rate", "ci95",
+           "success_rate_recoverable", "samples", "wall_s", "provenance")
+
+
+def shapes(M: int) -> dict[str, tuple[int, ...]]:
+    """Shapes of the ``simulation.npz`` arrays for M steps."""
+    return {"t": (M + 1,), "q": (M + 1, NLINK), "qd": (M + 1, NLINK), "u": (M, NLINK),
+            "u_ff": (M, NLINK), "q_ref": (M + 1, NLINK), "fc": (M, NLINK, 2), "foot": (M, 3)}
+
+
+def dumps(obj: Any) -> str:
+    """JSON text with NumPy values converted and NaN or infinities written as null."""
+    def clean(v: Any) -> Any:
+        if isinstance(v, float) and not np.isfinite(v):
+            return None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, list | tuple):
+            return [clean(x) for x in v]
+        return v
+    return json.dumps(clean(json.loads(json.dumps(obj, default=json_default))), indent=2)
+
+
+def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.ndarray]) -> Path:
+    """Write ``simulation.npz`` and ``summary.json`` into ``folder``, atomically.
+
+    Parameters
+    ----------
+    folder : str or Path
+        ``RUN/sim/<label>``; an earlier simulation there is replaced.
+    summary : dict
+        Every key of :data:`SUMMARY_KEYS` (``format`` is set here).
+    arrays : dict of str to ndarray
+        The arrays of :data:`ARRAYS` in the shapes of :func:`shapes`, SI units.
+
+    Raises
+    ------
+    ValueError
+        A missing key or a wrongly shaped array (nothing is written).
+    """
+    summary = {**summary, "format": SIM_FORMAT}
+    missing = [k for k in SUMMARY_KEYS if k not in summary]
+    if missing:
+        raise ValueError(f"simulation summary is missing {', '.join(missing)}")
+    M = len(arrays["u"])
+    for key, shape in shapes(M).items():
+        if np.shape(arrays[key]) != shape:
+            raise ValueError(f"simulation.npz: {key} has shape {np.shape(arrays[key])}, "
+                             f"expected {shape}")
+
+    def fill(tmp: Path) -> None:
+        np.savez(tmp / "simulation.npz", **{k: np.asarray(arrays[k], dtype=float)
+                                            for k in ARRAYS})
+        (tmp / "summary.json").write_text(dumps(summary))
+
+    return write_folder(Path(folder), fill)
+
+
+def write_montecarlo(folder: str | Path, results: dict,
+                     samples: dict[str, Any] | None = None) -> Path:
+    """Write a Monte Carlo's ``results.json`` into ``folder``, atomically.
+
+    ``samples`` optionally maps a sample folder name to its (summary, arrays), written as
+    ``samples/<name>/`` simulation folders.
+    """
+    results = {**results, "format": MC_FORMAT}
+    missing = [k for k in MC_KEYS if k not in results]
+    if missing:
+        raise ValueError(f"Monte Carlo results are missing {', '.join(missing)}")
+
+    def fill(tmp: Path) -> None:
+        (tmp / "results.json").write_text(dumps(results))
+        for name, (summary, arrays) in (samples or {}).items():
+            write_simulation(tmp / "samples" / name, summary, arrays)
+
+    return write_folder(Path(folder), fill)
+
+
+def _json(path: Path, fmt: str) -> dict:
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise RunFormatError(f"{path.parent}: no {path.name}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise RunFormatError(f"{path}: corrupted JSON ({exc})") from None
+    if not isinstance(data, dict) or data.get("format") != fmt:
+        found = data.get("format") if isinstance(data, dict) else None
+        raise RunFormatError(f"{path}: unknown format {found!r} (this getup reads {fmt!r})")
+    return data
+
+
+def read_simulation(folder: str | Path) -> tuple[dict, dict[str, np.ndarray]]:
+    """A simulation folder's summary and arrays (shapes of :func:`shapes`).
+
+    Raises
+    ------
+    RunFormatError
+        A missing or corrupted file, an unknown format or wrongly shaped arrays.
+    """
+    folder = Path(folder)
+    summary = _json(folder / "summary.json", SIM_FORMAT)
+    try:
+        with np.load(folder / "simulation.npz", allow_pickle=False) as data:
+            arrays = {k: np.asarray(data[k], dtype=float) for k in ARRAYS}
+    except (OSError, KeyError, ValueError) as exc:
+        raise RunFormatError(f"{folder / 'simulation.npz'}: not readable ({exc})") from None
+    for key, shape in shapes(len(arrays["u"])).items():
+        if arrays[key].shape != shape:
+            raise RunFormatError(f"{folder}: {key} has shape {arrays[key].shape}, "
+                                 f"expected {shape}")
+    return summary, arrays
+
+
+def read_montecarlo(folder: str | Path) -> dict:
+    """A Monte Carlo folder's ``results.json`` (raises :class:`RunFormatError` like above)."""
+    return _json(Path(folder) / "results.json", MC_FORMAT)

@@ -1,0 +1,391 @@
+"""Controllers that play a plan on the plant: ``open``, ``tvlqr`` and ``qp``.
+
+All three run at the plant's step (the control period is dt, zero-order hold) and see the
+full state. Their model is the run's nominal body and contact law (never the perturbed
+plant of a Monte Carlo sample): they share the compiled step of :mod:`getup.sim.plant`,
+evaluated with the nominal parameter vector.
+
+- ``open``: the planned torque of the interval holding t.
+- ``tvlqr``: u = u_ff + K_k (x_ref,k - x), K_k from a backward Riccati pass (NumPy) on the
+  step linearised along the reference, A_k = dx1/dx0, B_k = dx1/du at (x_ref,k, u_ff,k)
+  by the implicit-function theorem; clipped to the torque limits.
+- ``qp``: the LQR torque projected by a small QP onto the foot constraints of this step.
+  At state x the foot reaction after one step is r(u) ~ r(u_lqr) + F_u (u - u_lqr)
+  (the step linearised in u), so the friction cone |ft0| <= phi mu fn0, the exact
+  centre of pressure -a0b + d <= (u_1 - h0 ft0) / fn0 <= a0f - d (multiplied by fn0) and
+  fn0 >= fn_min are linear rows in u. Slacks (heavily weighted) keep the QP feasible. With
+  ``bias`` the prediction is corrected by the last step's measured minus predicted
+  reaction, as an ankle force sensor would allow.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+
+import casadi as ca
+import numpy as np
+
+from getup.sim.fastcall import FastCall
+from getup.sim.plant import NX, Plant
+from getup.sim.reference import Reference
+
+KINDS = ("open", "tvlqr", "qp")
+PREVIEW_WEIGHT = 0.01
+"""Weight of a violated preview row relative to one of the current step: the preview
+warns early, the current step's rows are the ones that must hold."""
+
+
+@dataclass(frozen=True)
+class LqrWeights:
+    """Stage cost x' Q x + u' R u of the discrete LQR (per step).
+
+    The defaults were chosen by measurement on the robust plans of T1-T4 (qp, 5 ms):
+    q = 1e4, qd = 1e2 tracks T1's joints within 0.007 rad under tvlqr but the closed loop
+    with the foot rows chatters at the elbow's lift-off and falls at 0.36 s; q = 1e3,
+    qd = 10 executes T1, T2 and T4 (worst error 0.019 / 0.030 / 0.114 rad); q = 3e2,
+    qd = 3 also does, with larger errors.
+
+    Attributes
+    ----------
+    q : float
+        Weight of a joint-angle error, 1/rad^2.
+    qd : float
+        Weight of a joint-rate error, s^2/rad^2.
+    u : float
+        Weight of a torque, 1/(N m)^2.
+    """
+
+    q: float = 1.0e3
+    qd: float = 1.0e1
+    u: float = 1.0e-2
+
+
+@dataclass(frozen=True)
+class QpSettings:
+    """Foot margins of the ``qp`` controller and its QP solver.
+
+    Attributes
+    ----------
+    cop_margin : float
+        d, m: the exact centre of pressure kept this far inside the sole.
+    friction : float
+        phi, fraction of the nominal mu the foot may use.
+    fn_min : float
+        Least foot normal force, N.
+    slack_weight : float
+        Weight of a violated row (N or N m, squared and linear), against 1/(N m)^2 on
+        the torque change.
+    bias : bool
+        Correct the predicted reaction by the previous steps' measured error.
+    bias_gain : float
+        Low-pass gain of that correction per step (1: the last step's error alone).
+    solver : str
+        CasADi conic plugin: qpoases, osqp, highs or proxqp.
+    preview : int
+        Steps ahead (0: this step only) whose foot rows the QP also imposes, predicting the
+        closed loop (the LQR law plus the same torque correction held over the preview)
+        with the step linearised along the reference.
+    cost : {'lqr', 'torque'}
+        Distance to the LQR torque measured by the LQR's own one-step cost
+        (u - u_lqr)' (R + B' P_(k+1) B) (u - u_lqr), so that the QP gives up the torque
+        change that harms the cost-to-go least; or plainly |u - u_lqr|^2.
+    """
+
+    cop_margin: float = 0.02
+    friction: float = 0.8
+    fn_min: float = 50.0
+    slack_weight: float = 1.0e3
+    bias: bool = True
+    bias_gain: float = 1.0
+    solver: str = "qpoases"
+    cost: str = "lqr"
+    preview: int = 0
+
+
+def riccati(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
+            P_end: np.ndarray) -> np.ndarray:
+    """Time-varying LQR gains by the backward Riccati recursion.
+
+    Parameters
+    ----------
+    A : ndarray (M, 10, 10)
+    B : ndarray (M, 10, 5)
+    Q : ndarray (10, 10)
+    R : ndarray (5, 5)
+    P_end : ndarray (10, 10)
+        Cost-to-go after the last step.
+
+    Returns
+    -------
+    K : ndarray (M, 5, 10)
+        K_k with u_k = u_ff,k - K_k (x_k - x_ref,k).
+    P : ndarray (M + 1, 10, 10)
+        Cost-to-go matrices, P[M] = P_end.
+    """
+    M = A.shape[0]
+    K = np.zeros((M, B.shape[2], A.shape[1]))
+    Ps = np.zeros((M + 1, *P_end.shape))
+    P = Ps[M] = P_end
+    for k in range(M - 1, -1, -1):
+        BtP = B[k].T @ P
+        K[k] = np.linalg.solve(R + BtP @ B[k], BtP @ A[k])
+        Acl = A[k] - B[k] @ K[k]
+        P = Q + K[k].T @ R @ K[k] + Acl.T @ P @ Acl
+        P = 0.5 * (P + P.T)
+        Ps[k] = P
+    return K, Ps
+
+
+class Controller:
+    """Base: the reference on the step grid and the torque limits.
+
+    Parameters
+    ----------
+    ref : Reference
+    model_plant : Plant
+        The controller's (nominal) model; ``model_plant.p`` is the nominal parameter vector.
+    times : ndarray (M,)
+        Start time of each step, s.
+    u_max : ndarray (5,)
+        Torque limits, N m.
+    """
+
+    kind = "open"
+
+    def __init__(self, ref: Reference, model_plant: Plant, times: np.ndarray,
+                 u_max: np.ndarray) -> None:
+        self.ref, self.nominal, self.times = ref, model_plant, times
+        self.u_max = np.asarray(u_max, dtype=float)
+        q, qd = ref.state(times)
+        self.x_ref = np.hstack([q, qd])
+        self.u_ff = ref.torque(times)
+        self.saturated = 0
+        self.wall = {"setup": 0.0, "linearise": 0.0, "qp": 0.0}
+
+    def params(self) -> dict:
+        """The controller's parameters for summary.json."""
+        return {"kind": self.kind}
+
+    def clip(self, u: np.ndarray) -> np.ndarray:
+        """u limited to +-u_max; counts the step as saturated if any joint hit its limit."""
+        out = np.clip(u, -self.u_max, self.u_max)
+        if np.any(np.abs(out) >= self.u_max * (1 - 1e-9)):
+            self.saturated += 1
+        return out
+
+    def __call__(self, k: int, x: np.ndarray, measured: np.ndarray | None) -> np.ndarray:
+        """Torque (5,) for step k at state x; ``measured`` the last step's foot reaction."""
+        return self.clip(self.u_ff[k])
+
+
+class Tvlqr(Controller):
+    """Feed-forward plus time-varying LQR (see module docstring)."""
+
+    kind = "tvlqr"
+
+    def __init__(self, ref, model_plant, times, u_max, weights: LqrWeights = LqrWeights(),
+                 cache: dict | None = None):
+        super().__init__(ref, model_plant, times, u_max)
+        t0 = time.perf_counter()
+        self.weights = weights
+        self.R = weights.u * np.eye(5)
+        key = ("lqr", weights, len(times), model_plant.dt)
+        if cache is not None and key in cache:
+            self.K, self.P, self.lin_ref = cache[key]
+            return
+        M = len(times)
+        A, B = np.zeros((M, NX, NX)), np.zeros((M, NX, 5))
+        Fx, Fu = np.zeros((M, 2, NX)), np.zeros((M, 2, 5))
+        r_ref, drift = np.zeros((M, 2)), np.zeros((M, NX))
+        z = model_plant.guess()
+        x_next = np.vstack([self.x_ref[1:], self.x_ref[-1:]])
+        for k in range(M):
+            st, A[k], B[k], Fx[k], Fu[k] = model_plant.linearise(self.x_ref[k], self.u_ff[k], z)
+            z = st.z
+            r_ref[k], drift[k] = st.reaction, st.x1 - x_next[k]
+        Q = np.diag([weights.q] * 5 + [weights.qd] * 5)
+        self.K, self.P = riccati(A, B, Q, self.R, Q)
+        self.lin_ref = {"A": A, "B": B, "Fx": Fx, "Fu": Fu, "r": r_ref, "d": drift}
+        self.wall["setup"] = time.perf_counter() - t0
+        if cache is not None:
+            cache[key] = (self.K, self.P, self.lin_ref)
+
+    def params(self) -> dict:
+        return {"kind": self.kind, "weights": asdict(self.weights),
+                "period": float(self.nominal.dt)}
+
+    def lqr(self, k: int, x: np.ndarray) -> np.ndarray:
+        """The unclipped LQR torque of step k."""
+        return self.u_ff[k] - self.K[k] @ (x - self.x_ref[k])
+
+    def __call__(self, k, x, measured):
+        return self.clip(self.lqr(k, x))
+
+
+class FootQp(Tvlqr):
+    """The LQR torque projected onto this step's foot constraints by a QP."""
+
+    kind = "qp"
+
+    def __init__(self, ref, model_plant, times, u_max, weights: LqrWeights = LqrWeights(),
+                 settings: QpSettings = QpSettings(), cache: dict | None = None):
+        super().__init__(ref, model_plant, times, u_max, weights, cache)
+        self.settings = settings
+        m = model_plant.model
+        self.h0, self.a0f, self.a0b = m.h0, m.a0f, m.a0b
+        self.mu = float(model_plant.cp.mu)
+        n = 11  # u (5); slacks fn_min, friction, centre of pressure: this step (3), preview (3)
+        self.nv = n
+        H = ca.DM.zeros(n, n)
+        self._H = np.zeros((n, n))
+        self._H[:5, :5] = np.eye(5)
+        self._slack_w = settings.slack_weight * np.r_[np.ones(3), np.full(3, PREVIEW_WEIGHT)]
+        self._H[5:, 5:] = np.diag(self._slack_w)
+        H = ca.DM(self._H)
+        self.nrow = 5 * (1 + settings.preview)
+        A = ca.DM.ones(self.nrow, n)
+        opts = {"qpoases": {"printLevel": "none", "sparse": False, "error_on_fail": False},
+                "osqp": {"osqp": {"verbose": False, "eps_abs": 1e-7, "eps_rel": 1e-7,
+                                  "polish": True}, "error_on_fail": False},
+                "highs": {"highs": {"output_flag": False}, "error_on_fail": False},
+                "proxqp": {"proxqp": {"eps_abs": 1e-7}, "error_on_fail": False}}
+        self.qp = ca.conic("foot_qp", settings.solver, {"h": H.sparsity(), "a": A.sparsity()},
+                           opts.get(settings.solver, {}))
+        self._call = FastCall(self.qp)
+        self._index = {self.qp.name_in(i): i for i in range(self.qp.n_in())}
+        self._lbx = np.r_[-self.u_max, np.zeros(6)]
+        self._ubx = np.r_[self.u_max, np.full(6, np.inf)]
+        self.bias = np.zeros(2)
+        self._pred = None
+        self.z = model_plant.guess()
+        self.slack_steps = 0
+        self.max_slack = 0.0
+        self.failures = 0
+        self.lin_failures = 0
+
+    def params(self) -> dict:
+        return {**super().params(), "kind": self.kind, "qp": asdict(self.settings)}
+
+    def rows(self, r_bar: np.ndarray, Fu: np.ndarray, u_bar: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """Rows G u + slack >= lb of the foot constraints (5, 5) and their bounds (5,).
+
+        The reaction is r(u) = r_bar + Fu (u - u_bar); rows: fn0 >= fn_min;
+        phi mu fn0 -+ ft0 >= 0; (a0f - d) fn0 + h0 ft0 - u_1 >= 0; (a0b - d) fn0 - h0 ft0
+        + u_1 >= 0.
+        """
+        s = self.settings
+        fm = s.friction * self.mu
+        # c . (ft0, fn0) + e . u per row
+        C = np.array([[0.0, 1.0], [-1.0, fm], [1.0, fm], [self.h0, self.a0f - s.cop_margin],
+                      [-self.h0, self.a0b - s.cop_margin]])
+        E = np.zeros((5, 5))
+        E[3, 0], E[4, 0] = -1.0, 1.0
+        G = C @ Fu + E
+        lb = np.array([s.fn_min, 0.0, 0.0, 0.0, 0.0]) - C @ (r_bar - Fu @ u_bar)
+        return G, lb
+
+    def preview_rows(self, k: int, x: np.ndarray, st, B: np.ndarray, u_lqr: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """Foot rows of steps k+1 .. k+H as G u >= lb (5 H, 5), predicted linearly.
+
+        With du = u - u_lqr held over the preview, the error e = x - x_ref after this step is
+        st.x1 - x_ref,k+1 + B du, then e' = A e + B v + d with v = -K e + du (the torque
+        relative to u_ff) on the reference's own linearisation (A, B, Fx, Fu, the reaction r
+        and the drift d of the reference under the step); the reaction r + Fx e + Fu v (plus
+        the measured bias) and u_1 = u_ff,1 + v_1 are affine in du.
+        """
+        s, L, M = self.settings, self.lin_ref, len(self.times)
+        fm = s.friction * self.mu
+        C3 = np.array([[0.0, 1.0, 0.0], [-1.0, fm, 0.0], [1.0, fm, 0.0],
+                       [self.h0, self.a0f - s.cop_margin, -1.0],
+                       [-self.h0, self.a0b - s.cop_margin, 1.0]])
+        base = np.array([s.fn_min, 0.0, 0.0, 0.0, 0.0])
+        j1 = min(k + 1, M - 1)
+        c, D = st.x1 - self.x_ref[j1], B.copy()  # e = c + D du
+        eye = np.eye(5)
+        Gs, lbs = [], []
+        bias = self.bias if s.bias else 0.0
+        for j in range(1, s.preview + 1):
+            i = min(k + j, M - 1)
+            K = self.K[i]
+            vc, vD = -K @ c, -K @ D + eye
+            wc = np.r_[L["r"][i] + L["Fx"][i] @ c + L["Fu"][i] @ vc + bias,
+                       self.u_ff[i][0] + vc[0]]
+            wD = np.vstack([L["Fx"][i] @ D + L["Fu"][i] @ vD, vD[0:1]])
+            # rows C3 (wc + wD du) >= base  ->  (C3 wD) u >= base - C3 wc + (C3 wD) u_lqr
+            G = C3 @ wD
+            Gs.append(G)
+            lbs.append(base - C3 @ wc + G @ u_lqr)
+            c = L["A"][i] @ c + L["B"][i] @ vc + L["d"][i]
+            D = L["A"][i] @ D + L["B"][i] @ vD
+        return np.vstack(Gs), np.concatenate(lbs)
+
+    def __call__(self, k, x, measured):
+        s = self.settings
+        if s.bias and measured is not None and self._pred is not None:
+            self.bias = self.bias + s.bias_gain * (measured - self._pred - self.bias)
+        u_lqr = np.clip(self.lqr(k, x), -self.u_max, self.u_max)
+        t0 = time.perf_counter()
+        st, _, B, _, Fu = self.nominal.linearise(x, u_lqr, self.z)
+        t1 = time.perf_counter()
+        self.wall["linearise"] += t1 - t0
+        if not st.residual <= 1e-6:  # Newton failed on the full step: no linear model
+            self.lin_failures += 1
+            self.z = self.nominal.guess()
+            self._pred = None
+            return self.clip(u_lqr)
+        self.z = st.z
+        r_bar = st.reaction + (self.bias if s.bias else 0.0)
+        G, lb = self.rows(r_bar, Fu, u_lqr)
+        if s.preview:
+            Gp, lbp = self.preview_rows(k, x, st, B, u_lqr)
+            G, lb = np.vstack([G, Gp]), np.r_[lb, lbp]
+        A = np.zeros((self.nrow, self.nv))
+        A[:, :5] = G
+        A[0, 5] = 1.0
+        A[1:3, 6] = 1.0
+        A[3:5, 7] = 1.0
+        A[5::5, 8] = 1.0
+        A[6::5, 9] = A[7::5, 9] = 1.0
+        A[8::5, 10] = A[9::5, 10] = 1.0
+        Hu = self.R + B.T @ self.P[k + 1] @ B if s.cost == "lqr" else np.eye(5)
+        self._H[:5, :5] = 0.5 * (Hu + Hu.T)
+        g = np.r_[-self._H[:5, :5] @ u_lqr, self._slack_w]
+        c = self._call
+        for name, value in (("h", self._H), ("g", g), ("a", A), ("lba", lb),
+                            ("uba", np.full(self.nrow, np.inf)), ("lbx", self._lbx),
+                            ("ubx", self._ubx), ("x0", np.r_[u_lqr, np.zeros(6)])):
+            c.args[self._index[name]][:] = np.ravel(value, order="F")
+        c()
+        self.wall["qp"] += time.perf_counter() - t1
+        z = c.res[0].copy()
+        if not np.all(np.isfinite(z)):
+            self.failures += 1
+            z = np.r_[u_lqr, np.zeros(6)]
+        u = z[:5]
+        slack = float(np.max(z[5:8]))
+        if slack > 1e-6:
+            self.slack_steps += 1
+            self.max_slack = max(self.max_slack, slack)
+        self._pred = st.reaction + Fu @ (u - u_lqr)
+        return self.clip(u)
+
+    def qp_report(self) -> dict:
+        """Slack use and solver failures, for summary.json."""
+        return {"slack_steps": self.slack_steps, "max_slack": self.max_slack,
+                "failures": self.failures, "linearisation_failures": self.lin_failures}
+
+
+def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.ndarray,
+                    u_max: np.ndarray, **options) -> Controller:
+    """A controller by name (see :data:`KINDS`); ``options`` are weights= / settings=."""
+    if kind == "open":
+        options.pop("cache", None)
+        return Controller(ref, model_plant, times, u_max)
+    if kind == "tvlqr":
+        return Tvlqr(ref, model_plant, times, u_max, **options)
+    if kind == "qp":
+        return FootQp(ref, model_plant, times, u_max, **options)
+    raise ValueError(f"controller: {kind!r} is not one of {', '.join(KINDS)}")

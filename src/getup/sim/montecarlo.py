@@ -1,0 +1,212 @@
+"""Monte Carlo robustness of a run's plan under a controller (``RUN/sim/mc-<label>/``).
+
+Each sample perturbs the plant (never the controller's model), drawn up front from
+``numpy.random.default_rng(seed)`` so that the samples do not depend on the pool:
+
+- every link's mass and inertia, independently, by a factor uniform in [1 - REL, 1 + REL];
+- the friction coefficient mu, uniform in MU_RANGE;
+- the contact stiffness kappa, by a factor log-uniform in KAPPA_RANGE;
+- a joint-rate kick of norm ``kick`` (rad/s) in a uniformly random direction of R^5, at a
+  time uniform over the plan's horizon.
+
+A sample survives (``success``) when the foot does not fall and the worst joint error
+stays under 0.3 rad. Its kick is *recoverable in principle with a flat foot* unless, at
+the kick, the plan stands on the foot alone (every planned contact force of that interval
+below 5 % of M g) and the capture point of the kicked reference state,
+x_com + v_com,x / sqrt(g / y_com), lies off the sole [-a0b, a0f]: the body could then only
+be saved by a step or another contact, which the plan does not have.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import signal
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from getup.io.names import NLINK
+from getup.io.sims import write_montecarlo
+from getup.model.kinematics import com_positions
+from getup.sim.provenance import provenance
+from getup.sim.simulate import DT, METHOD, SUCCESS_ERROR, TOUCH_FORCE, load_setting, run_loop
+
+REL = 0.10
+MU_RANGE = (0.8, 1.2)
+KAPPA_RANGE = (0.5, 4.0)
+
+
+def draw_samples(n: int, seed: int, kick: float, T: float) -> list[dict]:
+    """The n perturbations (plant and kick) of a seed, as JSON-friendly dicts."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        m = rng.uniform(1 - REL, 1 + REL, NLINK)
+        inertia = rng.uniform(1 - REL, 1 + REL, NLINK)
+        mu = rng.uniform(*MU_RANGE)
+        kappa = math.exp(rng.uniform(math.log(KAPPA_RANGE[0]), math.log(KAPPA_RANGE[1])))
+        d = rng.normal(size=NLINK)
+        d *= kick / np.linalg.norm(d)
+        out.append({"m_scale": m.tolist(), "I_scale": inertia.tolist(), "mu": float(mu),
+                    "kappa_scale": float(kappa),
+                    "kick": {"t": float(rng.uniform(0.0, T)), "dqd": d.tolist()}})
+    return out
+
+
+def wilson(k: int, n: int, z: float = 1.959964) -> list[float]:
+    """Wilson score 95 % interval [low, high] of k successes in n trials."""
+    if n == 0:
+        return [0.0, 1.0]
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return [max(0.0, centre - half), min(1.0, centre + half)]
+
+
+def _com_function(model) -> ca.Function:
+    q, qd = ca.SX.sym("q", NLINK), ca.SX.sym("qd", NLINK)
+    com = com_positions(model, q) @ np.asarray(model.m) / model.total_mass
+    return ca.Function("com", [q, qd], [com, ca.jacobian(com, q) @ qd])
+
+
+def recoverable(setting, kick: dict) -> tuple[bool, str]:
+    """Whether a kick is recoverable in principle with a flat foot (module docstring)."""
+    ref, model = setting.ref, setting.model
+    t = float(kick["t"])
+    k = int(ref.interval(np.array([t]))[0])
+    traj_fc = setting.plan_fc
+    loaded = []
+    if traj_fc is not None:
+        loaded = [i + 1 for i in range(NLINK)
+                  if traj_fc[k, i, 1] > TOUCH_FORCE * model.weight]
+    if loaded:
+        return True, f"contacts {loaded} carry load at t = {t:.2f} s"
+    q, qd = ref.state(np.array([t]))
+    com, vcom = (np.asarray(v).ravel() for v in _com_function(model)(
+        q[0], qd[0] + np.asarray(kick["dqd"])))
+    xcp = com[0] + vcom[0] / math.sqrt(model.g / max(com[1], 1e-3))
+    inside = -model.a0b <= xcp <= model.a0f
+    return inside, (f"on the foot alone at t = {t:.2f} s, capture point {xcp:+.3f} m "
+                    f"{'on' if inside else 'off'} the sole")
+
+
+_WORKER: dict = {}
+
+
+def _init() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
+
+
+def _one(args: tuple[int, dict, str, dict]) -> dict:
+    index, pert, controller, options = args
+    setting = _WORKER["setting"]
+    plant = {k: v for k, v in pert.items() if k != "kick"}
+    try:
+        res, _ = run_loop(setting, controller, perturbation=plant, kick=pert["kick"],
+                          record=False, **options)
+    except Exception as exc:
+        return {"index": index, "perturbation": pert, "success": False,
+                "fall": {"t": None, "kind": "error", "detail": repr(exc)},
+                "max_error": None, "final_error": None}
+    success = res["fall"] is None and res["max_error"] < SUCCESS_ERROR
+    return {"index": index, "perturbation": pert, "success": bool(success), "fall": res["fall"],
+            "max_error": res["max_error"], "final_error": res["final_error"],
+            "touches_outside_F": res["touches_outside_F"], "saturated": res["saturated"],
+            "error_trace": res["error_trace"],
+            "wall_s": res["timing"]["loop_s"] + res["timing"]["setup_s"]}
+
+
+def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, seed: int = 0,
+                   kick: float = 0.2, label: str | None = None, dt: float = DT,
+                   method: str = METHOD, jobs: int = 2, **options) -> dict:
+    """Run n perturbed samples and write ``RUN/sim/mc-<label>/results.json``.
+
+    Parameters
+    ----------
+    run_path : str or Path
+    controller : {'open', 'tvlqr', 'qp'}
+    n : int
+        Samples (>= 1).
+    seed : int
+    kick : float
+        Norm of the joint-rate kick, rad/s (>= 0).
+    label : str, optional
+        Default the controller's name.
+    dt, method
+        Plant step (s) and integrator.
+    jobs : int
+        Worker processes (1: in this process).
+    options
+        weights= / settings= of the controller.
+
+    Returns
+    -------
+    dict
+        The results.json contents. A Ctrl-C ends the run early; the samples done are kept
+        and ``interrupted`` is true.
+    """
+    if n < 1:
+        raise ValueError(f"samples: {n} must be at least 1")
+    if kick < 0:
+        raise ValueError(f"kick: {kick} rad/s must not be negative")
+    t0 = time.perf_counter()
+    setting = load_setting(run_path, dt, method)
+    if controller != "open":  # the gains are the nominal model's: computed once, shared
+        run_loop(setting, controller, record=False, **options)
+    perts = draw_samples(n, seed, kick, setting.ref.T)
+    rec = {i: recoverable(setting, p["kick"]) for i, p in enumerate(perts)}
+    tasks = [(i, p, controller, options) for i, p in enumerate(perts)]
+    rows, interrupted = [], False
+    try:
+        _WORKER["setting"] = setting  # forked workers inherit the compiled step
+        if jobs <= 1:
+            for t in tasks:
+                rows.append(_one(t))
+        else:
+            ctx = mp.get_context("fork")
+            with ctx.Pool(jobs, _init) as pool:
+                try:
+                    for row in pool.imap_unordered(_one, tasks):
+                        rows.append(row)
+                except KeyboardInterrupt:
+                    pool.terminate()
+                    raise
+    except KeyboardInterrupt:
+        interrupted = True
+    rows.sort(key=lambda r: r["index"])
+    for r in rows:
+        r["recoverable"], r["recoverable_why"] = rec[r["index"]]
+    done = len(rows)
+    ok = sum(r["success"] for r in rows)
+    rec_rows = [r for r in rows if r["recoverable"]]
+    ok_rec = sum(r["success"] for r in rec_rows)
+    results = {
+        "run": str(setting.run_path),
+        "controller": {"kind": controller, **{k: repr(v) for k, v in options.items()}},
+        "n": n, "done": done, "seed": seed, "kick": kick,
+        "success_rate": ok / done if done else None, "ci95": wilson(ok, done),
+        "success_rate_recoverable": ok_rec / len(rec_rows) if rec_rows else None,
+        "ci95_recoverable": wilson(ok_rec, len(rec_rows)), "recoverable": len(rec_rows),
+        "perturbation_ranges": {"mass_inertia_rel": REL, "mu": list(MU_RANGE),
+                                "kappa_scale": list(KAPPA_RANGE), "kappa_draw": "log-uniform"},
+        "plant": {"integrator": method, "dt": dt},
+        "falls": _fall_counts(rows),
+        "samples": rows, "interrupted": interrupted,
+        "wall_s": time.perf_counter() - t0, "jobs": jobs, "provenance": provenance(),
+    }
+    folder = setting.run_path / "sim" / f"mc-{label or controller}"
+    write_montecarlo(folder, results)
+    return results
+
+
+def _fall_counts(rows: list[dict]) -> dict:
+    counts: dict[str, int] = {}
+    for r in rows:
+        if r["fall"] is not None:
+            counts[r["fall"]["kind"]] = counts.get(r["fall"]["kind"], 0) + 1
+        elif not r["success"]:
+            counts["error>0.3"] = counts.get("error>0.3", 0) + 1
+    return counts

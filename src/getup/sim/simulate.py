@@ -1,0 +1,316 @@
+"""Play a run's plan on the simulated plant: :func:`simulate` (docs/conventions.md, Simulation).
+
+``simulate(run_path, controller="qp")`` reads the run folder, builds the plant (the run's
+body and contact law, optionally sharpened or perturbed), plays the plan plus a hold of
+HOLD seconds at the final pose, and writes ``RUN/sim/<label>/`` with ``simulation.npz``
+and ``summary.json`` (format getup.sim/1). :func:`run_loop` is the loop itself, without
+files, for the Monte Carlo.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from getup.io.runs import read_run
+from getup.io.sims import write_simulation
+from getup.model.params import ContactParams, ModelParams
+from getup.sim import falls
+from getup.sim.controllers import KINDS, make_controller
+from getup.sim.plant import (
+    Plant,
+    StepFunctions,
+    build_functions,
+    param_vector,
+    rest_function,
+    sharp,
+)
+from getup.sim.provenance import provenance
+from getup.sim.reference import Reference, from_trajectory
+
+HOLD = 2.0
+"""Seconds the reference holds the final pose after the plan's horizon."""
+DT = 0.005
+"""Default step of plant and controller, s (see the README's Simulation section)."""
+METHOD = "radau2"
+"""Default integrator."""
+SUCCESS_ERROR = 0.3
+"""Largest joint error, rad, over the whole simulation for a success."""
+FINAL_RATE = 0.1
+"""Largest joint rate at the end, rad/s, for a success."""
+TRACE_DT = 0.05
+"""Sampling of the joint-error trace kept in a summary (for Monte Carlo envelopes), s."""
+TOUCH_FORCE = 0.05
+"""A contact point outside F touches when its normal force exceeds this fraction of M g."""
+
+
+@dataclass
+class Setting:
+    """Everything one simulation needs besides its controller.
+
+    Attributes
+    ----------
+    ref : Reference
+    model, contact : ModelParams, ContactParams
+        The plan's nominal body and law (what the controllers know).
+    active : tuple of int
+        The plan's set F.
+    u_max : ndarray (5,)
+    goal_tol : float
+    functions : StepFunctions
+        Compiled step for the geometry, dt and integrator.
+    dt : float
+    method : str
+    """
+
+    ref: Reference
+    model: ModelParams
+    contact: ContactParams
+    active: tuple[int, ...]
+    u_max: np.ndarray
+    goal_tol: float
+    functions: StepFunctions
+    dt: float
+    method: str
+    run_path: Path = field(default_factory=Path)
+    cache: dict = field(default_factory=dict)
+    plan_fc: np.ndarray | None = None
+
+
+def load_setting(run_path: str | Path, dt: float = DT, method: str = METHOD,
+                 functions: StepFunctions | None = None) -> Setting:
+    """Read the run folder and build (or reuse) the compiled step."""
+    run = read_run(run_path)
+    s = run.summary
+    model = ModelParams(**{k: tuple(v) if isinstance(v, list) else v
+                           for k, v in s["model"].items()})
+    contact = ContactParams(**s["contact"])
+    if not dt > 0:
+        raise ValueError(f"dt: {dt!r} must be a positive step in seconds")
+    fun = functions or build_functions(model, method)
+    return Setting(ref=from_trajectory(run.traj), model=model, contact=contact,
+                   plan_fc=np.asarray(run.traj["fc"]),
+                   active=tuple(s["active_contacts"]), u_max=np.asarray(s["bounds"]["u_max"]),
+                   goal_tol=float(s["goal_tol"]), functions=fun, dt=float(dt), method=method,
+                   run_path=Path(run.path).resolve())
+
+
+def plant_params(setting: Setting, contact: str = "nominal",
+                 perturbation: dict | None = None) -> tuple[ModelParams, ContactParams]:
+    """The plant's body and law: the run's, sharpened and/or perturbed.
+
+    ``perturbation`` keys (all optional): ``m_scale``, ``I_scale`` (5 factors each),
+    ``mu`` (absolute), ``kappa_scale``.
+    """
+    model, cp = setting.model, setting.contact
+    if contact == "sharp":
+        cp = sharp(cp)
+    elif contact != "nominal":
+        raise ValueError(f"contact: {contact!r} is not 'nominal' or 'sharp'")
+    p = perturbation or {}
+    if "m_scale" in p or "I_scale" in p:
+        m = tuple(float(v) * s for v, s in zip(model.m, p.get("m_scale", [1.0] * 5)))
+        inertia = tuple(float(v) * s for v, s in zip(model.I, p.get("I_scale", [1.0] * 5)))
+        model = dataclasses.replace(model, m=m, I=inertia)
+    if "mu" in p:
+        cp = dataclasses.replace(cp, mu=float(p["mu"]))
+    if "kappa_scale" in p:
+        cp = dataclasses.replace(cp, kappa=cp.kappa * float(p["kappa_scale"]))
+    return model, cp
+
+
+def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
+             perturbation: dict | None = None, kick: dict | None = None,
+             record: bool = True, stop_on_fall: bool | None = None,
+             rest_start: bool = True, **options) -> tuple[dict, dict]:
+    """Simulate one controller on the plant; no files.
+
+    Parameters
+    ----------
+    setting : Setting
+    controller : {'open', 'tvlqr', 'qp'}
+    contact : {'nominal', 'sharp'}
+    perturbation : dict, optional
+        See :func:`plant_params`.
+    kick : dict, optional
+        {'t': s, 'dqd': (5,) rad/s}: added to the joint rates at the first step at or
+        after t.
+    A perturbed or sharpened plant starts from its own rest pose nearest the plan's start
+    under the plan's first torque (:func:`getup.sim.plant.rest_function`), the shift
+    reported as ``start_shift`` (rad).
+    record : bool
+        Keep the arrays (else only the scalars of the summary are computed).
+    stop_on_fall : bool, optional
+        End the simulation at a foot fall (default for the closed loops); ``open`` goes on
+        by default with the welded foot until the state diverges, so that its divergence
+        time (the paper's Sec. III-D) is measured even after the foot would have fallen.
+    options
+        weights= (LqrWeights) / settings= (QpSettings) for the controller.
+
+    Returns
+    -------
+    result : dict
+        The simulation's summary entries (the format's keys from ``controller`` to
+        ``saturated``, without ``wall_s`` and ``provenance``), plus ``qp`` statistics for
+        that controller.
+    arrays : dict
+        simulation.npz arrays (docs/conventions.md), cut at the step where a fall or a
+        divergence ended it.
+    """
+    if controller not in KINDS:
+        raise ValueError(f"controller: {controller!r} is not one of {', '.join(KINDS)}")
+    t_start = time.perf_counter()
+    dt, ref = setting.dt, setting.ref
+    M = round((ref.T + HOLD) / dt)
+    times = np.arange(M) * dt
+    nominal = Plant(setting.model, setting.contact, dt, setting.method, setting.functions)
+    model_p, cp_p = plant_params(setting, contact, perturbation)
+    p_plant = param_vector(model_p, cp_p)
+    ctrl = make_controller(controller, ref, nominal, times, setting.u_max,
+                           cache=setting.cache, **options)
+    t_loop = time.perf_counter()
+    q_all, _qd_all = ref.state(np.append(times, M * dt))
+    x = np.r_[ref.q[0], ref.qd[0]]
+    start_shift = 0.0
+    if rest_start and (contact != "nominal" or perturbation):
+        if "rest" not in setting.cache:
+            setting.cache["rest"] = rest_function(setting.model)
+        q_rest = np.asarray(setting.cache["rest"](ref.q[0], ctrl.u_ff[0], p_plant)).ravel()
+        if np.all(np.isfinite(q_rest)) and np.max(np.abs(q_rest - ref.q[0])) < 0.1:
+            start_shift = float(np.max(np.abs(q_rest - ref.q[0])))
+            x = np.r_[q_rest, ref.qd[0]]
+    z = nominal.guess()
+    X = np.zeros((M + 1, 10))
+    U, FC, FOOT = np.zeros((M, 5)), np.zeros((M, 5, 2)), np.zeros((M, 3))
+    X[0] = x
+    monitor = falls.FootMonitor(cp_p.mu, model_p.a0f, model_p.a0b, dt)
+    fall, measured = None, None
+    if stop_on_fall is None:
+        stop_on_fall = controller != "open"
+    kick_k = None if kick is None else int(np.ceil(kick["t"] / dt - 1e-9))
+    touch_limit = TOUCH_FORCE * model_p.weight
+    outside = [i for i in range(1, 6) if i not in setting.active]
+    touches: dict[int, float] = {}
+    t_newton = 0.0
+    last = M
+    for k in range(M):
+        if kick_k is not None and k == kick_k:
+            x = x.copy()
+            x[5:] += np.asarray(kick["dqd"], dtype=float)
+        u = ctrl(k, x, measured)
+        t0 = time.perf_counter()
+        st = nominal.step(x, u, z, p_plant)
+        t_newton += time.perf_counter() - t0
+        x, z = st.x1, st.z
+        ft0, fn0 = st.reaction
+        xp = float(falls.centre_of_pressure(u[0], ft0, fn0, model_p.h0))
+        U[k], FC[k], FOOT[k] = u, st.fc, (ft0, fn0, xp)
+        X[k + 1] = x
+        measured = st.reaction
+        for i in outside:
+            if st.fc[i - 1, 1] > touch_limit and i not in touches:
+                touches[i] = times[k]
+        why = falls.diverged(x, st.residual)
+        if why is not None:
+            fall = fall or {"t": float(times[k]), "kind": "diverged",
+                            "detail": f"{why} at t = {times[k]:.3f} s"}
+            last = k + 1
+            break
+        if fall is None:
+            fall = monitor.update(float(times[k]), float(ft0), float(fn0), xp)
+            if fall is not None and stop_on_fall:
+                last = k + 1
+                break
+    wall_loop = time.perf_counter() - t_loop
+    X, U, FC, FOOT = X[:last + 1], U[:last], FC[:last], FOOT[:last]
+    q_ref = q_all[:last + 1]
+    err = np.max(np.abs(X[:, :5] - q_ref), axis=1)
+    over = np.nonzero(err > 0.1)[0]
+    final_error = float(err[-1]) if fall is None else float("nan")
+    final_rate = float(np.max(np.abs(X[-1, 5:]))) if fall is None else float("nan")
+    max_error = float(np.max(err))
+    success = (fall is None and max_error < SUCCESS_ERROR and final_error <= setting.goal_tol
+               and final_rate < FINAL_RATE)
+    ratio = np.abs(FOOT[:, 0]) / np.where(FOOT[:, 1] > 0, FOOT[:, 1], np.nan)
+    params = ctrl.params()
+    result = {
+        "controller": params,
+        "duration": float(M * dt),
+        "simulated": float(last * dt),
+        "success": bool(success),
+        "fall": fall,
+        "max_error": max_error,
+        "final_error": final_error,
+        "final_rate": final_rate,
+        "divergence_t": float(over[0] * dt) if over.size else None,
+        "saturated": float(ctrl.saturated / max(last, 1)),
+        "touches_outside_F": sorted(touches),
+        "touch_times": {str(i): float(t) for i, t in sorted(touches.items())},
+        "foot_extremes": {
+            "fn0_min": float(np.min(FOOT[:, 1])) if last else None,
+            "xp_min": float(np.nanmin(FOOT[:, 2])) if last else None,
+            "xp_max": float(np.nanmax(FOOT[:, 2])) if last else None,
+            "friction_ratio_max": float(np.nanmax(ratio)) if last else None},
+        "substeps": nominal.substeps,
+        "start_shift": start_shift,
+        "error_trace": {"dt": TRACE_DT,
+                        "max_error": err[::max(1, round(TRACE_DT / dt))].tolist()},
+        "timing": {"setup_s": float(t_loop - t_start), "loop_s": wall_loop,
+                   "newton_s": t_newton, "linearise_s": ctrl.wall["linearise"],
+                   "qp_s": ctrl.wall["qp"], "gains_s": ctrl.wall["setup"], "steps": last},
+    }
+    if hasattr(ctrl, "qp_report"):
+        result["qp"] = ctrl.qp_report()
+    result["_plant"] = (model_p, cp_p)
+    arrays = {}
+    if record:
+        arrays = {"t": np.arange(last + 1) * dt, "q": X[:, :5], "qd": X[:, 5:], "u": U,
+                  "u_ff": ctrl.u_ff[:last], "q_ref": q_ref, "fc": FC, "foot": FOOT}
+    return result, arrays
+
+
+def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
+             contact: str = "nominal", perturbation: dict | None = None,
+             label: str | None = None, method: str = METHOD, kick: dict | None = None,
+             setting: Setting | None = None, **options) -> dict:
+    """Simulate a run's plan and write ``RUN/sim/<label>/``; returns the summary dict.
+
+    Parameters
+    ----------
+    run_path : str or Path
+        The run folder.
+    controller : {'open', 'tvlqr', 'qp'}
+    dt : float
+        Step of plant and controller, s.
+    contact : {'nominal', 'sharp'}
+    perturbation : dict, optional
+        See :func:`plant_params`.
+    label : str, optional
+        Folder name under ``RUN/sim``; default the controller's name.
+    method : {'radau2', 'euler'}
+    kick : dict, optional
+        See :func:`run_loop`.
+    setting : Setting, optional
+        Reuse a loaded run and compiled step.
+    """
+    t0 = time.perf_counter()
+    setting = setting or load_setting(run_path, dt, method)
+    result, arrays = run_loop(setting, controller, contact, perturbation, kick, **options)
+    model_p, cp_p = result.pop("_plant")
+    summary = {"run": str(setting.run_path), **result}
+    summary["plant"] = {"integrator": setting.method, "dt": setting.dt,
+                        "contact": dataclasses.asdict(cp_p), "contact_kind": contact,
+                        "model": {k: list(v) if isinstance(v, tuple) else v
+                                  for k, v in dataclasses.asdict(model_p).items()},
+                        "all_contacts_live": True, "fall_rules": falls.rules()}
+    summary["perturbation"] = None if not perturbation and kick is None else {
+        **(perturbation or {}), **({"kick": kick} if kick else {})}
+    summary["wall_s"] = time.perf_counter() - t0
+    summary["provenance"] = provenance()
+    folder = setting.run_path / "sim" / (label or controller)
+    write_simulation(folder, summary, arrays)
+    return summary

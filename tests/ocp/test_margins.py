@@ -1,0 +1,58 @@
+"""Margin sets: loading, per-task overrides, and the paper's problem left unchanged."""
+
+import numpy as np
+import pytest
+
+from getup.io.margins import load_margins
+from getup.io.records import ConfigError
+from getup.io.task import load_task
+from getup.model.params import load_contact, load_model
+from getup.ocp.problem import Problem
+from getup.ocp.stage import Formulation, static_torques
+
+
+def test_robust_set_and_task_override():
+    base, t4 = load_margins("robust", "T1"), load_margins("robust", "T4")
+    assert base.name == "robust" and base.cop == "exact"
+    assert t4.cop_margin < base.cop_margin and t4.friction == base.friction
+
+
+def test_unknown_set_and_bad_value(tmp_path):
+    with pytest.raises(ConfigError, match="unknown margin set"):
+        load_margins("nope", "T1")
+    bad = tmp_path / "m.toml"
+    bad.write_text("friction = 1.5\n")
+    with pytest.raises(ConfigError, match="friction"):
+        load_margins(bad, "T1")
+
+
+def _problem(margins):
+    model, cp, task = load_model(), load_contact("nominal"), load_task("T1")
+    u0 = tuple(static_torques(model, cp, (1, 4, 5), np.asarray(task.q_start)))
+    return Problem(model, task, Formulation("A", (1, 4, 5), True, 8, cp, u0, margins))
+
+
+def test_without_margins_the_problem_is_the_papers():
+    plain = _problem(None)
+    assert list(plain.g_blocks) == ["defect", "foot", "law", "clear"]
+    m = load_margins("robust", "T1")
+    with_m = _problem(m)
+    # 5 foot rows, 2 clearance rows (hip, shoulder), 3 landing rows (knee, elbow, hand)
+    assert with_m.g_blocks["margin"] == 5 + 2 + 3
+    assert with_m.nc == plain.nc + 10
+    x = np.random.default_rng(0).normal(size=plain.layout.size)
+    import casadi as ca
+
+    g0 = ca.Function("g", [plain.nlp["x"]], [plain.nlp["g"]])(x)
+    g1 = ca.Function("g", [with_m.nlp["x"]], [with_m.nlp["g"]])(x)
+    g1 = np.asarray(g1).reshape(8, with_m.nc)[:, :plain.nc].ravel()
+    assert np.array_equal(np.asarray(g0).ravel(), g1)  # the paper's rows, bit for bit
+    assert np.all(with_m.lbg[plain.nc:with_m.nc] == -np.inf)  # interval 0 is free
+
+
+def test_torque_margin_scales_the_planned_limits_only():
+    m = load_margins("robust", "T1")
+    plain, with_m = _problem(None), _problem(m)
+    u_plain = plain.layout.split(plain.ubx)["u"]
+    u_m = with_m.layout.split(with_m.ubx)["u"]
+    np.testing.assert_allclose(u_m, m.torque * u_plain)

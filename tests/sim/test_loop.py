@@ -1,0 +1,102 @@
+"""Closed loop on a small plan: the QP's rows hold at every step, the sim folder follows SPEC,
+a small Monte Carlo runs end to end; margins leave the paper's problem unchanged."""
+
+import json
+
+import numpy as np
+import pytest
+
+from getup.io.sims import SUMMARY_KEYS, read_simulation
+from getup.sim import montecarlo
+from getup.sim.controllers import FootQp
+from getup.sim.simulate import load_setting, run_loop, simulate
+
+
+@pytest.fixture(scope="module")
+def small_run(solve_small):
+    code, out = solve_small("T2", N=40)
+    assert code == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def setting(small_run):
+    return load_setting(small_run)
+
+
+def test_qp_rows_hold_at_every_step(setting, monkeypatch):
+    """Every QP solution satisfies its rows (with their slacks, used on < 2 % of the steps
+    of a nominal run of the paper's plan) and the torque limits."""
+    seen = []
+    original = FootQp.__call__
+
+    def spy(self, k, x, measured):
+        u = original(self, k, x, measured)
+        z = self._call.res[0]
+        A = self._call.args[self._index["a"]].reshape(self.nrow, self.nv, order="F")
+        lb = self._call.args[self._index["lba"]]
+        seen.append((np.min((A @ z - lb)[:5]), np.max(z[5:8]), np.max(np.abs(u) - self.u_max)))
+        return u
+
+    monkeypatch.setattr(FootQp, "__call__", spy)
+    _result, arrays = run_loop(setting, "qp")
+    rows = np.array(seen)
+    assert len(rows) == len(arrays["u"])
+    assert rows[:, 0].min() > -1e-6      # A z >= lb
+    assert np.mean(rows[:, 1] > 1e-6) < 0.02  # slack on under 2 % of the steps
+    assert rows[:, 2].max() <= 1e-9      # torque limits
+
+
+def test_simulation_folder_follows_spec(small_run, setting):
+    summary = simulate(small_run, "tvlqr", setting=setting, label="spec")
+    folder = small_run / "sim" / "spec"
+    on_disk, arrays = read_simulation(folder)
+    assert set(SUMMARY_KEYS) <= set(on_disk)
+    assert on_disk["format"] == "getup.sim/1" and on_disk["controller"]["kind"] == "tvlqr"
+    M = len(arrays["u"])
+    assert arrays["t"].shape == (M + 1,) and arrays["fc"].shape == (M, 5, 2)
+    assert np.allclose(np.diff(arrays["t"]), summary["plant"]["dt"])
+    assert on_disk["duration"] == pytest.approx(setting.ref.T + 2.0)
+    assert set(on_disk["plant"]["contact"]) == {"kappa", "f0", "xdot_hat", "mu"}
+
+
+def test_open_loop_diverges(setting):
+    result, _ = run_loop(setting, "open", record=False)
+    assert result["divergence_t"] is not None and result["divergence_t"] < setting.ref.T
+
+
+def test_small_monte_carlo(small_run):
+    res = montecarlo.run_montecarlo(small_run, "tvlqr", n=3, seed=1, kick=0.2, label="t",
+                                    jobs=2)
+    on_disk = json.loads((small_run / "sim" / "mc-t" / "results.json").read_text())
+    assert on_disk["format"] == "getup.mc/1" and len(on_disk["samples"]) == 3
+    for key in ("run", "controller", "n", "seed", "kick", "success_rate", "ci95",
+                "success_rate_recoverable", "samples", "wall_s", "provenance"):
+        assert key in on_disk
+    for s in on_disk["samples"]:
+        assert {"index", "perturbation", "recoverable", "success", "fall", "max_error",
+                "final_error"} <= set(s)
+        assert s["success"] or s["fall"] is not None or s["max_error"] >= 0.3
+    again = montecarlo.draw_samples(3, 1, 0.2, 5.0)
+    assert again == montecarlo.draw_samples(3, 1, 0.2, 5.0)
+    assert [s["perturbation"] for s in res["samples"]] == montecarlo.draw_samples(
+        3, 1, 0.2, setting_T(small_run))
+
+
+def setting_T(run):
+    return float(json.loads((run / "summary.json").read_text())["T"])
+
+
+def test_wilson_interval():
+    lo, hi = montecarlo.wilson(95, 100)
+    assert lo == pytest.approx(0.888, abs=2e-3) and hi == pytest.approx(0.978, abs=2e-3)
+    assert montecarlo.wilson(0, 10)[0] == 0.0
+
+
+def test_bad_inputs(small_run, setting):
+    with pytest.raises(ValueError, match="samples"):
+        montecarlo.run_montecarlo(small_run, n=0)
+    with pytest.raises(ValueError, match="controller"):
+        run_loop(setting, "pid")
+    with pytest.raises(ValueError, match="dt"):
+        load_setting(small_run, dt=-0.001)

@@ -16,7 +16,8 @@ from getup._version import __version__
 from getup.cli.errors import UsageError, usage_text
 from getup.io.records import ConfigError
 
-COMMAND_MODULES = ("getup.cli.solve", "getup.cli.viz", "getup.cli.bench", "getup.cli.cache")
+COMMAND_MODULES = ("getup.cli.solve", "getup.cli.viz", "getup.cli.bench", "getup.cli.cache",
+                   "getup.cli.sweep")
 """Modules that add sub-commands; every one must be importable (a missing one is a broken
 installation, reported as such, never a silently shorter command list)."""
 

@@ -16,7 +16,8 @@ class UsageError(Exception):
 FLAGS = {"forces": "--forces", "contacts": "--contacts", "stages": "--stages",
          "overrides": "--set", "model": "--model", "tasks": "--tasks",
          "strategies": "--strategies", "jobs": "--jobs", "repeat": "--repeat",
-         "timeout": "--timeout"}
+         "timeout": "--timeout", "scheduler": "--scheduler", "workers": "--workers",
+         "out": "--out", "spec": "SPEC"}
 """The flag of each library argument the command line passes on; other fields (a task's
 ``task``, a file's field path) are named as the library names them."""
 

@@ -36,14 +36,16 @@ def _stage_line(index: int, s: dict) -> str:
             f"{s['iterations']:5d} it  {s['wall_s']:7.2f} s  objective {s['objective']:.6g}")
 
 
-def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str | None) -> None:
-    """Say on stderr when a pose of the task does not balance this body (the solve is then
-    likely infeasible from its first interval), and how to fix it."""
+def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str | None,
+                           law=None) -> None:
+    """Say on stderr when a pose of the task does not balance this body under the final
+    stage's contact law ``law`` (default the plan's; the solve is then likely infeasible
+    from its first interval), and how to fix it."""
     from getup.model.balance import unbalanced
     from getup.model.params import load_contact
     from getup.solve.runner import active_contacts_of
 
-    law = load_contact(strategy.plan.stages[-1].contact)
+    law = law or load_contact(strategy.plan.stages[-1].contact)
     active_contacts = active_contacts_of(task, strategy.contacts)
     for key in ("q_start", "q_goal"):
         why = unbalanced(model, law, active_contacts, getattr(task, key), task.bounds.u_max)
@@ -85,23 +87,28 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     from getup.model.params import load_model
     from getup.solve.runner import solve_task
 
-    model = load_model(model_path)
-    task = load_task(task_arg, overrides)
+    from getup.solve.overrides import apply_model, split_overrides, stage_laws
+
+    split = split_overrides(overrides or [])
+    model = apply_model(load_model(model_path), split.model)
+    task = load_task(task_arg, list(split.task))
     strategy = load_strategy(forces, contacts, stages)
+    laws = stage_laws(strategy.plan, split.contact)
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
     try:
         check_destination(folder, force=force, inputs=_input_files(task_arg, stages, model_path))
     except RunDestinationError as exc:
         raise UsageError(exc.say("--force")) from None
-    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path)
+    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, laws[-1])
     console = Console(stderr=True, quiet=quiet)
     print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
           f"N={task.N}, T={task.T:g} s", flush=True)
     with console.status("building the problem ...") as status:
         outcome = solve_task(task, strategy, model,
                                progress=_progress_printer(status),
-                               on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
+                               on_stage=lambda i, s: print(_stage_line(i, s), flush=True),
+                               contacts=laws)
     summary = outcome.summary
     try:
         outcome.write(folder, force=force)
@@ -218,6 +225,8 @@ def cmd_poses(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add solve, tasks, check and poses to the ``getup`` parser."""
+    from getup.solve.overrides import contact_keys, model_keys
+
     keys = ", ".join(override_keys())
     p = sub.add_parser(
         "solve", help="plan a motion and write its run folder",
@@ -225,8 +234,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "its run folder (docs/conventions.md). Exit 0 solved, 1 solver failure "
                     "(or the run saved elsewhere, as the message says), 2 bad input, 130 "
                     "interrupted.",
-        epilog=f"--set accepts the task keys: {keys}. Values are TOML values, e.g. "
-               f"--set weights.qd=0.2 --set 'bounds.u_max=[300, 500, 500, 200, 150]'.")
+        epilog=f"--set accepts the task keys: {keys}; the body's: {', '.join(model_keys())} "
+               f"(the fields of data/model.toml, list-valued ones as lists of five); and the "
+               f"contact law's: {', '.join(contact_keys())}. contact.kappa, contact.f0 and "
+               f"contact.xdot_hat change the final stage's law (the paper's problem) and every "
+               f"stage using the same contact set, not the relaxed law of a pseudo-static "
+               f"stage; contact.mu changes every stage's law. The task's poses stay those of "
+               f"its file (a warning says when they do not balance the changed body or law; "
+               f"getup sweep recomputes them). Values are TOML values, e.g. "
+               f"--set weights.qd=0.2 --set 'bounds.u_max=[300, 500, 500, 200, 150]' "
+               f"--set 'model.m=[6.32, 22, 36.8, 3.96, 3.26]' --set contact.mu=0.8.")
     p.add_argument("task", help=f"task name ({', '.join(task_names())}) or path to a task .toml")
     p.add_argument("--forces", choices=FORCES, default="A",
                    help="E: contact forces inside Q; A: forces as variables (default A)")
@@ -236,7 +253,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"stage plan: {', '.join(plan_names())} or a .toml path (default 2S)")
     p.add_argument("--N", type=int, help="intervals of the final stage (task default 100)")
     p.add_argument("--T", type=float, help="time horizon, s (task default 5)")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a task key")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a task, body (model.*) or contact-law (contact.*) key")
     p.add_argument("--out", help="run folder (default runs/TASK-FORCES-CONTACTS-STAGES)")
     p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
     p.add_argument("--quiet", action="store_true", help="no live progress")

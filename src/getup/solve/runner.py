@@ -9,7 +9,7 @@ from __future__ import annotations
 import platform
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -24,7 +24,7 @@ from getup.io.records import as_dict
 from getup.io.runs import write_run
 from getup.io.task import Task
 from getup.model.kinematics import positions_array
-from getup.model.params import ModelParams, load_contact, load_model
+from getup.model.params import ContactParams, ModelParams, load_contact, load_model
 from getup.ocp.guess import linear_guess, static_consistent
 from getup.ocp.problem import Problem
 from getup.ocp.stage import Formulation, static_torques
@@ -188,7 +188,8 @@ def run_provenance(settings: dict) -> dict:
 
 def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams | None = None,
                *, progress: StageProgress | None = None,
-               on_stage: Callable[[int, dict], None] | None = None) -> RunOutcome:
+               on_stage: Callable[[int, dict], None] | None = None,
+               contacts: Sequence[ContactParams] | None = None) -> RunOutcome:
     """Solve ``task`` with ``strategy``: one IPOPT solve per stage of the plan.
 
     Parameters
@@ -198,6 +199,9 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         Default :func:`getup.solve.plan.load_strategy` (A, F+C, 2S).
     model : ModelParams, optional
         The body; default the shipped Table I model.
+    contacts : sequence of ContactParams, optional
+        The contact law of each stage (see :func:`getup.solve.overrides.stage_laws`);
+        default the sets of ``contact.toml`` the plan's stages name.
     progress : callable, optional
         Live IPOPT iterations, see :data:`StageProgress`.
     on_stage : callable, optional
@@ -213,7 +217,9 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     model = load_model() if model is None else model
     active_contacts = active_contacts_of(task, strategy.contacts)
     plan = strategy.plan
-    final_law = load_contact(plan.stages[-1].contact)
+    laws = (list(contacts) if contacts is not None
+            else [load_contact(stage.contact) for stage in plan.stages])
+    final_law = laws[-1]
     u0 = tuple(static_torques(model, final_law, active_contacts, np.asarray(task.q_start)))
     records: list[StageRecord] = []
     fallback: list[str] = []
@@ -222,7 +228,7 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     for index, stage in enumerate(plan.stages):
         form = Formulation(stage.forces or strategy.forces, active_contacts,
                            stage.dynamics == "dynamic", stage.N or task.N,
-                           load_contact(stage.contact), u0)
+                           laws[index], u0)
 
         def stage_progress(it, obj, pr, du, _i=index, _s=stage):
             if progress is not None:

@@ -1,0 +1,161 @@
+"""Overrides beyond the task: the body (``model.*``) and the contact law (``contact.*``).
+
+``getup solve --set KEY=VALUE`` (and a sweep spec) takes the task keys of
+:func:`getup.io.task.override_keys`, plus ``model.<field>`` for every field of
+:class:`getup.model.params.ModelParams` (``model.m = [6.3, 20.7, 36.8, 4.0, 3.3]``, list-valued
+fields as lists of five) and ``contact.<field>`` for every field of
+:class:`getup.model.params.ContactParams` (kappa, f0, xdot_hat, mu).
+
+Which stage laws ``contact.*`` changes (:func:`stage_laws`): ``kappa``, ``f0`` and
+``xdot_hat`` change the law of the final stage (the paper's problem, ``nominal`` in the
+shipped plans) and of every other stage that uses the same contact set; the relaxed law of
+a pseudo-static stage keeps its own values, a numerical device of the plan. ``mu`` changes
+every stage's law: friction belongs to the ground, not to the plan.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from getup.io.records import ConfigError, as_dict, build
+from getup.io.task import override_keys, parse_override
+from getup.model.params import ContactParams, ModelParams, load_contact
+from getup.solve.plan import StagePlan
+
+MODEL_PREFIX = "model."
+CONTACT_PREFIX = "contact."
+PLAN_WIDE_CONTACT_FIELDS = ("mu",)
+"""Contact fields that change every stage's law, not only the final stage's set."""
+
+
+def model_keys() -> list[str]:
+    """``model.a`` ... ``model.g``: every field of the body model."""
+    return [MODEL_PREFIX + f.name for f in dataclasses.fields(ModelParams)]
+
+
+def contact_keys() -> list[str]:
+    """``contact.kappa``, ``contact.f0``, ``contact.xdot_hat``, ``contact.mu``."""
+    return [CONTACT_PREFIX + f.name for f in dataclasses.fields(ContactParams)]
+
+
+def all_keys() -> list[str]:
+    """Every key ``--set`` accepts: the task's, then the body's and the contact law's."""
+    return override_keys() + model_keys() + contact_keys()
+
+
+@dataclass(frozen=True)
+class Overrides:
+    """``--set`` overrides split by what they change.
+
+    Attributes
+    ----------
+    task : tuple of str
+        ``key=value`` texts for :func:`getup.io.task.load_task`.
+    model, contact : tuple of (str, value)
+        Field name (without its prefix) and value, in the order given.
+    """
+
+    task: tuple[str, ...] = ()
+    model: tuple[tuple[str, Any], ...] = ()
+    contact: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def physics(self) -> bool:
+        """Whether the body or the contact law changes (the shipped poses then may not hold)."""
+        return bool(self.model or self.contact)
+
+
+def split_overrides(texts: Sequence[str]) -> Overrides:
+    """Check every ``key=value`` and split them into task, body and contact-law overrides.
+
+    Raises
+    ------
+    ConfigError
+        ``field="overrides"``: not ``key=value``, a key :func:`all_keys` does not list (the
+        message lists those it does), or a key given twice.
+    """
+    keys = all_keys()
+    task, model, contact, seen = [], [], [], set()
+    for text in texts:
+        key, value = parse_override(text)
+        if key not in keys:
+            raise ConfigError(f"unknown key (accepted: {', '.join(keys)})", field="overrides",
+                              key=key)
+        if key in seen:
+            raise ConfigError("given twice", field="overrides", key=key)
+        seen.add(key)
+        if key.startswith(MODEL_PREFIX):
+            model.append((key.removeprefix(MODEL_PREFIX), value))
+        elif key.startswith(CONTACT_PREFIX):
+            contact.append((key.removeprefix(CONTACT_PREFIX), value))
+        else:
+            task.append(text)
+    return Overrides(tuple(task), tuple(model), tuple(contact))
+
+
+def _replaced(cls: type, record: Any, values: Sequence[tuple[str, Any]], prefix: str) -> Any:
+    """``record`` with ``values`` put in, validated like a file; errors said of the override."""
+    if not values:
+        return record
+    table = as_dict(record)
+    table.update(dict(values))
+    try:
+        return build(cls, table, prefix=prefix)
+    except ConfigError as exc:
+        text = str(exc)
+        field = text.split(":", 1)[0].split("[", 1)[0]
+        keys = tuple(prefix + name for name, _ in values)
+        if field in keys:
+            raise ConfigError(text, overrides=(field,), direct=True) from None
+        raise ConfigError(text, overrides=keys) from None
+
+
+def apply_model(model: ModelParams, values: Sequence[tuple[str, Any]]) -> ModelParams:
+    """``model`` with some fields replaced (``[("m", [...]), ("h0", 0.09)]``), validated.
+
+    Raises
+    ------
+    ConfigError
+        A value out of range or of the wrong length, said of its ``model.*`` override.
+    """
+    return _replaced(ModelParams, model, values, MODEL_PREFIX)
+
+
+def apply_contact(law: ContactParams, values: Sequence[tuple[str, Any]]) -> ContactParams:
+    """``law`` with some of kappa (N/m), f0 (N), xdot_hat (m/s), mu (-) replaced, validated.
+
+    Raises
+    ------
+    ConfigError
+        A value out of range, said of its ``contact.*`` override.
+    """
+    return _replaced(ContactParams, law, values, CONTACT_PREFIX)
+
+
+def stage_laws(plan: StagePlan, values: Sequence[tuple[str, Any]] = ()) -> list[ContactParams]:
+    """The contact law of each stage of ``plan`` with the ``contact.*`` overrides applied.
+
+    kappa, f0 and xdot_hat go to the stages whose contact set is the final stage's; mu
+    (:data:`PLAN_WIDE_CONTACT_FIELDS`) to every stage.
+
+    Returns
+    -------
+    list of ContactParams
+        One a stage, in the plan's order.
+    """
+    final = plan.stages[-1].contact
+    laws = []
+    for stage in plan.stages:
+        mine = [(k, v) for k, v in values
+                if stage.contact == final or k in PLAN_WIDE_CONTACT_FIELDS]
+        laws.append(apply_contact(load_contact(stage.contact), mine))
+    return laws
+
+
+def contact_record(values: Mapping[str, Any] | Sequence[tuple[str, Any]]) -> dict[str, Any]:
+    """The overrides as ``{"contact.kappa": ...}`` for a summary or a results row."""
+    items = values.items() if isinstance(values, Mapping) else values
+    return {CONTACT_PREFIX + k: v for k, v in items}

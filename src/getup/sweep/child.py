@@ -1,0 +1,117 @@
+"""What one item's child process does: recompute the poses if asked, ``getup solve``, check.
+
+:func:`run` is the body of the child (forked by :mod:`getup.sweep.forkserver`, or a fresh
+``python -m getup.sweep.child REQUEST.json``). Its output goes to the item's log; what it
+found goes to ``request["facts"]`` as one JSON object: exit_code, poses (recomputed q_start
+and q_goal, rad) or pose_error, check_passed, checks_failed, check_s, report_s.
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+
+def solve_args(item: dict[str, Any], folder: str | Path,
+               extra: list[str] | None = None) -> list[str]:
+    """The ``getup solve`` arguments of an item (after ``getup``), writing to ``folder``."""
+    forces, contacts, stages = item["strategy"].split(":", 2)
+    args = ["solve", item["task"], "--forces", forces, "--contacts", contacts, "--stages",
+            stages, "--out", str(folder), "--force", "--quiet"]
+    for text in [*item["set"], *(extra or [])]:
+        args += ["--set", text]
+    if item.get("model"):
+        args += ["--model", item["model"]]
+    return args
+
+
+def _poses(item: dict[str, Any]) -> list[str]:
+    """``q_start=[...]`` and ``q_goal=[...]`` overrides: the task's static equilibria for the
+    item's body and final-stage law (as ``getup poses`` computes them).
+
+    Raises
+    ------
+    RuntimeError
+        No equilibrium near a nominal pose.
+    """
+    from getup.solve.poses import task_poses
+    from getup.sweep.items import Item, check_item, toml_value
+
+    fields = {k: item[k] for k in ("task", "strategy", "model")}
+    task, model, laws = check_item(Item(**fields, set=tuple(item["set"])))
+    start, goal = task_poses(model, laws[-1], task)
+    return [f"q_start={toml_value([float(v) for v in start])}",
+            f"q_goal={toml_value([float(v) for v in goal])}"]
+
+
+def _check(folder: Path, report: bool) -> dict[str, Any]:
+    from getup.check import check_run
+    from getup.io.runs import RunFormatError, read_run
+
+    try:
+        run = read_run(folder)
+    except RunFormatError:
+        return {}
+    t0 = time.perf_counter()
+    results = check_run(run)
+    for r in results:
+        print("  " + r.line())
+    failed = [r.name for r in results if not r.ok]
+    facts: dict[str, Any] = {"check_passed": not failed, "checks_failed": failed,
+                             "check_s": time.perf_counter() - t0}
+    if report:
+        from getup.viz.report import write_report
+
+        t1 = time.perf_counter()
+        write_report([run], folder / "report.html")
+        facts["report_s"] = time.perf_counter() - t1
+    return facts
+
+
+def run(request: dict[str, Any]) -> int:
+    """Solve (and check) one item; returns the solve's exit code, or 3 without a pose.
+
+    Parameters
+    ----------
+    request : dict
+        item (an :meth:`Item.record`), folder (absolute run folder), check, report (bool),
+        facts (path of the JSON written at the end).
+    """
+    from getup import cli
+
+    item, folder = request["item"], Path(request["folder"])
+    facts: dict[str, Any] = {}
+    extra: list[str] = []
+    if item.get("poses"):
+        t0 = time.perf_counter()
+        try:
+            extra = _poses(item)
+            facts["poses"] = extra
+        except (RuntimeError, ValueError) as exc:
+            print(f"getup sweep: no equilibrium pose for this body and law: {exc}")
+            facts.update(exit_code=3, pose_error=str(exc))
+        facts["poses_s"] = time.perf_counter() - t0
+    code = 3
+    if "pose_error" not in facts:
+        args = solve_args(item, folder, extra)
+        print(f"$ {shlex.join([sys.executable, '-m', 'getup', *args])}", flush=True)
+        try:
+            code = int(cli.main(args))
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else 1
+        sys.stdout.flush()
+        facts["exit_code"] = code
+        if request.get("check") and code in (0, 1):
+            facts.update(_check(folder, bool(request.get("report"))))
+    Path(request["facts"]).write_text(json.dumps(facts))
+    sys.stdout.flush()
+    sys.stderr.flush()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(run(json.loads(Path(sys.argv[1]).read_text())))

@@ -1,0 +1,67 @@
+"""The journal: every finished row of a sweep folder, one JSON object a line, appended at once.
+
+``DIR/journal.jsonl`` is appended (and fsync'ed) as each item finishes, so a killed client
+loses no finished row. Reading takes the last row of each key; a line cut short by a crash
+is skipped. Rows of items no longer in the spec stay in the journal and out of the results.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+JOURNAL = "journal.jsonl"
+
+
+def ok(row: dict[str, Any]) -> bool:
+    """An item that solved and did not fail ``getup check`` ('none': not checked)."""
+    return bool(row.get("success")) and row.get("check") != "fail"
+
+
+class Journal:
+    """Append-only rows of one sweep folder.
+
+    Parameters
+    ----------
+    folder : Path
+        The sweep folder; the journal is ``folder / "journal.jsonl"``.
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.path = Path(folder) / JOURNAL
+
+    def read(self) -> dict[str, dict[str, Any]]:
+        """The last row of each key (a truncated or malformed line is skipped)."""
+        rows: dict[str, dict[str, Any]] = {}
+        try:
+            lines = self.path.read_text().splitlines()
+        except FileNotFoundError:
+            return rows
+        for line in lines:
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if isinstance(row, dict) and "key" in row:
+                rows[row["key"]] = row
+        return rows
+
+    def append(self, row: dict[str, Any]) -> None:
+        """Append one row, on disk before this returns."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        data = (json.dumps(row, default=str) + "\n").encode()
+        fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+        try:
+            if os.fstat(fd).st_size and not self._ends_with_newline():
+                data = b"\n" + data  # a line cut short by a crash stays a line of its own
+            os.write(fd, data)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+    def _ends_with_newline(self) -> bool:
+        with self.path.open("rb") as fh:
+            fh.seek(-1, os.SEEK_END)
+            return fh.read(1) == b"\n"

@@ -1,0 +1,291 @@
+"""Sweep specs: TOML in the format of SPEC (section Sweeps), read and checked whole.
+
+A spec has a ``name``, an optional ``description``, a ``[base]`` (task, strategy, ``set``
+overrides, optional ``model`` file), an optional ``[grid]`` (the cartesian product of its
+axes: override keys, ``task`` and ``strategy``; an axis is a list of values or
+``{ scale = [f, ...] }``), an optional ``[monte_carlo]`` (``samples``, ``seed`` and one
+distribution an override key, see :mod:`getup.sweep.sampling`) and an optional
+``[resources]`` (:class:`Resources`). Shipped specs live in ``getup/data/sweeps`` and are
+named like tasks. Every error is a :class:`ConfigError` whose ``field`` names the spec
+field (``robustness.toml: grid."contact.kappa"``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from getup.io.records import ConfigError, data_path, read_toml, shipped_or_path
+from getup.solve.overrides import all_keys
+from getup.solve.plan import load_strategy
+from getup.sweep.sampling import DISTRIBUTIONS, Distribution, parse_distribution
+
+TOP_KEYS = ("name", "description", "base", "grid", "monte_carlo", "resources")
+BASE_KEYS = ("task", "strategy", "set", "model")
+AXIS_KEYS = ("task", "strategy")
+"""Grid axes that are not overrides."""
+ISOLATIONS = ("fork", "spawn")
+
+
+@dataclass(frozen=True)
+class Resources:
+    """The ``[resources]`` table: how items run.
+
+    Attributes
+    ----------
+    timeout : float
+        Wall-time limit of one item (solve and check), s; ``--timeout`` overrides it.
+    isolation : {'fork', 'spawn'}
+        'fork': each item a child forked from a warm interpreter on its worker (getup and
+        CasADi imported once); 'spawn': a fresh ``python`` per item (about 1-2 s more).
+    check : bool
+        Re-check every solved item with ``getup check`` (the ``check`` column).
+    reports : int
+        The worst items that get a ``report.html`` linked from the sweep's report.
+    item_reports : bool
+        Every item writes its own ``report.html`` (the bench's cells).
+    """
+
+    timeout: float = 900.0
+    isolation: str = "fork"
+    check: bool = True
+    reports: int = 5
+    item_reports: bool = False
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One ``[grid]`` axis: ``values`` (absolute) or ``scales`` (factors of the item's own)."""
+
+    key: str
+    values: tuple[Any, ...]
+    scale: bool = False
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A parsed, checked sweep spec.
+
+    Attributes
+    ----------
+    name, description : str
+    path : Path or None
+        The spec file (relative task, plan and model paths start at its folder).
+    task, strategy : str
+        The base task (name or absolute path) and ``FORCES:CONTACTS:STAGES``.
+    set : tuple of (str, value)
+        The base overrides.
+    model : str or None
+        A body model file (absolute path) for every item, None: the shipped one.
+    grid : tuple of Axis
+    samples, seed : int
+        Monte-Carlo samples per grid point (0: the nominal point only) and the seed.
+    distributions : tuple of (str, Distribution)
+    resources : Resources
+    table : dict
+        The parsed TOML, for ``sweep.json``.
+    """
+
+    name: str
+    description: str
+    path: Path | None
+    task: str
+    strategy: str
+    set: tuple[tuple[str, Any], ...] = ()
+    model: str | None = None
+    grid: tuple[Axis, ...] = ()
+    samples: int = 0
+    seed: int = 0
+    distributions: tuple[tuple[str, Distribution], ...] = ()
+    resources: Resources = field(default_factory=Resources)
+    table: dict = field(default_factory=dict)
+
+    @property
+    def where(self) -> str:
+        """``name.toml: ``, the prefix of the spec's error fields ('' without a file)."""
+        return f"{self.path.name}: " if self.path is not None else ""
+
+    def origin(self, key: str) -> str:
+        """The spec field that gives ``key``: its grid axis, Monte-Carlo entry or base.set."""
+        if key in {a.key for a in self.grid}:
+            return f'grid."{key}"'
+        if key in dict(self.distributions):
+            return f'monte_carlo."{key}"'
+        return f'base.set."{key}"'
+
+
+def sweep_names() -> list[str]:
+    """Names of the shipped sweep specs."""
+    return sorted(p.stem for p in data_path("sweeps").glob("*.toml"))
+
+
+def _is_distribution(value: Any) -> bool:
+    return isinstance(value, dict) and len(value) == 1 and next(iter(value)) in (
+        *DISTRIBUTIONS, "scale")
+
+
+def flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Dotted keys of nested tables (``weights.qd = 1`` unquoted is ``{weights: {qd: 1}}``);
+    a distribution or scale table is a value, not a level."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        if isinstance(value, dict) and not _is_distribution(value):
+            out.update(flatten(value, f"{prefix}{key}."))
+        else:
+            out[prefix + key] = value
+    return out
+
+
+def _unknown(table: dict, known: tuple[str, ...], where: str, field: str) -> None:
+    for key in table:
+        if key not in known:
+            raise ConfigError(f"unknown key {key!r} in {where} (allowed: {', '.join(known)})",
+                              field=field)
+
+
+def _relative(path: str, folder: Path | None) -> str:
+    """A file path of the spec, relative to the spec's folder, made absolute."""
+    p = Path(path)
+    return str((folder / p).resolve() if folder is not None and not p.is_absolute() else p)
+
+
+def _strategy(text: Any, folder: Path | None, field: str) -> str:
+    """``FORCES:CONTACTS:STAGES`` checked (the plan is loaded); a plan path made absolute."""
+    parts = text.split(":", 2) if isinstance(text, str) else []
+    if len(parts) != 3 or not all(parts):
+        raise ConfigError(f"{text!r} is not FORCES:CONTACTS:STAGES (e.g. A:F+C:2S)",
+                          field=field)
+    forces, contacts, stages = parts
+    if stages.endswith(".toml"):
+        stages = _relative(stages, folder)
+    try:
+        load_strategy(forces, contacts, stages)
+    except ConfigError as exc:
+        raise ConfigError(f"{text!r}: {exc}", field=field) from None
+    return f"{forces}:{contacts}:{stages}"
+
+
+def _task(value: Any, folder: Path | None, field: str) -> str:
+    from getup.io.task import task_path
+
+    if not isinstance(value, str) or not value:
+        raise ConfigError(f"expected a task name or a .toml path, got {value!r}", field=field)
+    task = _relative(value, folder) if value.endswith(".toml") else value
+    try:
+        task_path(task)
+    except ConfigError as exc:
+        raise ConfigError(exc.message, field=field) from None
+    return task
+
+
+def _resources(table: Any, where: str) -> Resources:
+    if not isinstance(table, dict):
+        raise ConfigError("expected a table", field=f"{where}resources")
+    keys = tuple(Resources.__dataclass_fields__)
+    _unknown(table, keys, "[resources]", f"{where}resources")
+    res = Resources(**table)
+    kinds = {"timeout": (int, float), "isolation": str, "check": bool, "reports": int,
+             "item_reports": bool}
+    for key, kind in kinds.items():
+        value = getattr(res, key)
+        if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+            raise ConfigError(f"expected {kind}, got {value!r}", field=f"{where}resources.{key}")
+    if not res.timeout > 0:
+        raise ConfigError(f"must be positive, got {res.timeout}", field=f"{where}resources.timeout")
+    if res.isolation not in ISOLATIONS:
+        raise ConfigError(f"{res.isolation!r} is not one of {', '.join(ISOLATIONS)}",
+                          field=f"{where}resources.isolation")
+    return res
+
+
+def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
+    """Check a parsed spec table and build the :class:`SweepSpec`.
+
+    Raises
+    ------
+    ConfigError
+        Of the spec field at fault: an unknown key, a missing name or base, an empty axis,
+        a bad distribution, an unknown override key, a bad task or strategy.
+    """
+    where = f"{path.name}: " if path is not None else ""
+    folder = path.parent if path is not None else None
+    _unknown(table, TOP_KEYS, "the spec", f"{where}spec")
+    name = table.get("name")
+    if not isinstance(name, str) or not name:
+        raise ConfigError("a sweep needs a name (a string)", field=f"{where}name")
+    base = table.get("base")
+    if not isinstance(base, dict):
+        raise ConfigError("missing [base] table (task, strategy, set)", field=f"{where}base")
+    _unknown(base, BASE_KEYS, "[base]", f"{where}base")
+    task = _task(base.get("task"), folder, f"{where}base.task")
+    strategy = _strategy(base.get("strategy", "A:F+C:2S"), folder, f"{where}base.strategy")
+    keys = all_keys()
+    base_set = flatten(base.get("set", {}) or {})
+    for key in base_set:
+        if key not in keys:
+            raise ConfigError(f"unknown override key (accepted: {', '.join(keys)})",
+                              field=f'{where}base.set."{key}"')
+    model = base.get("model")
+    if model is not None:
+        if not isinstance(model, str):
+            raise ConfigError(f"expected a .toml path, got {model!r}", field=f"{where}base.model")
+        model = _relative(model, folder)
+    grid = []
+    for key, values in flatten(table.get("grid", {}) or {}).items():
+        field_ = f'{where}grid."{key}"'
+        if key not in keys and key not in AXIS_KEYS:
+            raise ConfigError(f"unknown axis (accepted: task, strategy, {', '.join(keys)})",
+                              field=field_)
+        scale = isinstance(values, dict)
+        if scale:
+            if set(values) != {"scale"} or not isinstance(values["scale"], list):
+                raise ConfigError(f"an axis is a list of values or {{ scale = [f, ...] }}, "
+                                  f"got {values!r}", field=field_)
+            values = values["scale"]
+            parse_distribution(field_, {"scale": values})
+        if not isinstance(values, list):
+            raise ConfigError(f"an axis is a list of values, got {values!r}", field=field_)
+        if not values:
+            raise ConfigError("empty axis (give at least one value)", field=field_)
+        if key == "task":
+            values = [_task(v, folder, field_) for v in values]
+        elif key == "strategy":
+            values = [_strategy(v, folder, field_) for v in values]
+        grid.append(Axis(key, tuple(values), scale))
+    mc = dict(table.get("monte_carlo", {}) or {})
+    samples, seed = mc.pop("samples", 0), mc.pop("seed", 0)
+    for key, value in (("samples", samples), ("seed", seed)):
+        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+            raise ConfigError(f"expected an integer >= 0, got {value!r}",
+                              field=f"{where}monte_carlo.{key}")
+    dists = []
+    for key, value in flatten(mc).items():
+        field_ = f'{where}monte_carlo."{key}"'
+        if key not in keys:
+            raise ConfigError(f"unknown override key (accepted: {', '.join(keys)})",
+                              field=field_)
+        if key in {a.key for a in grid}:
+            raise ConfigError("is also a grid axis (give it in one place)", field=field_)
+        dists.append((key, parse_distribution(field_, value)))
+    resources = _resources(table.get("resources", {}), where)
+    return SweepSpec(name, str(table.get("description", "")), path, task, strategy,
+                     tuple(base_set.items()), model, tuple(grid), samples, seed, tuple(dists),
+                     resources, table)
+
+
+def load_spec(name_or_path: str | Path) -> SweepSpec:
+    """A shipped sweep spec by name (``robustness``) or a spec file by path.
+
+    Raises
+    ------
+    ConfigError
+        ``field="spec"`` for an unknown name or an unreadable file; else see
+        :func:`parse_spec`.
+    """
+    path = shipped_or_path(name_or_path, "sweeps", "unknown sweep spec", "spec")
+    try:
+        table = read_toml(path)
+    except ConfigError as exc:
+        raise ConfigError(exc.message, field="spec") from None
+    return parse_spec(table, path.resolve())

@@ -85,9 +85,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     from rich.console import Console
 
     from getup.model.params import load_model
-    from getup.solve.runner import solve_task
-
     from getup.solve.overrides import apply_model, split_overrides, stage_laws
+    from getup.solve.runner import solve_task
 
     split = split_overrides(overrides or [])
     model = apply_model(load_model(model_path), split.model)

@@ -72,6 +72,24 @@ def _check(folder: Path, report: bool) -> dict[str, Any]:
     return facts
 
 
+def _getup(args: list[str]) -> int:
+    """Run the ``getup`` program with ``args`` in this process, as ``python -m getup`` does
+    (its ``__main__`` module, by name: the sweep runs the command line, it does not import
+    it); returns the exit code."""
+    import runpy
+
+    argv = sys.argv
+    sys.argv = ["getup", *args]
+    try:
+        runpy.run_module("getup", run_name="__main__", alter_sys=False)
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        sys.argv = argv
+    return code
+
+
 def run(request: dict[str, Any]) -> int:
     """Solve (and check) one item; returns the solve's exit code, or 3 without a pose.
 
@@ -81,8 +99,6 @@ def run(request: dict[str, Any]) -> int:
         item (an :meth:`Item.record`), folder (absolute run folder), check, report (bool),
         facts (path of the JSON written at the end).
     """
-    from getup import cli
-
     item, folder = request["item"], Path(request["folder"])
     facts: dict[str, Any] = {}
     extra: list[str] = []
@@ -99,10 +115,7 @@ def run(request: dict[str, Any]) -> int:
     if "pose_error" not in facts:
         args = solve_args(item, folder, extra)
         print(f"$ {shlex.join([sys.executable, '-m', 'getup', *args])}", flush=True)
-        try:
-            code = int(cli.main(args))
-        except SystemExit as exc:
-            code = exc.code if isinstance(exc.code, int) else 1
+        code = _getup(args)
         sys.stdout.flush()
         facts["exit_code"] = code
         if request.get("check") and code in (0, 1):

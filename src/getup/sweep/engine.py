@@ -208,7 +208,7 @@ class Engine:
             status, detail = "killed worker", str(exc)
         except cancelled:
             status, detail = "cancelled", ""
-        except Exception as exc:  # noqa: BLE001 - a bug in the task is a row, not a lost sweep
+        except Exception as exc:
             status, detail = f"error ({type(exc).__name__})", str(exc)
         return {"key": item["key"], "status": status, "success": False, "check": "none",
                 "iterations": None, "wall_s": None, "objective": None, "run": item["run"],

@@ -30,9 +30,14 @@ import sys
 import time
 from typing import Any
 
-PRELOAD = ("numpy", "casadi", "getup.cli", "getup.solve.runner", "getup.solve.poses",
-           "getup.check", "getup.sweep.child")
+PRELOAD = ("numpy", "casadi", "getup.solve.runner", "getup.solve.poses", "getup.check",
+           "getup.sweep.child", "getup.sweep.items")
 """Modules the server imports once; every child starts with them loaded."""
+
+PROGRAM_PRELOAD = "getup.cli"
+"""The command line the children run (as ``python -m getup``): loaded by name, with every
+command module, so that a child starts with the program loaded. The sweep runs the
+program; it does not call into it (:func:`getup.sweep.child._getup`)."""
 
 THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
               "MPLBACKEND": "Agg"}
@@ -69,11 +74,11 @@ def serve() -> None:
     _die_with_parent()
     reply = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)  # nothing but replies on the reply pipe
-    for name in PRELOAD:
-        __import__(name)
-    from getup.cli import build_parser
+    import importlib
 
-    build_parser()  # imports every command module
+    for name in PRELOAD:
+        importlib.import_module(name)
+    importlib.import_module(PROGRAM_PRELOAD).build_parser()  # and every command module
     reply.write(json.dumps({"ready": os.getpid()}) + "\n")
     for line in sys.stdin:
         request = json.loads(line)
@@ -85,7 +90,7 @@ def serve() -> None:
             try:
                 reply.close()
                 code = _child(request)
-            except BaseException:  # noqa: BLE001 - everything ends up in the log
+            except BaseException:
                 import traceback
 
                 traceback.print_exc()

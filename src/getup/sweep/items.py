@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from getup import __version__
+from getup._version import __version__
 from getup.io.records import ConfigError, data_path, shipped_or_path
 from getup.io.task import load_task, task_path
 from getup.model.params import ContactParams, ModelParams, load_model
@@ -28,7 +28,7 @@ from getup.solve.overrides import (
     stage_laws,
 )
 from getup.solve.plan import load_strategy
-from getup.sweep.sampling import Distribution, check_list_key, relative, sample_rng
+from getup.sweep.sampling import Distribution, check_list_key, sample_rng
 from getup.sweep.spec import SweepSpec
 
 
@@ -115,7 +115,7 @@ class Item:
 def make_item(task: str, strategy: str, overrides: list[str], model: str | None = None, *,
               params: tuple = (), repeat: int = 1, folder: str = "") -> Item:
     """An item with the digests of its files; poses recomputed when the physics changes."""
-    forces, contacts, stages = strategy.split(":", 2)
+    stages = strategy.split(":", 2)[2]
     files = (task_path(task), shipped_or_path(stages, "strategies", "unknown stage plan",
                                               "stages"),
              Path(model) if model else data_path("model.toml"))

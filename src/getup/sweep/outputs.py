@@ -20,7 +20,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from getup import __version__
+from getup._version import __version__
 from getup.sweep.items import Item
 from getup.sweep.journal import ok
 

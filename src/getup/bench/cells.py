@@ -1,28 +1,21 @@
-"""``getup bench``: the paper's Table II, every cell (task x strategy x repeat) its own process.
+"""``getup bench``: the paper's Table II, every cell (task x strategy x repeat) a sweep item.
 
-A cell runs ``python -m getup solve TASK ... --out DIR/cells/<name> --force --quiet``
-with ``OMP_NUM_THREADS=1``, then a post-processing process (``python -m getup.bench.post
-CELL [--report]``, see :func:`getup.bench.post.main`) that re-checks the run folder with
-:func:`getup.check.check_run` and writes its ``report.html``; the output of both goes to
-``DIR/cells/<name>.log``. :func:`run_cells` keeps ``jobs`` cells running at a time (a thread
-pool driving the subprocesses); :func:`getup.bench.results.bench_results` folds them into
-the ``getup.bench/1`` results (docs/conventions.md) and :mod:`getup.bench.tables` writes
-them out. A failed cell
-(solver failure, crash, missing run folder, timeout) is a row with its status, never an
-exception.
+A cell is an item of the sweep engine (:mod:`getup.sweep`): on a Dask worker, a child
+process runs ``getup solve TASK ... --out DIR/cells/<name> --force --quiet`` with one
+OpenMP thread, re-checks the run folder with :func:`getup.check.check_run` and writes its
+``report.html``; its output goes to ``DIR/cells/<name>.log``. :func:`run_cells` runs the
+cells ``jobs`` at a time (an embedded LocalCluster of that many workers, or the cluster of
+``scheduler``); :func:`getup.bench.results.bench_results` folds them into the
+``getup.bench/1`` results of docs/conventions.md and :mod:`getup.bench.tables` writes them
+out. A failed cell (solver failure, crash, missing run folder, timeout, killed worker) is a
+row with its status, never an exception.
 """
 
 from __future__ import annotations
 
-import json
 import os
-import shlex
-import shutil
-import subprocess
 import sys
-import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -32,7 +25,12 @@ from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.task import load_task, task_names
 from getup.model.params import load_model
+from getup.solve.overrides import apply_model, split_overrides, stage_laws
 from getup.solve.plan import CONTACTS, FORCES, load_plan, plan_names
+from getup.sweep.child import solve_args
+from getup.sweep.engine import EngineOptions
+from getup.sweep.items import Item, make_item
+from getup.sweep.run import run_items
 
 
 @dataclass(frozen=True)
@@ -130,9 +128,12 @@ class BenchConfig:
     model : str or None
         ``--model`` TOML for every solve (None: the shipped model).
     timeout : float
-        Wall-time limit of one cell's solve process, s.
+        Wall-time limit of one cell (its solve, check and report), s.
     reports : bool
         Write each cell's report.html.
+    scheduler : str or None
+        ``tcp://HOST:PORT`` of a Dask scheduler to run the cells on; None: a LocalCluster
+        of ``jobs`` workers.
     """
 
     tasks: tuple[TaskRef, ...]
@@ -144,6 +145,7 @@ class BenchConfig:
     timeout: float = 900.0
     reports: bool = True
     model: str | None = None
+    scheduler: str | None = None
 
 
 def _split(text: str | None) -> list[str]:
@@ -161,7 +163,7 @@ def _unique(items: Sequence[Any], field: str) -> None:
 def make_config(tasks: str | None = None, strategies: str | None = None, *, out: str | Path,
                 jobs: int | None = None, repeat: int = 1, overrides: Sequence[str] = (),
                 timeout: float = 900.0, reports: bool = True,
-                model: str | None = None) -> BenchConfig:
+                model: str | None = None, scheduler: str | None = None) -> BenchConfig:
     """Validate the whole bench before anything runs.
 
     Parameters
@@ -190,11 +192,15 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     if not task_args or not columns:
         raise ConfigError("nothing to run (no task or no strategy)",
                           field="tasks" if not task_args else "strategies")
-    refs = [TaskRef(arg, load_task(arg, list(overrides)).name) for arg in task_args]
+    split = split_overrides(overrides)  # task, model.* and contact.* keys, as getup solve
+    apply_model(load_model(model), split.model)
+    for column in columns:
+        stage_laws(load_plan(column.stages), split.contact)
+    refs = [TaskRef(arg, load_task(arg, list(split.task)).name) for arg in task_args]
     _unique([r.name for r in refs], "tasks")
     _unique([c.slug for c in columns], "strategies")
     return BenchConfig(tuple(refs), tuple(columns), Path(out), jobs or os.cpu_count() or 1,
-                       repeat, tuple(overrides), float(timeout), reports, model)
+                       repeat, tuple(overrides), float(timeout), reports, model, scheduler)
 
 
 @dataclass(frozen=True)
@@ -259,95 +265,44 @@ class Execution:
     post_s: float = 0.0
 
 
-def cell_env() -> dict[str, str]:
-    """The environment of a cell's processes: one OpenMP thread, headless matplotlib."""
-    return {**os.environ, "OMP_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
+def _absolute(arg: str) -> str:
+    """A .toml path made absolute (workers may run elsewhere); a shipped name as it is."""
+    return str(Path(arg).resolve()) if arg.endswith(".toml") else arg
+
+
+def cell_item(cell: Cell, config: BenchConfig) -> Item:
+    """The sweep item of a cell: its solve, its folder under DIR, its repeat index."""
+    c = cell.column
+    return make_item(_absolute(cell.task.arg), f"{c.forces}:{c.contacts}:{_absolute(c.stages)}",
+                     list(config.overrides), config.model, repeat=cell.repeat,
+                     folder=Path(os.path.relpath(cell.folder, config.out)).as_posix())
 
 
 def solve_command(cell: Cell, overrides: Sequence[str], model: str | None = None) -> list[str]:
-    """The ``getup solve`` command line of a cell."""
+    """The ``getup solve`` command line of a cell (as its log shows it)."""
     c = cell.column
-    cmd = [sys.executable, "-m", "getup", "solve", cell.task.arg, "--forces", c.forces,
-           "--contacts", c.contacts, "--stages", c.stages, "--out", str(cell.folder),
-           "--force", "--quiet"]
-    for kv in overrides:
-        cmd += ["--set", kv]
-    if model is not None:
-        cmd += ["--model", model]
-    return cmd
+    item = {"task": cell.task.arg, "strategy": f"{c.forces}:{c.contacts}:{c.stages}",
+            "set": list(overrides), "model": model}
+    return [sys.executable, "-m", "getup", *solve_args(item, cell.folder)]
 
 
-def _solve_status(code: int | None, summary: dict | None, problem: str) -> str:
-    if code is None:
-        return "timeout"
-    if code == 130:
-        return "interrupted"
-    if summary is None:
-        return f"crashed (exit {code})" if code not in (0, 1) else f"no run folder ({problem})"
-    stages = summary.get("stages") or [{}]
-    return str(stages[-1].get("status", "unknown"))
-
-
-def _run_logged(cmd: list[str], log: Path, timeout: float) -> tuple[int | None, str]:
-    """Run ``cmd`` appending stderr (and stdout) to ``log``; returns (exit code, stdout)."""
-    with log.open("a") as fh:
-        fh.write(f"$ {shlex.join(cmd)}\n")
-        fh.flush()
+def execution_of(cell: Cell, row: dict[str, Any]) -> Execution:
+    """The :class:`Execution` of a cell from its sweep row (the summary read from its folder)."""
+    code = row.get("exit_code")
+    status = row["status"]
+    summary = None
+    if code is not None and status not in ("timeout", "interrupted"):
         try:
-            proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=fh, text=True,
-                                  env=cell_env(), timeout=timeout, check=False)
-        except subprocess.TimeoutExpired as exc:
-            out = exc.stdout or ""
-            out = out.decode(errors="replace") if isinstance(out, bytes) else out
-            fh.write(f"{out}\n[getup bench] killed after the {timeout:g} s timeout\n")
-            return None, out
-        fh.write(proc.stdout if proc.stdout.endswith("\n") or not proc.stdout
-                 else proc.stdout + "\n")
-        fh.write(f"[getup bench] exit code {proc.returncode}\n")
-    return proc.returncode, proc.stdout
-
-
-def _post_process(cell: Cell, reports: bool, timeout: float) -> dict[str, Any]:
-    """Check the cell's run folder (and write its report) in a separate process."""
-    cmd = [sys.executable, "-m", "getup.bench.post", str(cell.folder)] + (["--report"] * reports)
-    _, out = _run_logged(cmd, cell.log, timeout)
-    facts: dict[str, Any] = {}
-    for line in out.splitlines():
-        try:
-            facts.update(json.loads(line) if line.startswith("{") else {})
-        except json.JSONDecodeError:
-            continue
-    return facts
-
-
-def run_cell(cell: Cell, config: BenchConfig) -> Execution:
-    """Solve one cell in a subprocess, then check it (and write its report) in another.
-
-    Never raises for a failing solve: the outcome is in the returned :class:`Execution`.
-    """
-    if (cell.folder / "summary.json").is_file():  # an earlier bench's run: never read it again
-        shutil.rmtree(cell.folder, ignore_errors=True)  # (anything else: the solve refuses it)
-    cell.folder.parent.mkdir(parents=True, exist_ok=True)
-    cell.log.write_text("")
-    t0 = time.perf_counter()
-    command = solve_command(cell, config.overrides, config.model)
-    code, _ = _run_logged(command, cell.log, config.timeout)
-    process_s = time.perf_counter() - t0
-    try:
-        summary, problem = read_run(cell.folder).summary, ""
-    except RunFormatError as exc:
-        summary, problem = None, str(exc)
-    status = _solve_status(code, summary, problem)
-    if summary is None or code == 130:
-        return Execution(cell, code, status, summary, process_s)
-    t1 = time.perf_counter()
-    facts = _post_process(cell, config.reports, config.timeout)
+            summary = read_run(cell.folder).summary
+        except RunFormatError as exc:
+            if status == "no run folder":
+                status = f"no run folder ({exc})"
     report = cell.folder / "report.html"
-    return Execution(cell, code, status, summary, process_s,
-                     check_passed=facts.get("check_passed"),
-                     checks_failed=tuple(facts.get("checks_failed", ())),
-                     report=report if report.exists() else None,
-                     post_s=time.perf_counter() - t1)
+    return Execution(cell, code, status, summary, float(row.get("process_s") or 0.0),
+                     check_passed={"pass": True, "fail": False}.get(row.get("check")),
+                     checks_failed=tuple(row.get("checks_failed") or ()),
+                     report=report if summary is not None and report.exists() else None,
+                     post_s=float(row.get("check_s") or 0.0) + float(row.get("report_s") or 0.0))
 
 
 CellDone = Callable[[Execution, int, int], None]
@@ -356,29 +311,31 @@ CellDone = Callable[[Execution, int, int], None]
 
 def run_cells(config: BenchConfig, on_done: CellDone | None = None
               ) -> tuple[list[Execution], bool]:
-    """Run every cell, ``config.jobs`` at a time.
+    """Run every cell on the sweep engine, ``config.jobs`` at a time.
+
+    Each cell is a sweep item (:func:`cell_item`) run by :func:`getup.sweep.run.run_items`
+    without resuming: solved, checked and (with ``config.reports``) reported in its own
+    child process; every row is also appended to ``DIR/journal.jsonl``.
 
     Returns
     -------
     executions : list of Execution
         In the order of :func:`cells_of`; cells that never ran are left out.
     interrupted : bool
-        Ctrl-C stopped the bench (running cells stop at their next IPOPT iteration).
+        Ctrl-C stopped the bench (finished cells are kept, the others cancelled).
     """
     cells = cells_of(config)
+    by_key = {cell_item(c, config).key: c for c in cells}
+    items = [cell_item(c, config) for c in cells]
     done: dict[Cell, Execution] = {}
-    pool = ThreadPoolExecutor(max_workers=config.jobs)
-    futures = {pool.submit(run_cell, cell, config): cell for cell in cells}
-    try:
-        for future in as_completed(futures):
-            done[futures[future]] = future.result()
-            if on_done is not None:
-                on_done(done[futures[future]], len(done), len(cells))
-    except KeyboardInterrupt:
-        pool.shutdown(wait=True, cancel_futures=True)
-        for future, cell in futures.items():
-            if future.done() and not future.cancelled() and cell not in done:
-                done[cell] = future.result()
-        return [done[c] for c in cells if c in done], True
-    pool.shutdown(wait=True)
-    return [done[c] for c in cells], False
+
+    def on_row(row: dict[str, Any]) -> None:
+        cell = by_key[row["key"]]
+        done[cell] = execution_of(cell, row)
+        if on_done is not None:
+            on_done(done[cell], len(done), len(cells))
+
+    options = EngineOptions(scheduler=config.scheduler, workers=config.jobs,
+                            timeout=config.timeout, check=True, item_reports=config.reports)
+    result = run_items(items, config.out, options, resume=False, on_row=on_row)
+    return [done[c] for c in cells if c in done], result.interrupted

@@ -6,7 +6,8 @@ import argparse
 import time
 
 from getup.bench.cells import Execution, make_config, run_cells
-from getup.io.task import override_keys, task_names
+from getup.io.task import task_names
+from getup.solve.overrides import all_keys
 from getup.solve.plan import plan_names
 
 DEFAULT_OUT = "bench"
@@ -44,7 +45,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     config = make_config(args.tasks, args.strategies, out=args.out, jobs=args.jobs,
                          repeat=args.repeat, overrides=args.set or [], timeout=args.timeout,
-                         reports=not args.no_reports, model=args.model)
+                         reports=not args.no_reports, model=args.model,
+                         scheduler=args.scheduler)
     n = len(config.tasks) * len(config.columns) * config.repeat
     console = Console(stderr=True)
     console.print(f"getup bench: {n} cells ({', '.join(t.name for t in config.tasks)} x "
@@ -82,7 +84,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "before any solve), 130 interrupted.",
         epilog=f"A strategy is FORCES:CONTACTS:STAGES with forces E|A, contacts F|F+C and "
                f"stages a plan ({', '.join(plan_names())}) or a stage-plan .toml path. "
-               f"--set keys: {', '.join(override_keys())}.")
+               f"--set keys: {', '.join(all_keys())}.")
     p.add_argument("--tasks", metavar="T1,T2,...",
                    help=f"tasks (names or .toml paths; default all: {','.join(task_names())})")
     p.add_argument("--strategies", metavar="A:F+C:2S,...",
@@ -101,4 +103,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--model", metavar="TOML",
                    help="body model of every cell (as getup solve --model; default the shipped "
                         "Table I model); the paper's columns then stay empty")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the cells on a running Dask scheduler, tcp://HOST:PORT (default: "
+                        "a LocalCluster of --jobs workers here)")
     p.set_defaults(handler=cmd_bench)

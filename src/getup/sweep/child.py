@@ -52,12 +52,13 @@ def _check(folder: Path, report: bool) -> dict[str, Any]:
     from getup.check import check_run
     from getup.io.runs import RunFormatError, read_run
 
+    t0 = time.perf_counter()
     try:
         run = read_run(folder)
-    except RunFormatError:
+        results = check_run(run)
+    except RunFormatError as exc:  # includes a summary the checker cannot judge
+        print(f"getup sweep: not checked: {exc}")
         return {}
-    t0 = time.perf_counter()
-    results = check_run(run)
     for r in results:
         print("  " + r.line())
     failed = [r.name for r in results if not r.ok]

@@ -97,7 +97,7 @@ class Engine:
             if n < 1:
                 raise ConfigError(f"must be at least 1, got {n}", field="workers")
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=":0" if _has_bokeh() else None)
+                                        dashboard_address=":0")  # a free port: no clash
             self.client = Client(self.cluster)
         else:
             try:

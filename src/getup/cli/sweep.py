@@ -104,7 +104,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         print(path)
     console.print(f"{record['ok']} of {record['done']} finished items solved and passed the "
                   f"check ({record['n']} in the sweep; {result.ran} run now, {result.resumed} "
-                  f"from the journal) in {record['wall_s']:.1f} s", highlight=False)
+                  f"from the journal) in {record['wall_s']:.1f} s", highlight=False,
+                  soft_wrap=True)
     return 130 if result.interrupted else 0
 
 

@@ -23,7 +23,7 @@ from typing import Any
 from getup.io.records import ConfigError
 from getup.sweep.worker import run_item
 
-CONNECT_TIMEOUT_S = 10.0
+CONNECT_TIMEOUT_S = 5.0
 """How long to wait for a scheduler given by address, s."""
 
 

@@ -9,6 +9,7 @@ the SHA-256 of its spec, the digests of the files it reads and the getup version
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -46,7 +47,14 @@ def toml_value(value: Any) -> str:
 
 
 def _digest(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    """SHA-256 prefix of a file's bytes (cached while its size and mtime stay)."""
+    st = path.stat()
+    return _digest_of(str(path.resolve()), st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=256)
+def _digest_of(path: str, size: int, mtime_ns: int) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
 
 @dataclass(frozen=True)
@@ -132,12 +140,24 @@ def check_item(item: Item) -> tuple[Any, ModelParams, list[ContactParams]]:
     ConfigError
         As ``getup solve`` raises it for the same task, strategy and ``--set``.
     """
-    forces, contacts, stages = item.strategy.split(":", 2)
     split = split_overrides(list(item.set))
-    model = apply_model(load_model(item.model), split.model)
+    model = apply_model(_model(item.model, item.digests), split.model)
     task = load_task(item.task, list(split.task))
-    laws = stage_laws(load_strategy(forces, contacts, stages).plan, split.contact)
+    laws = stage_laws(_plan(item.strategy, item.digests), split.contact)
     return task, model, laws
+
+
+@functools.lru_cache(maxsize=64)
+def _model(path: str | None, digests: tuple[str, ...]) -> ModelParams:
+    """The body file, loaded once for these file digests."""
+    return load_model(path)
+
+
+@functools.lru_cache(maxsize=64)
+def _plan(strategy: str, digests: tuple[str, ...]):
+    """The strategy's stage plan, loaded (and its IPOPT options checked) once."""
+    forces, contacts, stages = strategy.split(":", 2)
+    return load_strategy(forces, contacts, stages).plan
 
 
 def own_value(key: str, task: Any, model: ModelParams, law: ContactParams) -> Any:

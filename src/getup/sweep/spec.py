@@ -19,7 +19,7 @@ from typing import Any
 from getup.io.records import ConfigError, data_path, read_toml, shipped_or_path
 from getup.solve.overrides import all_keys
 from getup.solve.plan import load_strategy
-from getup.sweep.sampling import DISTRIBUTIONS, Distribution, parse_distribution
+from getup.sweep.sampling import Distribution, parse_distribution
 
 TOP_KEYS = ("name", "description", "base", "grid", "monte_carlo", "resources")
 BASE_KEYS = ("task", "strategy", "set", "model")
@@ -120,18 +120,15 @@ def sweep_names() -> list[str]:
     return sorted(p.stem for p in data_path("sweeps").glob("*.toml"))
 
 
-def _is_distribution(value: Any) -> bool:
-    return isinstance(value, dict) and len(value) == 1 and next(iter(value)) in (
-        *DISTRIBUTIONS, "scale")
-
-
-def flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Dotted keys of nested tables (``weights.qd = 1`` unquoted is ``{weights: {qd: 1}}``);
-    a distribution or scale table is a value, not a level."""
+def flatten(table: dict[str, Any], keys: list[str], prefix: str = "") -> dict[str, Any]:
+    """Dotted keys of nested tables (``weights.qd = 1`` unquoted is ``{weights: {qd: 1}}``):
+    a table is a level only where a known key (of ``keys``) goes on below it, else a value
+    (a distribution, a scale)."""
     out: dict[str, Any] = {}
     for key, value in table.items():
-        if isinstance(value, dict) and not _is_distribution(value):
-            out.update(flatten(value, f"{prefix}{key}."))
+        level = f"{prefix}{key}."
+        if isinstance(value, dict) and any(k.startswith(level) for k in keys):
+            out.update(flatten(value, keys, level))
         else:
             out[prefix + key] = value
     return out
@@ -221,7 +218,7 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     task = _task(base.get("task"), folder, f"{where}base.task")
     strategy = _strategy(base.get("strategy", "A:F+C:2S"), folder, f"{where}base.strategy")
     keys = all_keys()
-    base_set = flatten(base.get("set", {}) or {})
+    base_set = flatten(base.get("set", {}) or {}, keys)
     for key in base_set:
         if key not in keys:
             raise ConfigError(f"unknown override key (accepted: {', '.join(keys)})",
@@ -232,7 +229,7 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
             raise ConfigError(f"expected a .toml path, got {model!r}", field=f"{where}base.model")
         model = _relative(model, folder)
     grid = []
-    for key, values in flatten(table.get("grid", {}) or {}).items():
+    for key, values in flatten(table.get("grid", {}) or {}, keys).items():
         field_ = f'{where}grid."{key}"'
         if key not in keys and key not in AXIS_KEYS:
             raise ConfigError(f"unknown axis (accepted: task, strategy, {', '.join(keys)})",
@@ -260,7 +257,7 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
             raise ConfigError(f"expected an integer >= 0, got {value!r}",
                               field=f"{where}monte_carlo.{key}")
     dists = []
-    for key, value in flatten(mc).items():
+    for key, value in flatten(mc, keys).items():
         field_ = f'{where}monte_carlo."{key}"'
         if key not in keys:
             raise ConfigError(f"unknown override key (accepted: {', '.join(keys)})",

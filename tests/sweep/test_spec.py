@@ -1,0 +1,132 @@
+"""Sweep specs and their items: parsing, errors naming the spec field, expansion, keys."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from cli_helpers import run_cli
+from getup.io.records import ConfigError
+from getup.sweep.items import expand, make_item
+from getup.sweep.spec import load_spec, sweep_names
+
+SMALL = """name = "small"
+[base]
+task = "T4"
+strategy = "A:F+C:2S"
+set = { N = 40 }
+[grid]
+"weights.qd" = [0.05, 0.1]
+"contact.mu" = [0.8, 1.0]
+[monte_carlo]
+samples = 2
+seed = 0
+"model.m" = { rel = 0.10 }
+"""
+
+
+def _spec(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "spec.toml"
+    path.write_text(text)
+    return path
+
+
+def test_the_spec_format_example_expands_to_grid_times_samples(tmp_path):
+    spec = load_spec(_spec(tmp_path, SMALL))
+    items = expand(spec)
+    assert len(items) == 2 * 2 * 2
+    assert len({i.key for i in items}) == 8
+    first = items[0]
+    assert first.task == "T4" and first.strategy == "A:F+C:2S" and first.poses
+    assert dict(first.params)["weights.qd"] == 0.05 and dict(first.params)["contact.mu"] == 0.8
+    masses = dict(first.params)["model.m"]
+    assert len(masses) == 5
+    base = [6.32, 20.7, 36.8, 3.96, 3.26]
+    assert all(0.9 * b <= m <= 1.1 * b for m, b in zip(masses, base))
+    assert len(set(round(m / b, 6) for m, b in zip(masses, base))) == 5  # one factor an entry
+    # the same draws at every grid point, different ones for the other sample
+    same = [dict(i.params)["model.m"] for i in items if dict(i.params)["sample"] == 0]
+    assert all(m == masses for m in same)
+    assert dict(items[1].params)["model.m"] != masses
+
+
+def test_keys_are_stable_and_follow_the_spec(tmp_path):
+    a = [i.key for i in expand(load_spec(_spec(tmp_path, SMALL)))]
+    assert a == [i.key for i in expand(load_spec(_spec(tmp_path, SMALL)))]
+    b = [i.key for i in expand(load_spec(_spec(tmp_path, SMALL.replace("seed = 0",
+                                                                        "seed = 1"))))]
+    assert not set(a) & set(b)
+    assert make_item("T4", "A:F+C:2S", ["N=40"]).key != make_item("T4", "A:F+C:2S",
+                                                                   ["N=41"]).key
+
+
+def test_scales_and_absolute_distributions(tmp_path):
+    text = """name = "s"
+[base]
+task = "T2"
+[grid]
+"weights.u" = { scale = [0.3, 3] }
+[monte_carlo]
+samples = 3
+N = { choice = [30, 50] }
+T = { uniform = [3.0, 8.0] }
+"contact.kappa" = { loguniform = [5e4, 2e5] }
+"""
+    items = expand(load_spec(_spec(tmp_path, text)))
+    assert len(items) == 6
+    for item in items:
+        p = dict(item.params)
+        assert p["weights.u"] in ("x0.3", "x3") and p["N"] in (30, 50)
+        assert 3.0 <= p["T"] <= 8.0 and 5e4 <= p["contact.kappa"] <= 2e5
+        u = next(s for s in item.set if s.startswith("weights.u="))
+        assert ("3e-05" in u) == (p["weights.u"] == "x0.3")
+
+
+def test_shipped_specs_are_named_like_tasks():
+    assert {"robustness", "robustness-full", "grid"} <= set(sweep_names())
+    grid = expand(load_spec("grid"), check=False)
+    assert len(grid) == 4 * 3 * 9
+    rob = load_spec("robustness")
+    assert len(expand(rob, check=False)) == 100 and rob.strategy == "A:F+C:2S"
+    assert load_spec("robustness-full").samples == 1000
+
+
+def test_unquoted_dotted_keys_are_the_same_keys(tmp_path):
+    quoted = expand(load_spec(_spec(tmp_path, SMALL)))
+    bare = SMALL.replace('"weights.qd"', "weights.qd").replace('"model.m"', "model.m")
+    assert [i.key for i in expand(load_spec(_spec(tmp_path, bare)))] == [i.key for i in quoted]
+
+
+@pytest.mark.parametrize(("text", "field", "what"), [
+    ("colour = 1\n" + SMALL, "spec.toml: spec", "unknown key 'colour'"),
+    (SMALL + "colour = 1\n", 'monte_carlo."colour"', "unknown override key"),
+    (SMALL.replace('"contact.mu" = [0.8, 1.0]', '"contact.mu" = []'),
+     'grid."contact.mu"', "empty axis"),
+    (SMALL.replace("{ rel = 0.10 }", "{ gauss = 0.1 }"), 'monte_carlo."model.m"',
+     "unknown distribution 'gauss'"),
+    (SMALL.replace("{ rel = 0.10 }", "{ rel = 2 }"), 'monte_carlo."model.m"', "rel must be"),
+    (SMALL.replace('"weights.qd"', '"weights.nope"'), 'grid."weights.nope"', "unknown axis"),
+    (SMALL.replace("N = 40", "nope = 40"), 'base.set."nope"', "unknown override key"),
+    (SMALL.replace('"weights.qd" = [0.05, 0.1]', '"weights.qd" = [-1.0]'),
+     'grid."weights.qd"', "outside the allowed range"),
+    (SMALL.replace("{ rel = 0.10 }", "{ uniform = [1, 2] }"), 'monte_carlo."model.m"',
+     "holds a list of 5"),
+    (SMALL.replace('task = "T4"', 'task = "T9"'), "base.task", "unknown task"),
+    (SMALL.replace("A:F+C:2S", "A:F+C:9S"), "base.strategy", "9S"),
+])
+def test_spec_errors_exit_2_naming_the_field_and_write_nothing(tmp_path, capsys, text, field,
+                                                               what):
+    path = _spec(tmp_path, text)
+    out = tmp_path / "out"
+    code, _, err = run_cli(["sweep", str(path), "--out", str(out)], capsys)
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and field in err and what in err
+    assert not out.exists()
+    with pytest.raises(ConfigError):
+        expand(load_spec(path))
+
+
+def test_an_unknown_spec_name_lists_the_shipped_ones(tmp_path, capsys):
+    code, _, err = run_cli(["sweep", "nope", "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "robustness" in err and "SPEC" in err

@@ -1,4 +1,4 @@
-"""``DIR/sweep.json`` and ``DIR/results.csv`` (SPEC, section Sweeps), from the rows.
+"""``DIR/sweep.json`` and ``DIR/results.csv`` (docs/conventions.md, section Sweeps), from the rows.
 
 A row of ``results.csv`` is one item: key, status, success, check, iterations, wall_s,
 objective, run, then one column per varied parameter (named as its spec key), then

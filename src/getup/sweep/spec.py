@@ -1,4 +1,4 @@
-"""Sweep specs: TOML in the format of SPEC (section Sweeps), read and checked whole.
+"""Sweep specs: TOML in the format of docs/conventions.md (section Sweeps), read and checked whole.
 
 A spec has a ``name``, an optional ``description``, a ``[base]`` (task, strategy, ``set``
 overrides, optional ``model`` file), an optional ``[grid]`` (the cartesian product of its

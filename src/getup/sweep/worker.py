@@ -80,7 +80,7 @@ def _summary(folder: Path) -> dict | None:
 
 def row_of(item: dict[str, Any], code: int | None, facts: dict[str, Any], summary: dict | None,
            process_s: float) -> dict[str, Any]:
-    """The results row of a finished item (SPEC columns first)."""
+    """The results row of a finished item (the columns of docs/conventions.md first)."""
     success = bool(summary and summary.get("success")) and code is not None
     checked = facts.get("check_passed")
     stages = (summary or {}).get("stages", [])

@@ -9,8 +9,7 @@ OUT     ?= runs
 export OMP_NUM_THREADS := 1
 export MPLBACKEND := Agg
 
-.PHONY: run test bench grid lint mutate clean
-GRID    ?= 20 30 40 50 60 80 100 150 200
+.PHONY: run test bench grid robustness lint mutate clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -47,13 +46,15 @@ test: $(TSTAMP)
 bench: $(STAMP)
 	$(BIN)/getup bench --out bench --repeat 3
 
-## grid: robustness over the grid, A,F+C with 1S, 2S and 3S-E on T1-T4 at each N of GRID;
-## one bench per N in bench-grid/N<n>/ (table.md), about 4 minutes on 2 cores
+## grid: robustness over the grid, A,F+C with 1S, 2S and 3S-E on T1-T4 at N = 20 ... 200
+## (the shipped sweep spec `grid`, 108 items) into bench-grid/; run again, it resumes
 grid: $(STAMP)
-	for n in $(GRID); do \
-	  $(BIN)/getup bench --strategies A:F+C:1S,A:F+C:2S,A:F+C:3S-E --set N=$$n \
-	    --out bench-grid/N$$n --no-reports || exit 1; \
-	done
+	$(BIN)/getup sweep grid --out bench-grid
+
+## robustness: the paper's robustness claim, the shipped sweep spec `robustness` (T1-T4 x 25
+## samples of contact law, weight scalings and grid; 100 items) into sweeps/robustness/
+robustness: $(STAMP)
+	$(BIN)/getup sweep robustness --out sweeps/robustness
 
 ## mutate: apply each one-line physics mutation of tools/mutations.toml to a copy of the
 ## tree; say whether the fast suite and `getup check` (of this tree) catch it (about 30 min)
@@ -64,4 +65,4 @@ lint: $(TSTAMP)
 	$(BIN)/ruff check src tests examples tools
 
 clean:
-	rm -rf $(VENV) runs bench bench-grid .pytest_cache
+	rm -rf $(VENV) runs bench bench-grid sweeps .pytest_cache

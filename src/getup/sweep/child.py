@@ -112,6 +112,7 @@ def run(request: dict[str, Any]) -> int:
             print(f"getup sweep: no equilibrium pose for this body and law: {exc}")
             facts.update(exit_code=3, pose_error=str(exc))
         facts["poses_s"] = time.perf_counter() - t0
+        Path(request["facts"]).write_text(json.dumps(facts))  # kept if the solve is killed
     code = 3
     if "pose_error" not in facts:
         args = solve_args(item, folder, extra)

@@ -116,8 +116,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = subparsers.add_parser(
         "sweep", help="solve every item of a sweep spec on a Dask cluster (resumable)",
-        description="Expand SPEC (a shipped sweep name or a .toml path; docs/conventions.md, section "
-                    "Sweeps) into items, solve each in its own process on a Dask cluster "
+        description="Expand SPEC (a shipped sweep name or a .toml path; docs/conventions.md, "
+                    "section Sweeps) into items, solve each in its own process on a Dask cluster "
                     "(an embedded LocalCluster, or --scheduler), check each with getup check, "
                     "and write DIR/sweep.json, DIR/results.csv, DIR/report.html and a run "
                     "folder per item. Each finished item is appended to DIR/journal.jsonl: "

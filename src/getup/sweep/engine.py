@@ -78,7 +78,7 @@ class Engine:
     ------
     ConfigError
         ``field="scheduler"``: the scheduler cannot be reached; ``field="workers"``: fewer
-        than one worker.
+        than one worker, or a LocalCluster that did not start.
     """
 
     def __init__(self, options: EngineOptions) -> None:
@@ -96,8 +96,13 @@ class Engine:
             n = opts.workers or os.cpu_count() or 1
             if n < 1:
                 raise ConfigError(f"must be at least 1, got {n}", field="workers")
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=":0")  # a free port: no clash
+            try:
+                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                            dashboard_address=":0")  # a free port: no clash
+            except (RuntimeError, OSError) as exc:  # a worker that cannot import getup ...
+                raise ConfigError(f"the embedded LocalCluster of {n} workers did not start "
+                                  f"({exc}); is getup importable in a fresh python?",
+                                  field="workers") from None
             self.client = Client(self.cluster)
         else:
             try:

@@ -61,6 +61,19 @@ def test_keys_are_stable_and_follow_the_spec(tmp_path):
                                                                    ["N=41"]).key
 
 
+def test_a_task_files_comments_do_not_change_the_key_its_values_do(tmp_path):
+    from getup.io.records import data_path
+
+    text = data_path("tasks", "T4.toml").read_text().replace('name = "T4"', 'name = "mine"')
+    task = tmp_path / "mine.toml"
+    task.write_text(text)
+    key = make_item(str(task), "A:F+C:2S", []).key
+    task.write_text("# a comment of mine\n" + text)
+    assert make_item(str(task), "A:F+C:2S", []).key == key
+    task.write_text(text.replace("T = 5.0", "T = 5.5"))
+    assert make_item(str(task), "A:F+C:2S", []).key != key
+
+
 def test_scales_and_absolute_distributions(tmp_path):
     text = """name = "s"
 [base]

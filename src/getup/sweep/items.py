@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from getup._version import __version__
-from getup.io.records import ConfigError, data_path, shipped_or_path
+from getup.io.records import ConfigError, data_path, read_toml, shipped_or_path
 from getup.io.task import load_task, task_path
 from getup.model.params import ContactParams, ModelParams, load_model
 from getup.solve.overrides import (
@@ -47,14 +47,16 @@ def toml_value(value: Any) -> str:
 
 
 def _digest(path: Path) -> str:
-    """SHA-256 prefix of a file's bytes (cached while its size and mtime stay)."""
+    """SHA-256 prefix of a TOML file's parsed content (its comments and layout do not
+    count), cached while the file's size and mtime stay."""
     st = path.stat()
     return _digest_of(str(path.resolve()), st.st_size, st.st_mtime_ns)
 
 
 @functools.lru_cache(maxsize=256)
 def _digest_of(path: str, size: int, mtime_ns: int) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+    table = read_toml(path)
+    return hashlib.sha256(json.dumps(table, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 @dataclass(frozen=True)
@@ -81,7 +83,8 @@ class Item:
     folder : str
         Run folder relative to the sweep folder; '' gives ``runs/<task>-<strategy>-<key>``.
     digests : tuple of str
-        SHA-256 prefixes of the task, stage plan and model files (part of the key).
+        SHA-256 prefixes of the parsed task, stage plan and model files (part of the key:
+        a changed value changes the item, a changed comment does not).
     """
 
     task: str

@@ -67,3 +67,26 @@ def test_pose_margins_are_task_data(tmp_path):
     mine.write_text(text + "\n[poses]\nfn_min = -1.0\n")
     with pytest.raises(ConfigError, match=r"poses\.fn_min: -1 is outside the allowed range"):
         load_task(str(mine))
+
+
+def test_a_pose_a_stiff_law_stalls_short_of_tol_is_kept_when_it_balances():
+    """IPOPT stops with Search_Direction_Becomes_Too_Small on this law (a robustness sweep's
+    sample); the last iterate satisfies every constraint, so it is the pose."""
+    import dataclasses
+
+    import casadi as ca
+
+    from getup.solve import poses
+
+    model, task = load_model(), load_task("T3")
+    law = dataclasses.replace(load_contact("nominal"), kappa=169642.96070714024,
+                              f0=102.64238835698853)
+    start, _ = poses.task_poses(model, law, task)
+    b = balance(model, law, task.active_contacts, start)
+    assert b.fn0 >= task.poses.fn_min - 1e-6
+    assert -model.a0b + task.poses.cop_margin - 1e-6 <= b.cop <= model.a0f
+    x = ca.SX.sym("x")
+    infeasible = {"x": x, "g": x * 0 + 1.0}  # g = 1 against 2 <= g <= 3
+    bounds = {"lbx": np.array([0.0]), "ubx": np.array([1.0]), "lbg": np.array([2.0]),
+              "ubg": np.array([3.0])}
+    assert not poses._feasible(infeasible, bounds, np.array([0.5]))

@@ -93,9 +93,26 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
               "ubg": np.array(ubg)}
     res = solve(nlp, bounds, q_nominal,
                 SolverSettings(tol=1e-10, max_iter=500))
-    if not res.success:
+    if not (res.success or (res.status in STALLED and _feasible(nlp, bounds, res.x))):
         raise RuntimeError(f"no static equilibrium near {np.round(q_nominal, 3)}: {res.status}")
     return res.x
+
+
+STALLED = ("Search_Direction_Becomes_Too_Small", "Solved_To_Acceptable_Level")
+"""IPOPT statuses after which the last iterate is kept when it satisfies every constraint
+(:func:`_feasible`): the equilibrium solve asks for tol 1e-10, and a stiff contact law can
+stall it a hair short of that at a pose that balances all the same."""
+
+FEASIBLE_TOL = 1e-6
+"""Largest violation of a bound or constraint (rad, N, N m, m) of a kept last iterate."""
+
+
+def _feasible(nlp: dict, bounds: dict, x: np.ndarray) -> bool:
+    """Whether ``x`` satisfies the NLP's variable bounds and constraints to FEASIBLE_TOL."""
+    g = np.asarray(ca.Function("g", [nlp["x"]], [nlp["g"]])(x)).ravel()
+    over = max(np.max(bounds["lbx"] - x), np.max(x - bounds["ubx"]),
+               np.max(bounds["lbg"] - g), np.max(g - bounds["ubg"]))
+    return bool(over <= FEASIBLE_TOL)
 
 
 def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray, np.ndarray]:

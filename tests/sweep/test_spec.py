@@ -127,6 +127,10 @@ def test_unquoted_dotted_keys_are_the_same_keys(tmp_path):
      "holds a list of 5"),
     (SMALL.replace('task = "T4"', 'task = "T9"'), "base.task", "unknown task"),
     (SMALL.replace("A:F+C:2S", "A:F+C:9S"), "base.strategy", "9S"),
+    (SMALL + '[simulate]\ncontroller = "pid"\n', "simulate.controller", "not one of open"),
+    (SMALL + "[simulate]\ndt = 0.5\n", "simulate.dt", "outside the allowed range"),
+    (SMALL + "[simulate]\nsamples = -1\n", "simulate.samples", "integer >= 0"),
+    (SMALL + "[simulate]\nplant = 1\n", "simulate", "unknown key 'plant'"),
 ])
 def test_spec_errors_exit_2_naming_the_field_and_write_nothing(tmp_path, capsys, text, field,
                                                                what):

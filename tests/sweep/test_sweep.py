@@ -109,3 +109,18 @@ def test_a_folder_of_something_else_is_refused(tiny_spec, tmp_path, capsys):
     (out / "notes.txt").write_text("keep")
     code, _, err = run_cli(["sweep", str(tiny_spec), "--out", str(out)], capsys)
     assert code == 2 and "--out" in err and (out / "notes.txt").read_text() == "keep"
+
+
+def test_a_simulate_table_plays_every_solved_plan(tmp_path, spec_of, capsys):
+    spec = spec_of([1.0])
+    spec.write_text(spec.read_text() + '[simulate]\ncontroller = "open"\n')
+    out = tmp_path / "sweep"
+    code, _, err = run_cli(["sweep", str(spec), "--out", str(out), "--workers", "1"], capsys)
+    assert code == 0, err
+    (row,) = _csv(out / "results.csv")
+    assert row["check"] == "pass"
+    summary = json.loads((out / row["run"] / "sim" / "open" / "summary.json").read_text())
+    assert summary["format"] == "getup.sim/1" and summary["controller"]["kind"] == "open"
+    fall = summary["fall"]
+    assert row["simulation"] == (f"fall ({fall['kind']}) at {fall['t']:.2f} s" if fall else
+                                 f"ok (max error {summary['max_error']:.3f} rad)")

@@ -3,7 +3,8 @@
 :func:`run` is the body of the child (forked by :mod:`getup.sweep.forkserver`, or a fresh
 ``python -m getup.sweep.child REQUEST.json``). Its output goes to the item's log; what it
 found goes to ``request["facts"]`` as one JSON object: exit_code, poses (recomputed q_start
-and q_goal, rad) or pose_error, check_passed, checks_failed, check_s, report_s.
+and q_goal, rad) or pose_error, check_passed, checks_failed, check_s, report_s, and with a
+``[simulate]`` table simulation (what the simulation or Monte Carlo gave) and simulate_s.
 """
 
 from __future__ import annotations
@@ -73,6 +74,29 @@ def _check(folder: Path, report: bool) -> dict[str, Any]:
     return facts
 
 
+def _simulate(folder: Path, options: list[str]) -> dict[str, Any]:
+    """Play the solved plan on the simulated plant (``getup simulate``); what it gave.
+
+    Returns ``simulation``: {success, fall, max_error} of one simulation, or {success_rate,
+    ci95, n} of a Monte Carlo, or {error: exit code} when the command failed; and the
+    seconds it took.
+    """
+    t0 = time.perf_counter()
+    code = _getup(["simulate", str(folder), *options])
+    controller = options[options.index("--controller") + 1]
+    out: dict[str, Any] = {"exit_code": code}
+    try:
+        if "--samples" in options:
+            r = json.loads((folder / "sim" / f"mc-{controller}" / "results.json").read_text())
+            out.update(success_rate=r["success_rate"], ci95=r["ci95"], n=r["n"])
+        else:
+            s = json.loads((folder / "sim" / controller / "summary.json").read_text())
+            out.update(success=s["success"], fall=s["fall"], max_error=s["max_error"])
+    except (OSError, ValueError, KeyError):
+        out["error"] = f"no simulation written (exit {code})"
+    return {"simulation": out, "simulate_s": time.perf_counter() - t0}
+
+
 def _getup(args: list[str]) -> int:
     """Run the ``getup`` program with ``args`` in this process, as ``python -m getup`` does
     (its ``__main__`` module, by name: the sweep runs the command line, it does not import
@@ -122,6 +146,8 @@ def run(request: dict[str, Any]) -> int:
         facts["exit_code"] = code
         if request.get("check") and code in (0, 1):
             facts.update(_check(folder, bool(request.get("report"))))
+        if item.get("simulate") and code == 0:
+            facts.update(_simulate(folder, list(item["simulate"])))
     Path(request["facts"]).write_text(json.dumps(facts))
     sys.stdout.flush()
     sys.stderr.flush()

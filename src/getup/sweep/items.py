@@ -9,6 +9,7 @@ the SHA-256 of its spec, the digests of the files it reads and the getup version
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import itertools
@@ -85,6 +86,9 @@ class Item:
     digests : tuple of str
         SHA-256 prefixes of the parsed task, stage plan and model files (part of the key:
         a changed value changes the item, a changed comment does not).
+    simulate : tuple of str
+        ``getup simulate`` arguments after the run folder (the spec's ``[simulate]``): the
+        solved plan is then played on the simulated plant; () for none.
     """
 
     task: str
@@ -96,6 +100,7 @@ class Item:
     repeat: int = 1
     folder: str = ""
     digests: tuple[str, ...] = field(default=())
+    simulate: tuple[str, ...] = ()
 
     @property
     def key(self) -> str:
@@ -103,6 +108,8 @@ class Item:
         spec = {"task": self.task, "strategy": self.strategy, "set": list(self.set),
                 "model": self.model, "poses": self.poses, "repeat": self.repeat,
                 "digests": list(self.digests), "getup": __version__}
+        if self.simulate:
+            spec["simulate"] = list(self.simulate)
         return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
 
     @property
@@ -245,5 +252,7 @@ def expand(spec: SweepSpec, check: bool = True) -> list[Item]:
                 if _is_spec_error(exc, spec.where):
                     raise
                 raise _blame(spec, exc, list(values)) from None
+            if spec.simulate is not None:
+                item = dataclasses.replace(item, simulate=tuple(spec.simulate.args("")[2:]))
             items.append(item)
     return items

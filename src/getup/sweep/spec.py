@@ -21,7 +21,7 @@ from getup.solve.overrides import all_keys
 from getup.solve.plan import load_strategy
 from getup.sweep.sampling import Distribution, parse_distribution
 
-TOP_KEYS = ("name", "description", "base", "grid", "monte_carlo", "resources")
+TOP_KEYS = ("name", "description", "base", "grid", "monte_carlo", "resources", "simulate")
 BASE_KEYS = ("task", "strategy", "set", "model")
 AXIS_KEYS = ("task", "strategy")
 """Grid axes that are not overrides."""
@@ -55,6 +55,42 @@ class Resources:
 
 
 @dataclass(frozen=True)
+class Simulate:
+    """The ``[simulate]`` table: a closed-loop simulation of every solved item's plan.
+
+    Attributes
+    ----------
+    controller : {'open', 'tvlqr', 'qp'}
+    contact : {'nominal', 'sharp'}
+        The plant's contact law: the run's, or a sharper one (kappa x4, xdot_hat / 2).
+    dt : float
+        Step of plant and controller, s.
+    samples : int
+        0: one simulation (``RUN/sim/<controller>``); n: a Monte Carlo of n perturbed
+        plants (``RUN/sim/mc-<controller>``).
+    seed : int
+    kick : float
+        Monte Carlo: the norm of the joint-rate kick, rad/s.
+    """
+
+    controller: str = "qp"
+    contact: str = "nominal"
+    dt: float = 0.005
+    samples: int = 0
+    seed: int = 0
+    kick: float = 0.2
+
+    def args(self, run: str) -> list[str]:
+        """The ``getup simulate`` arguments (after ``getup``) for run folder ``run``."""
+        out = ["simulate", run, "--controller", self.controller, "--contact", self.contact,
+               "--dt", repr(self.dt)]
+        if self.samples:
+            out += ["--samples", str(self.samples), "--seed", str(self.seed), "--kick",
+                    repr(self.kick), "--jobs", "1"]
+        return out
+
+
+@dataclass(frozen=True)
 class Axis:
     """One ``[grid]`` axis: ``values`` (absolute) or ``scales`` (factors of the item's own)."""
 
@@ -83,6 +119,8 @@ class SweepSpec:
         Monte-Carlo samples per grid point (0: the nominal point only) and the seed.
     distributions : tuple of (str, Distribution)
     resources : Resources
+    simulate : Simulate or None
+        A closed-loop simulation of every solved item (``[simulate]``), None: none.
     table : dict
         The parsed TOML, for ``sweep.json``.
     """
@@ -99,6 +137,7 @@ class SweepSpec:
     seed: int = 0
     distributions: tuple[tuple[str, Distribution], ...] = ()
     resources: Resources = field(default_factory=Resources)
+    simulate: Simulate | None = None
     table: dict = field(default_factory=dict)
 
     @property
@@ -196,6 +235,34 @@ def _resources(table: Any, where: str) -> Resources:
     return res
 
 
+def _simulate(table: Any, where: str) -> Simulate | None:
+    """The ``[simulate]`` table checked (None when the spec has none)."""
+    if table is None:
+        return None
+    field_ = f"{where}simulate"
+    if not isinstance(table, dict):
+        raise ConfigError("expected a table", field=field_)
+    _unknown(table, tuple(Simulate.__dataclass_fields__), "[simulate]", field_)
+    sim = Simulate(**table)
+    if sim.controller not in ("open", "tvlqr", "qp"):
+        raise ConfigError(f"{sim.controller!r} is not one of open, tvlqr, qp",
+                          field=f"{field_}.controller")
+    if sim.contact not in ("nominal", "sharp"):
+        raise ConfigError(f"{sim.contact!r} is not one of nominal, sharp",
+                          field=f"{field_}.contact")
+    for key, lo, hi in (("dt", 0.0005, 0.02), ("kick", 0.0, 100.0)):
+        value = getattr(sim, key)
+        if isinstance(value, bool) or not isinstance(value, int | float) or not lo <= value <= hi:
+            raise ConfigError(f"{value!r} is outside the allowed range [{lo:g}, {hi:g}]",
+                              field=f"{field_}.{key}")
+    for key in ("samples", "seed"):
+        value = getattr(sim, key)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise ConfigError(f"expected an integer >= 0, got {value!r}",
+                              field=f"{field_}.{key}")
+    return sim
+
+
 def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     """Check a parsed spec table and build the :class:`SweepSpec`.
 
@@ -268,7 +335,7 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     resources = _resources(table.get("resources", {}), where)
     return SweepSpec(name, str(table.get("description", "")), path, task, strategy,
                      tuple(base_set.items()), model, tuple(grid), samples, seed, tuple(dists),
-                     resources, table)
+                     resources, _simulate(table.get("simulate"), where), table)
 
 
 def load_spec(name_or_path: str | Path) -> SweepSpec:

@@ -95,7 +95,25 @@ def row_of(item: dict[str, Any], code: int | None, facts: dict[str, Any], summar
         "exit_code": code, "process_s": process_s, "check_s": facts.get("check_s"),
         "checks_failed": facts.get("checks_failed", []), "report_s": facts.get("report_s"),
         "poses": facts.get("poses"), "log": item["run"] + ".log",
+        "simulation": _simulation_text(facts.get("simulation")),
+        "simulation_facts": facts.get("simulation"), "simulate_s": facts.get("simulate_s"),
     }
+
+
+def _simulation_text(sim: dict | None) -> str:
+    """The results column of a ``[simulate]`` item: ok, the fall, or the success rate."""
+    if sim is None:
+        return ""
+    if "error" in sim:
+        return sim["error"]
+    if "success_rate" in sim:
+        low, high = sim["ci95"]
+        return f"{sim['success_rate']:.2f} of {sim['n']} ({low:.2f}-{high:.2f})"
+    if sim["success"]:
+        return f"ok (max error {sim['max_error']:.3f} rad)"
+    fall = sim.get("fall")
+    return (f"fall ({fall['kind']}) at {fall['t']:.2f} s" if fall else
+            f"failed (max error {sim['max_error']:.3f} rad)")
 
 
 def run_item(item: dict[str, Any], out: str, timeout: float = 900.0, isolation: str = "fork",

@@ -70,10 +70,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         def on_start(engine, n: int) -> None:
             nonlocal bar
             info = engine.info()
-            console.print(f"getup sweep {spec.name}: {len(items)} items, {n} to run "
-                          f"({len(items) - n} already in the journal) on {info['workers']} "
-                          f"workers at {info['scheduler']} -> {out}", highlight=False,
-                          soft_wrap=True)
+            w = info["workers"]
+            console.print(f"getup sweep {spec.name}: {len(items)} item"
+                          f"{'' if len(items) == 1 else 's'}, {n} to run ({len(items) - n} "
+                          f"already in the journal) on {w} worker{'' if w == 1 else 's'} at "
+                          f"{info['scheduler']} -> {out}", highlight=False, soft_wrap=True)
             if info.get("dashboard"):
                 console.print(f"Dask dashboard: {info['dashboard']}", highlight=False)
             bar = progress.add_task("items", total=n, label="items", failed=0, running=0)

@@ -89,3 +89,31 @@ def make_run(path: Path, N: int = 12, T: float = 2.0, *, warm: bool = True,
     if bounds is not None:
         summary["bounds"] = bounds
     return write_run(path, summary, traj, warm_traj)
+
+
+def make_simulation(run_dir: Path, label: str = "qp", dt: float = 0.01,
+                    fall: dict | None = None) -> Path:
+    """Write a synthetic simulation folder ``run_dir/sim/<label>`` of the run's plan."""
+    from getup.io.runs import read_run
+    from getup.io.sims import write_simulation
+
+    run = read_run(run_dir)
+    T = float(run.summary["T"])
+    t = np.arange(0.0, T + 1.0 + dt / 2, dt)
+    M = len(t) - 1
+    q_ref = np.stack([np.interp(t, run.traj["t"], run.traj["q"][:, j]) for j in range(5)], 1)
+    q = q_ref + 0.01 * np.sin(t)[:, None]
+    fc = np.zeros((M, 5, 2))
+    fc[:, 4, 1] = 50.0
+    weight = sum(M_ for M_ in run.summary["model"]["m"]) * run.summary["model"]["g"]
+    foot = np.tile([5.0, weight - 50.0, 0.05], (M, 1))
+    arrays = {"t": t, "q": q, "qd": np.gradient(q, t, axis=0), "u": np.zeros((M, 5)),
+              "u_ff": np.zeros((M, 5)), "q_ref": q_ref, "fc": fc, "foot": foot}
+    summary = {"run": str(run_dir.resolve()), "controller": {"kind": label},
+               "plant": {"integrator": "radau2", "dt": dt, "contact": run.summary["contact"],
+                         "model": run.summary["model"]},
+               "perturbation": None, "duration": float(t[-1]), "success": fall is None,
+               "fall": fall, "max_error": 0.01, "final_error": 0.001, "final_rate": 0.01,
+               "divergence_t": None, "saturated": 0.0, "touches_outside_F": [5],
+               "wall_s": 0.1, "provenance": {}}
+    return write_simulation(run_dir / "sim" / label, summary, arrays)

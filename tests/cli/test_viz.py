@@ -122,3 +122,16 @@ def test_cli_unwritable_strip_is_a_one_line_error(run_dir: Path, tmp_path: Path,
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert err.startswith(f"getup: error: could not write {strip}"), err
+
+
+def test_cli_animates_a_simulation_and_refuses_an_unknown_one(tmp_path, capsys) -> None:
+    from viz_fixtures import make_simulation
+
+    run_dir = make_run(tmp_path / "run", N=12, T=2.0)
+    make_simulation(run_dir, label="qp")
+    assert cli.main(["animate", str(run_dir), "--sim", "qp", "--fps", "5"]) == 0
+    assert capsys.readouterr().out.strip() == str(run_dir / "sim" / "qp" / "animation.gif")
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["animate", str(run_dir), "--sim", "tvlqr"])
+    assert exc.value.code == 2
+    assert "--sim: 'tvlqr' is not a simulation" in capsys.readouterr().err

@@ -297,3 +297,34 @@ def test_report_gives_the_exact_centre_of_pressure(run) -> None:
     u1, (ft0, fn0) = run.traj["u"][:, 0], run.traj["foot"][:, :2].T
     x_p = (u1 - run.summary["model"]["h0"] * ft0) / fn0
     assert metrics["exact CoP x_p range, m"] == f"{x_p.min():.3g} .. {x_p.max():.3g}"
+
+
+def test_the_contact_figure_shows_the_exact_centre_of_pressure(run) -> None:
+    from getup.viz.common import exact_cop
+    from getup.viz.plots import contacts_figure
+
+    fig = contacts_figure(run)
+    lines = {ln.get_label(): ln for ln in fig.axes[-1].get_lines()}
+    exact = next(ln for label, ln in lines.items() if label.startswith("exact x_p"))
+    np.testing.assert_allclose(exact.get_ydata(), exact_cop(run))
+    assert any(label.startswith("CoP u1/fn0") for label in lines)
+    plt.close(fig)
+
+
+def test_a_simulation_is_animated_over_its_plan_and_shown_in_the_report(tmp_path) -> None:
+    from getup.viz.sim_animation import simulation_frames, write_simulation_animation
+    from viz_fixtures import make_simulation
+
+    run_dir = make_run(tmp_path / "run", N=12, T=2.0)
+    sim = make_simulation(run_dir, fall={"t": 1.5, "kind": "tip", "detail": "x_p past the toe"})
+    shown, frames = simulation_frames(sim, fps=10)
+    assert len(frames) == 30 and frames.warm is not None  # 3 s of simulated time at 10 fps
+    assert shown.summary["active_contacts"] == [1, 2, 3, 4, 5]
+    assert "qp simulation, falls (tip) at 1.50 s" in shown.summary["task"]
+    np.testing.assert_allclose(frames.foot[:, 2], 0.05)  # the foot's arrow at x_p
+    gif = write_simulation_animation(sim, fmt="gif", fps=10)
+    with Image.open(gif) as im:
+        assert im.n_frames == 30
+    html = (write_report([read_run(run_dir)], tmp_path / "r.html")).read_text()
+    assert "<h2>Simulations</h2>" in html and 'id="sim-table-0"' in html
+    assert "failed: tip at 1.50 s" in html

@@ -62,9 +62,32 @@ def cmd_animate(args: argparse.Namespace) -> int:
         raise UsageError(f"--fps: {args.fps:g} is outside the allowed range [{lo:g}, {hi:g}] "
                          f"frames per second")
     run = _read(args.run)
+    if args.sim is not None:
+        return _animate_simulation(run, args)
     out = Path(args.out) if args.out else run.path / f"animation.{args.format}"
     try:
         path = write_animation(run, out, fmt=args.format, fps=args.fps)
+    except (RuntimeError, OSError) as exc:
+        raise _cannot_write(out, exc) from None
+    print(path)
+    return 0
+
+
+def _animate_simulation(run: Run, args: argparse.Namespace) -> int:
+    """``getup animate RUN --sim LABEL``: the simulation ``RUN/sim/LABEL`` over its plan."""
+    from getup.viz.sim_animation import FPS, write_simulation_animation
+
+    folder = run.path / "sim" / args.sim
+    if not (folder / "summary.json").is_file():
+        known = sorted(p.name for p in (run.path / "sim").glob("*")
+                       if (p / "summary.json").is_file())
+        raise UsageError(f"--sim: {args.sim!r} is not a simulation of {run.path} (have: "
+                         f"{', '.join(known) or 'none; run getup simulate first'})")
+    out = Path(args.out) if args.out else folder / f"animation.{args.format}"
+    try:
+        path = write_simulation_animation(folder, out, args.format, args.fps or FPS)
+    except RunFormatError as exc:
+        raise UsageError(str(exc)) from None
     except (RuntimeError, OSError) as exc:
         raise _cannot_write(out, exc) from None
     print(path)
@@ -110,6 +133,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help=f"frames per second, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default: "
                         f"one frame per node, lasting T)")
     p.add_argument("--out", metavar="FILE", help="output file (default: RUN/animation.<ext>)")
+    p.add_argument("--sim", metavar="LABEL",
+                   help="animate the simulation RUN/sim/LABEL (getup simulate) over its plan, "
+                        "drawn as a ghost (default output RUN/sim/LABEL/animation.<ext>, "
+                        "25 fps of simulated time)")
     p.set_defaults(handler=cmd_animate)
 
     p = subparsers.add_parser(

@@ -97,7 +97,8 @@ class TimedPillowWriter(AbstractMovieWriter):
 class _Scene:
     """The artists of one animation frame and how to move them to frame k."""
 
-    def __init__(self, run: Run, frames: Frames) -> None:
+    def __init__(self, run: Run, frames: Frames,
+                 labels: tuple[str, str] = ("final", "warm start")) -> None:
         self.frames = frames
         self.arrows = force_arrows(run, frames)
         self.fig = plt.figure(figsize=FIGSIZE)
@@ -116,9 +117,9 @@ class _Scene:
         self.warm = None
         if frames.warm is not None:
             (self.warm,) = ax.plot([], [], "-o", color=WARM_COLOR, lw=2.5, ms=4, alpha=0.35,
-                                   zorder=3, label="warm start")
+                                   zorder=3, label=labels[1])
         (self.body,) = ax.plot([], [], "-o", color=FINAL_COLOR, lw=3.5, ms=6, mec="black",
-                               mew=0.5, zorder=5, solid_capstyle="round", label="final")
+                               mew=0.5, zorder=5, solid_capstyle="round", label=labels[0])
         self.patches = []
         for a in range(6):
             patch = FancyArrowPatch((0, 0), (0, 0), arrowstyle="-|>", mutation_scale=12,
@@ -155,7 +156,8 @@ def _movie_writer(fmt: str, fps: float) -> TimedPillowWriter | FFMpegWriter:
 
 
 def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
-                    fps: float | None = None, dpi: int = 100) -> Path:
+                    fps: float | None = None, dpi: int = 100, *, frames: Frames | None = None,
+                    labels: tuple[str, str] = ("final", "warm start")) -> Path:
     """Write the motion of a run as an animation.
 
     Parameters
@@ -172,6 +174,12 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
         playback lasts T (see the module docstring).
     dpi : int
         Resolution of GIF and MP4 frames (the figure is 8 x 4.5 in).
+    frames : Frames, optional
+        What to show instead of the run's own frames (a simulation's, with the plan as the
+        ghost: :func:`getup.viz.simulation.simulation_frames`); shown at ``fps``, default
+        as many a second as make them last their time span.
+    labels : (str, str)
+        Legend of the body and of the ghost drawn under it (GIF and MP4).
 
     Returns
     -------
@@ -189,13 +197,13 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
         raise ValueError(f"fps must be positive, got {fps!r}")
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    frames = frames_of(run, fps)
+    frames = frames_of(run, fps) if frames is None else frames
     if fmt == "html":
         body = f"<h1>{run_title(run)}</h1>\n" + player_html([player_data(run, frames)])
         out_path.write_text(standalone_html(run_title(run), body), encoding="utf-8")
         return out_path
     play_fps = default_fps(run, len(frames)) if fps is None else float(fps)
-    scene = _Scene(run, frames)
+    scene = _Scene(run, frames, labels)
     try:
         writer = _movie_writer(fmt, play_fps)
         with writer.saving(scene.fig, str(out_path), dpi):

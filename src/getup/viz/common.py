@@ -63,6 +63,14 @@ def foot_geometry(run: Run) -> tuple[float, float, float]:
     return m.a0f, m.a0b, m.h0
 
 
+def exact_cop(run: Run) -> np.ndarray:
+    """The exact centre of pressure x_p = (u_1 - h0 ft0) / fn0 at each midpoint, m, shape
+    (N,); NaN where the foot carries no load (fn0 <= 0)."""
+    ft0, fn0 = run.traj["foot"][:, 0], run.traj["foot"][:, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(fn0 > 0, (run.traj["u"][:, 0] - body(run).h0 * ft0) / fn0, np.nan)
+
+
 def active_contacts(run: Run) -> list[int]:
     """The set F of contacts with a force, sorted, as indices 1..5 of O1..O5."""
     return sorted(int(i) for i in run.summary.get("active_contacts", []) if 1 <= int(i) <= 5)

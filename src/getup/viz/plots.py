@@ -26,6 +26,7 @@ from getup.viz.common import (
     body,
     contact_law,
     contact_on,
+    exact_cop,
     foot_geometry,
     foot_outline,
     on_intervals,
@@ -235,7 +236,8 @@ def contacts_figure(run: Run) -> Figure:
     Top: a timeline of the intervals where each contact is on (fn > 5 % of M g). Then for
     each i in F: fn_i and ft_i (signed) with the friction limits ±mu fn_i, on-intervals
     shaded. Then the foot reaction fn0, ft0 with its friction cone ±mu fn0, and the centre
-    of pressure u1/fn0 (m) against the sole [-a0b, a0f].
+    of pressure against the sole [-a0b, a0f]: the paper's u1/fn0 and the exact
+    x_p = (u1 - h0 ft0) / fn0 (:func:`getup.viz.common.exact_cop`).
     """
     t, fc, foot = run.traj["t"], run.traj["fc"], run.traj["foot"]
     tm = midpoints(t)
@@ -279,7 +281,9 @@ def contacts_figure(run: Run) -> Figure:
     ax_cop.axhspan(-a0b, a0f, color="0.6", alpha=0.15, lw=0, label="sole [-a0b, a0f]")
     ax_cop.axhline(-a0b, color="0.4", ls="--", lw=0.9)
     ax_cop.axhline(a0f, color="0.4", ls="--", lw=0.9)
-    ax_cop.plot(tm, foot[:, 2], color="#1f77b4", lw=1.6, label="CoP u1/fn0")
+    ax_cop.plot(tm, foot[:, 2], color="#1f77b4", lw=1.6, label="CoP u1/fn0 (paper)")
+    ax_cop.plot(tm, exact_cop(run), color="#d62728", lw=1.2, ls="--",
+                label="exact x_p = (u1 - h0 ft0)/fn0")
     ax_cop.set_ylabel("CoP x, m")
     ax_cop.set_xlabel("time t, s")
     ax_cop.legend(fontsize=7, loc="best", ncols=2)

@@ -4,7 +4,8 @@ Contents, with stable element ids: the summary table (``#summary-table``, one ro
 for several runs a side-by-side comparison (``#comparison-table``, one column per run),
 the stick-figure player (``#animation``, ``#play-button``, ``#time-slider``, see
 :mod:`getup.viz.player`), the figures of :mod:`getup.viz.plots` inlined as base64 PNG
-(``<img class="figure">``) and the provenance of each run.
+(``<img class="figure">``), a run's simulations when it has any (:mod:`getup.viz.sim_report`)
+and the provenance of each run.
 """
 
 from __future__ import annotations
@@ -28,12 +29,14 @@ from getup.viz.common import (
     CONTACT_NAMES,
     active_contacts,
     contact_on,
+    exact_cop,
     foot_geometry,
     on_intervals,
     run_title,
 )
 from getup.viz.player import player_data, player_html, standalone_html
 from getup.viz.plots import DPI, make_figures
+from getup.viz.sim_report import simulations_section
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -137,7 +140,7 @@ def summary_table(runs: Sequence[Run]) -> str:
 def run_metrics(run: Run) -> dict[str, str]:
     """Comparable numbers of a run, label -> formatted value (units in the labels)."""
     s, traj = run.summary, run.traj
-    a0f, a0b, h0 = foot_geometry(run)
+    a0f, a0b, _ = foot_geometry(run)
     stages = list(s.get("stages", []))
     out = {
         "task": str(s.get("task")),
@@ -162,9 +165,8 @@ def run_metrics(run: Run) -> dict[str, str]:
     out["foot: min fn0, N"] = _fmt(np.min(traj["foot"][:, 1]))
     out[f"CoP range, m (sole {-a0b:g} .. {a0f:g})"] = (
         f"{_fmt(cop.min(), 3)} .. {_fmt(cop.max(), 3)}")
-    ft0, fn0 = traj["foot"][:, 0], traj["foot"][:, 1]
-    loaded = fn0 > 0  # the exact centre of pressure x_p = (u_1 - h0 ft0) / fn0
-    x_p = (traj["u"][loaded, 0] - h0 * ft0[loaded]) / fn0[loaded]
+    x_p = exact_cop(run)
+    x_p = x_p[np.isfinite(x_p)]
     out["exact CoP x_p range, m"] = (f"{_fmt(x_p.min(), 3)} .. {_fmt(x_p.max(), 3)}"
                                      if x_p.size else MISSING)
     return out
@@ -227,6 +229,7 @@ def report_html(runs: Sequence[Run]) -> str:
         parts.append(f'<section class="run-figures" id="figures-{i}">'
                      f"<h3>{_esc(run.path.name)}: {_esc(run_title(run))}</h3>\n"
                      f"{figure_images(run, i)}\n</section>\n")
+    parts.append(simulations_section(runs))
     parts += ["<h2>Provenance</h2>\n"] + [provenance_block(r) for r in runs]
     return standalone_html(title, "".join(parts), REPORT_CSS)
 

@@ -106,8 +106,8 @@ def test_jit_falls_back_without_a_compiler(monkeypatch, tmp_path):
     def no_compiler(*args, **kwargs):
         raise RuntimeError("jit: no C compiler on PATH (test)")
 
-    monkeypatch.setattr("getup.ocp.problem.compiled", no_compiler)
-    monkeypatch.setattr("getup.ocp.assembly.compiled", no_compiler)
+    monkeypatch.setattr("getup.ocp.problem.compiled_recipe", no_compiler)
+    monkeypatch.setattr("getup.ocp.assembly.compiled_recipe", no_compiler)
     outcome = getup.solve_task(getup.load_task("T1", ["N=30"]), getup.load_strategy(stages="1S"))
     run = getup.read_run(outcome.write(tmp_path / "run"))
     assert run.summary["success"]

@@ -1,7 +1,8 @@
 """Sub-command ``getup cache``: what the JIT cache holds, and pruning it.
 
 The cache (:mod:`getup.ocp.jit`) gets one shared library per compiled stage function and
-problem shape (N and h are part of the generated code), about 50 kB each, and nothing
+stage structure (the numbers of a stage, N, T, weights, contact law and body, are inputs of
+the generated code), about 50 kB each, and a small recipe file per stage seen; nothing
 removes them by itself. ``getup cache`` lists the directory, the number of libraries and
 their size; ``--older-than DAYS`` removes those not used for that long, ``--clear`` all.
 """

@@ -17,7 +17,8 @@ FLAGS = {"forces": "--forces", "contacts": "--contacts", "stages": "--stages",
          "overrides": "--set", "model": "--model", "tasks": "--tasks",
          "strategies": "--strategies", "jobs": "--jobs", "repeat": "--repeat",
          "timeout": "--timeout", "margins": "--margins", "scheduler": "--scheduler",
-         "workers": "--workers", "out": "--out", "spec": "SPEC"}
+         "workers": "--workers", "out": "--out", "spec": "SPEC",
+         "warm_start": "--warm-start"}
 """The flag of each library argument the command line passes on; other fields (a task's
 ``task``, a file's field path) are named as the library names them."""
 

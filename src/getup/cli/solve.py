@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from getup.cli.errors import UsageError
-from getup.io.records import data_path
+from getup.io.records import ConfigError, data_path
 from getup.io.runs import (
     RunDestinationError,
     RunFormatError,
@@ -45,7 +45,7 @@ def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str
     from getup.model.params import load_contact
     from getup.solve.runner import active_contacts_of
 
-    law = law or load_contact(strategy.plan.stages[-1].contact)
+    law = law or load_contact(strategy.plan.final_stage.contact)
     active_contacts = active_contacts_of(task, strategy.contacts)
     for key in ("q_start", "q_goal"):
         why = unbalanced(model, law, active_contacts, getattr(task, key), task.bounds.u_max)
@@ -69,7 +69,7 @@ def _poses_recipe(task_arg: str, model_path: str | None) -> str:
 def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages: str = "2S",
               overrides: list[str] | None = None, out: str | None = None, force: bool = False,
               quiet: bool = False, model_path: str | None = None,
-              margins: str | None = None) -> int:
+              margins: str | None = None, warm_start: str | None = None) -> int:
     """Solve a task and write its run folder; returns the exit code (0, 1 or 130).
 
     The destination is checked before the solve (:func:`getup.io.runs.check_destination`).
@@ -79,6 +79,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     ``model_path`` is a model TOML of the user's (default: the shipped Table I model).
     ``margins`` is a margin set (:mod:`getup.io.margins`, shipped name or TOML path); its
     ``N``, when not 0, replaces the task's N (a ``--N`` / ``--set N`` still wins).
+    ``warm_start`` is a run folder: only the plan's final stage is solved, started primal and
+    dual from it (:mod:`getup.solve.warm`).
 
     Raises
     ------
@@ -102,21 +104,39 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
         if margin_set.N and not any(o.split("=")[0].strip() == "N" for o in split.task):
             task = load_task(task_arg, [*split.task, f"N={margin_set.N}"])
     strategy = load_strategy(forces, contacts, stages)
-    laws = stage_laws(strategy.plan, split.contact)
+    laws = None
+    if not strategy.plan.portfolio:
+        laws = stage_laws(strategy.plan, split.contact)
+    elif split.contact:
+        raise ConfigError(f"contact.* overrides are not taken with the portfolio plan "
+                          f"{strategy.plan.name}: give one of its plans "
+                          f"({', '.join(strategy.plan.portfolio)})", field="overrides")
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
     try:
         check_destination(folder, force=force, inputs=_input_files(task_arg, stages, model_path))
     except RunDestinationError as exc:
         raise UsageError(exc.say("--force")) from None
-    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, laws[-1])
+    neighbour = None
+    if warm_start is not None:
+        from getup.solve.runner import active_contacts_of
+        from getup.solve.warm import load_neighbour
+
+        neighbour = load_neighbour(warm_start, task, model, forces,
+                                   active_contacts_of(task, contacts))
+    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path,
+                           laws[-1] if laws else None)
     console = Console(stderr=True, quiet=quiet)
     print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
           f"N={task.N}, T={task.T:g} s", flush=True)
+    if neighbour is not None:
+        print(f"final stage only, warm-started from {neighbour.path}"
+              + (f" (looser: {'; '.join(neighbour.looser)})" if neighbour.looser else ""),
+              flush=True)
     with console.status("building the problem ...") as status:
         outcome = solve_task(task, strategy, model, progress=_progress_printer(status),
                              on_stage=lambda i, s: print(_stage_line(i, s), flush=True),
-                             contacts=laws, margins=margin_set)
+                             contacts=laws, margins=margin_set, neighbour=neighbour)
     summary = outcome.summary
     try:
         outcome.write(folder, force=force)
@@ -163,7 +183,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
         overrides.append(f"T={args.T}")
     return run_solve(args.task, forces=args.forces, contacts=args.contacts, stages=args.stages,
                      overrides=overrides, out=args.out, force=args.force, quiet=args.quiet,
-                     model_path=args.model, margins=args.margins)
+                     model_path=args.model, margins=args.margins,
+                     warm_start=args.warm_start)
 
 
 def cmd_tasks(args: argparse.Namespace) -> int:
@@ -270,6 +291,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--margins", metavar="NAME",
                    help="execution margins: a shipped margin set (robust) or a .toml path; "
                         "default none (the paper's problem)")
+    p.add_argument("--warm-start", metavar="RUN",
+                   help="solve only the plan's final stage, started primal and dual from the "
+                        "run folder RUN of a nearby problem (same start pose and contact set; "
+                        "another N or T is interpolated in time)")
     p.set_defaults(handler=cmd_solve)
 
     p = sub.add_parser("tasks", help="list the shipped tasks and stage plans")

@@ -215,7 +215,8 @@ def read_run(path: str | Path) -> Run:
 
 def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndarray],
               warm: dict[str, np.ndarray] | None = None, *, force: bool = False,
-              texts: dict[str, str] | None = None) -> Path:
+              texts: dict[str, str] | None = None,
+              arrays: dict[str, dict[str, np.ndarray]] | None = None) -> Path:
     """Write a run folder atomically.
 
     The files go to a temporary sibling folder that is renamed to ``path`` at the end, so
@@ -239,6 +240,8 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
         Replace an existing run folder ``path`` (see :func:`check_destination`).
     texts : dict of str to str, optional
         Further files, name to text contents (e.g. IPOPT logs).
+    arrays : dict of str to dict, optional
+        Further ``.npz`` files, name to arrays (e.g. ``multipliers.npz``, not part of SPEC).
 
     Returns
     -------
@@ -272,6 +275,8 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
             np.savez(tmp / "warmstart.npz", **warm)
         for name, text in (texts or {}).items():
             (tmp / name).write_text(text)
+        for name, data in (arrays or {}).items():
+            np.savez(tmp / name, **data)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=json_default))
 
     return write_folder(path, fill)

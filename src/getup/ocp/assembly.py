@@ -15,10 +15,12 @@ whole expanded graph, which took about 1.4 s to build for N = 100 (measured).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import casadi as ca
 import numpy as np
 
-from getup.ocp.jit import compiled
+from getup.ocp.jit import compiled, compiled_recipe
 
 
 def _scatter(n_rows: int, n_cols: int, rows: np.ndarray, cols: np.ndarray,
@@ -36,13 +38,83 @@ def _scatter(n_rows: int, n_cols: int, rows: np.ndarray, cols: np.ndarray,
     return sp, A
 
 
+class StageDerivatives:
+    """The Jacobian and Lagrangian Hessian functions of one stage, built or from the cache.
+
+    Parameters
+    ----------
+    stage : callable
+        Returns the SX Function ``(z) -> (c, l)`` with z (nz,), c (nc,) and l (1,); called
+        only when the derivatives are built here (not on a recipe hit).
+    jit : bool or 'cached'
+        Compile the two functions to C (:mod:`getup.ocp.jit`); 'cached': use compiled ones
+        only if the cache has them, else the SX functions (nothing is compiled here).
+    recipe : str, optional
+        What the stage depends on (see :func:`getup.ocp.jit.compiled_recipe`); with ``jit``,
+        a cached recipe skips building the derivatives altogether.
+
+    Attributes
+    ----------
+    jac : casadi.Function or Compiled
+        ``(z) -> nonzeros of dc/dz`` (column).
+    hess : casadi.Function or Compiled
+        ``(z, sigma, lam) -> nonzeros of d2 (sigma l + lam^T c) / dz2`` (column).
+    jac_rc, hess_rc : tuple of ndarray
+        Row and column of each nonzero, in output order.
+    nz, nc : int
+    """
+
+    def __init__(self, stage: Callable[[], ca.Function], jit: bool | str = False,
+                 recipe: str | None = None) -> None:
+        graph: dict = {}
+
+        def symbols():
+            if not graph:
+                fun = stage()
+                z = ca.SX.sym("z", fun.size1_in(0))
+                c, l = fun(z)
+                graph.update(z=z, c=c, l=l, lam=ca.SX.sym("lam", c.shape[0]),
+                             sigma=ca.SX.sym("sigma"))
+            return graph
+
+        def build(kind: str) -> tuple[ca.Function, dict]:
+            g = symbols()
+            z, c = g["z"], g["c"]
+            if kind == "jac":
+                M = ca.jacobian(c, z)
+                fun = ca.Function("stage_jac", [z], [ca.vertcat(*M.nonzeros())])
+            else:
+                M = ca.hessian(g["sigma"] * g["l"] + ca.dot(g["lam"], c), z)[0]
+                fun = ca.Function("stage_hess", [z, g["sigma"], g["lam"]],
+                                  [ca.vertcat(*M.nonzeros())])
+            rows, cols = (np.asarray(v) for v in M.sparsity().get_triplet())
+            return fun, {"rows": rows, "cols": cols, "nz": np.array(z.shape[0]),
+                         "nc": np.array(c.shape[0])}
+
+        self.compiled: dict[str, bool] = {}
+        for kind in ("jac", "hess"):
+            fun = None
+            if jit and recipe is not None:
+                fun, extras = compiled_recipe(f"{recipe}\n{kind}", lambda k=kind: build(k),
+                                              cached_only=jit == "cached")
+            if fun is None:
+                fun, extras = build(kind)
+                if jit is True:
+                    fun = compiled(fun)
+            self.compiled[kind] = jit is True or not isinstance(fun, ca.Function)
+            setattr(self, kind, fun)
+            setattr(self, f"{kind}_rc", (extras["rows"], extras["cols"]))
+            self.nz, self.nc = int(extras["nz"]), int(extras["nc"])
+
+
 class Assembly:
     """Exact first and second derivatives of ``sum_k l(z_k)`` and ``c(z_k)`` over N stages.
 
     Parameters
     ----------
-    stage : casadi.Function
-        SX Function ``(z) -> (c, l)`` with z (nz,), c (nc,) and l (1,).
+    stage : callable
+        Returns the SX Function ``(z) -> (c, l)`` with z (nz,), c (nc,) and l (1,); called
+        only when the derivatives are built (see :class:`StageDerivatives`).
     select : ndarray of int, shape (nz, N)
         Index into x of each stage input, or -1 where the input is fixed.
     scale : ndarray, shape (nz, N)
@@ -51,29 +123,23 @@ class Assembly:
         Length of x.
     extra_hessian : casadi.DM, optional
         Constant Hessian (n, n) of an extra cost term, added times lam_f.
-    jit : bool
-        Compile the stage Jacobian and Hessian functions to C (:func:`getup.ocp.jit.compiled`)
-        before mapping them.
+    jit : bool or 'cached'
+        See :class:`StageDerivatives`.
+    recipe : str, optional
+        See :class:`StageDerivatives`.
     """
 
-    def __init__(self, stage: ca.Function, select: np.ndarray, scale: np.ndarray, n: int,
-                 extra_hessian: ca.DM | None = None, jit: bool = False) -> None:
-        z = ca.SX.sym("z", stage.size1_in(0))
-        c, l = stage(z)
-        nc, nz = c.shape[0], z.shape[0]
+    def __init__(self, stage: Callable[[], ca.Function], select: np.ndarray,
+                 scale: np.ndarray, n: int, extra_hessian: ca.DM | None = None,
+                 jit: bool | str = False, recipe: str | None = None) -> None:
+        d = StageDerivatives(stage, jit, recipe)
+        self.compiled = d.compiled
+        nc, nz = d.nc, d.nz
         N = select.shape[1]
         self.N, self.nc, self.n = N, nc, n
-        lam = ca.SX.sym("lam", nc)
-        sigma = ca.SX.sym("sigma")
-        Jz = ca.jacobian(c, z)
-        Hz = ca.hessian(sigma * l + ca.dot(lam, c), z)[0]
-        jac = ca.Function("stage_jac", [z], [ca.vertcat(*Jz.nonzeros())])
-        hess = ca.Function("stage_hess", [z, sigma, lam], [ca.vertcat(*Hz.nonzeros())])
-        if jit:
-            jac, hess = compiled(jac), compiled(hess)
-        self.jac_stage, self.hess_stage = jac.map(N), hess.map(N)
+        self.jac_stage, self.hess_stage = d.jac.map(N), d.hess.map(N)
         # Jacobian: stage k's row r is global row k * nc + r.
-        jr, jc = (np.asarray(v) for v in Jz.sparsity().get_triplet())
+        jr, jc = d.jac_rc
         k = np.repeat(np.arange(N), len(jr))
         rows = np.tile(jr, N) + k * nc
         sel = select[np.tile(jc, N), k]
@@ -82,7 +148,7 @@ class Assembly:
         self.jac_sp, self.jac_A = _scatter(N * nc, n, rows[keep], sel[keep], w[keep])
         self.jac_keep = np.flatnonzero(keep)
         # Hessian (upper triangle): entry (a, b) of stage k goes to (x index of a, of b).
-        hr, hc = (np.asarray(v) for v in Hz.sparsity().get_triplet())
+        hr, hc = d.hess_rc
         k = np.repeat(np.arange(N), len(hr))
         ia, ib = select[np.tile(hr, N), k], select[np.tile(hc, N), k]
         w = scale[np.tile(hr, N), k] * scale[np.tile(hc, N), k]

@@ -6,15 +6,26 @@ loads it back with :func:`casadi.external`. A second call with the same Function
 or any later process) finds the library in the cache and does not compile. The cache
 directory is ``~/.cache/getup/jit``, or ``$GETUP_CACHE_DIR`` when that is set.
 
+The numbers of the Function (the interval length, weights, contact law and body of a
+stage, folded by CasADi into constants of the graph) are lifted out of the C source: each
+use of a constant in the generated code reads an entry of one extra input instead, and
+the values are passed at run time (:func:`getup.ocp.lift.lift_numbers`). So the library
+depends on the graph's structure only, and a stage on another grid, horizon, weight set,
+contact law or body finds the library of the first one in the cache; only a value that
+changes the graph (CasADi simplifies ``x * 1`` and ``x * 0``) makes another library. A
+recipe file (:func:`compiled_recipe`) remembers which library and which numbers a given
+stage needs, so that a stage seen before is loaded without generating code at all.
+
 The compiled Function evaluates the same floating-point operations as the SX virtual
-machine (same results to the bit, measured), but it has no derivatives: differentiate
-before compiling, or compile the reverse derivative along (``reverse=True``). Nothing
-here falls back to the uncompiled Function; the caller decides what a
-:class:`RuntimeError` means.
+machine (same results to the bit, measured, and checked at one random point each time a
+library is loaded), but it has no derivatives: differentiate before compiling, or compile
+the reverse derivative along (``reverse=True``). Nothing here falls back to the
+uncompiled Function; the caller decides what a :class:`RuntimeError` means.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import logging
 import os
@@ -23,9 +34,13 @@ import shutil
 import subprocess
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
+
+from getup.ocp.lift import c_source, lift_numbers  # noqa: F401 (c_source: API)
 
 FLAGS = ("-O1",)
 """Optimisation flags. Measured on the stage functions of T2 (scheme A, gcc 12): -O2 and
@@ -64,26 +79,37 @@ def find_compiler() -> str | None:
     return None
 
 
-def c_source(fun: ca.Function, reverse: bool = False) -> str:
-    """Self-contained C source of ``fun`` (no header), exporting the symbol ``fun.name()``.
+class Compiled:
+    """A compiled Function with its numbers bound: called and mapped like ``fun``.
 
-    Parameters
+    Attributes
     ----------
-    fun : casadi.Function
-    reverse : bool
-        Also export ``fun.reverse(1)`` as ``adj1_<name>``, the symbol that
-        :func:`casadi.external` looks up for a reverse-mode derivative.
-
-    Returns
-    -------
-    str
-        The C source.
+    external : casadi.Function
+        The library's Function: the inputs of ``fun`` and then the numbers.
+    numbers : casadi.DM
+        The values of the numbers input.
+    library : str
+        Path of the shared library.
     """
-    gen = ca.CodeGenerator(f"{fun.name()}.c", {"with_header": False})
-    gen.add(fun)
-    if reverse:
-        gen.add(fun.reverse(1))
-    return gen.dump()
+
+    def __init__(self, external: ca.Function, numbers: np.ndarray, library: str = "") -> None:
+        self.external, self.numbers = external, ca.DM(numbers)
+        self.library = library or external.name()
+
+    def name(self) -> str:
+        return self.external.name()
+
+    def __call__(self, *args):
+        out = self.external(*args, self.numbers)
+        return out
+
+    def map(self, n: int) -> ca.Function:
+        """``fun.map(n)`` with the numbers passed once, not repeated per column."""
+        k = self.external.n_in() - 1
+        mapped = self.external.map(f"map{n}_{self.name()}", "serial", n, [k], [])
+        ins = [ca.MX.sym(mapped.name_in(i), mapped.sparsity_in(i)) for i in range(k)]
+        return ca.Function(f"{self.name()}_map{n}", ins, mapped.call([*ins, self.numbers]),
+                           self.external.name_in()[:k], self.external.name_out())
 
 
 def _compile(cc: str, source: str, target: Path, flags: tuple[str, ...]) -> None:
@@ -121,13 +147,13 @@ def _compile(cc: str, source: str, target: Path, flags: tuple[str, ...]) -> None
 
 
 def compiled(fun: ca.Function, reverse: bool = False,
-             flags: tuple[str, ...] = FLAGS) -> ca.Function:
+             flags: tuple[str, ...] = FLAGS) -> Compiled:
     """A compiled equivalent of ``fun``, from the on-disk cache or freshly built.
 
     Parameters
     ----------
     fun : casadi.Function
-        Any Function that CasADi can generate C code for (SX, or MX without callbacks).
+        An SX Function.
     reverse : bool
         Compile its first-order reverse derivative ``fun.reverse(1)`` too, so that
         reverse-mode AD (gradients) through the compiled Function works.
@@ -136,20 +162,21 @@ def compiled(fun: ca.Function, reverse: bool = False,
 
     Returns
     -------
-    casadi.Function
-        An external Function with the name, inputs, outputs and sparsity of ``fun``. It
-        has no derivatives but, with ``reverse``, the first-order reverse one.
+    Compiled
+        Called and mapped like ``fun`` (same inputs, outputs and sparsity), with its numbers
+        bound (:func:`getup.ocp.lift.lift_numbers`). It has no derivatives but, with
+        ``reverse``, the first-order reverse one.
 
     Raises
     ------
     RuntimeError
-        If no C compiler is on PATH, the cache directory cannot be written or the
-        compilation fails.
+        If no C compiler is on PATH, the cache directory cannot be written, the
+        compilation fails, or the library does not evaluate ``fun`` to the bit.
     """
     cc = find_compiler()
     if cc is None:
         raise RuntimeError(f"jit: no C compiler on PATH (looked for {', '.join(COMPILERS)})")
-    source = c_source(fun, reverse)
+    source, numbers = lift_numbers(fun, reverse)
     command = " ".join([Path(cc).name, *flags])
     key = hashlib.sha256(f"{command}\n{source}".encode()).hexdigest()
     target = cache_dir() / f"{key}.so"
@@ -161,12 +188,122 @@ def compiled(fun: ca.Function, reverse: bool = False,
         _compile(cc, source, target, flags)
         log.info("jit: compiled %s (%d kB of C) in %.2f s -> %s", fun.name(),
                  len(source) // 1024, time.perf_counter() - t0, target)
-    return ca.external(fun.name(), str(target))
+    out = Compiled(ca.external(fun.name(), str(target)), numbers, str(target))
+    _check_same(fun, out, reverse)
+    return out
+
+
+RECIPE_VERSION = "1"
+"""Bump when what a recipe file holds changes."""
+
+
+@functools.cache
+def source_digest() -> str:
+    """SHA-256 of getup's sources that build stage graphs (io, model, ocp) and of CasADi's
+    version: part of every recipe key, so that an edit of the code makes new recipes."""
+    root = Path(__file__).resolve().parents[1]  # the getup package
+    h = hashlib.sha256(f"{RECIPE_VERSION}\n{ca.__version__}\n".encode())
+    for sub in ("io", "model", "ocp"):
+        for path in sorted((root / sub).glob("*.py")):
+            h.update(path.name.encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def recipe_path(recipe: str, reverse: bool = False, flags: tuple[str, ...] = FLAGS) -> Path:
+    """The recipe file of ``recipe`` (see :func:`compiled_recipe`), existing or not."""
+    command = " ".join([Path(find_compiler() or "cc").name, *flags])
+    key = hashlib.sha256(f"{source_digest()}\n{command}\n{reverse}\n{recipe}".encode())
+    return cache_dir() / f"{key.hexdigest()}.npz"
+
+
+def compiled_recipe(recipe: str, build: Callable[[], tuple[ca.Function, dict]],
+                    reverse: bool = False, flags: tuple[str, ...] = FLAGS,
+                    cached_only: bool = False) -> tuple[Compiled | None, dict | None]:
+    """:func:`compiled` of the Function ``build`` makes, skipping ``build`` when a recipe file
+    for ``recipe`` is in the cache.
+
+    Parameters
+    ----------
+    recipe : str
+        Everything the Function depends on (its kind, the body, the values, the structure),
+        as text; with :func:`source_digest`, the flags and ``reverse`` it names the recipe
+        file. Two calls with the same recipe must build the same Function.
+    build : callable
+        Returns the SX Function and a dict of arrays to keep with it (e.g. sparsity
+        patterns), returned on later hits without calling ``build``.
+    reverse, flags
+        As for :func:`compiled`.
+    cached_only : bool
+        Return (None, None) instead of building and compiling when the recipe is not cached.
+
+    Returns
+    -------
+    compiled : Compiled
+    extras : dict of str to ndarray
+        What ``build`` returned with the Function.
+
+    Raises
+    ------
+    RuntimeError
+        As :func:`compiled`.
+    """
+    path = recipe_path(recipe, reverse, flags)
+    if path.exists():
+        try:
+            with np.load(path) as data:
+                library = cache_dir() / f"{data['library']}.so"
+                name = str(data["name"])
+                numbers = data["numbers"]
+                extras = {k: data[k] for k in data.files
+                          if k not in ("library", "name", "numbers")}
+            if library.exists():
+                _mark_used(library)
+                _mark_used(path)
+                return Compiled(ca.external(name, str(library)), numbers), extras
+        except (OSError, ValueError, KeyError):
+            pass  # an unreadable recipe is rebuilt
+    if cached_only:
+        return None, None
+    fun, extras = build()
+    out = compiled(fun, reverse, flags)
+    library = Path(out.library).stem
+    fd, tmp = tempfile.mkstemp(suffix=".npz", prefix=".recipe-", dir=cache_dir())
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, library=library, name=fun.name(), numbers=np.array(out.numbers).ravel(),
+                     **extras)
+        os.replace(tmp, path)
+    except OSError:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return out, extras
+
+
+def _check_same(fun: ca.Function, comp: Compiled, reverse: bool) -> None:
+    """Raise unless ``comp`` evaluates ``fun`` (and its reverse derivative, if compiled along)
+    to the bit at one random point."""
+    rng = np.random.default_rng(0)
+    args = [ca.DM(fun.sparsity_in(i), rng.uniform(-1.0, 1.0, fun.nnz_in(i)))
+            for i in range(fun.n_in())]
+    ref, new = fun.call(args), comp.external.call([*args, comp.numbers])
+    if reverse:
+        seeds = [ca.DM(fun.sparsity_out(i), rng.uniform(-1.0, 1.0, fun.nnz_out(i)))
+                 for i in range(fun.n_out())]
+        ref = ref + fun.reverse(1).call([*args, *ref, *seeds])
+        new = new + comp.external.reverse(1).call([*args, comp.numbers, *new, *seeds])
+    for a, b in zip(ref, new):
+        if not np.array_equal(np.array(a.nonzeros()), np.array(b.nonzeros()), equal_nan=True):
+            raise RuntimeError(f"jit: the library of {fun.name()} does not evaluate it to the "
+                               f"bit (cache entry {comp.external.name()})")
 
 
 CACHE_ENTRY = re.compile(r"^[0-9a-f]{64}\.so$")
-"""Names of the libraries :func:`compiled` writes (the SHA-256 key); nothing else in the
-cache directory is ever listed or removed."""
+"""Names of the libraries :func:`compiled` writes (the SHA-256 key); besides them and the
+recipe files (:data:`RECIPE_ENTRY`) nothing in the cache directory is listed or removed."""
+
+RECIPE_ENTRY = re.compile(r"^[0-9a-f]{64}\.npz$")
+"""Names of the recipe files :func:`compiled_recipe` writes (a few kB each)."""
 
 
 def _mark_used(target: Path) -> None:
@@ -184,7 +321,8 @@ def cache_entries() -> list[Path]:
 
 
 def prune_cache(older_than_days: float | None = None) -> tuple[int, int]:
-    """Remove the compiled libraries of :func:`cache_dir` unused for over ``older_than_days``.
+    """Remove the compiled libraries of :func:`cache_dir` unused for over ``older_than_days``
+    (and the recipe files unused as long).
 
     Parameters
     ----------
@@ -200,6 +338,10 @@ def prune_cache(older_than_days: float | None = None) -> tuple[int, int]:
     """
     cutoff = None if older_than_days is None else time.time() - older_than_days * 86400.0
     files = nbytes = 0
+    for path in cache_dir().iterdir():
+        if RECIPE_ENTRY.match(path.name) and path.is_file() and (
+                cutoff is None or path.stat().st_mtime < cutoff):
+            path.unlink(missing_ok=True)
     for path in cache_entries():
         st = path.stat()
         if cutoff is not None and st.st_mtime >= cutoff:

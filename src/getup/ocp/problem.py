@@ -15,10 +15,13 @@ from getup.io.names import NLINK
 from getup.io.task import Task
 from getup.model.params import ModelParams
 from getup.ocp.assembly import Assembly
-from getup.ocp.jit import compiled
+from getup.ocp.jit import compiled_recipe
 from getup.ocp.layout import Block, Layout
 from getup.ocp.scaling import QD_SCALE, U_SCALE
 from getup.ocp.stage import Formulation, stage_function
+
+ROW_BLOCKS = ("defect", "foot", "law", "clear", "margin")
+"""The stage's constraint blocks, in their order in g (``margin`` only with margins)."""
 
 
 class Problem:
@@ -29,11 +32,13 @@ class Problem:
     model : ModelParams
     task : Task
     form : Formulation
-    jit : bool
+    jit : bool or 'cached'
         Compile the stage functions to C before mapping them (:mod:`getup.ocp.jit`, needs a C
         compiler): the packed stage (constraints and cost) with its reverse derivative, from
         which CasADi builds the objective gradient as without JIT, and the stage Jacobian
         and Hessian of :class:`Assembly`. The derivatives are bitwise those of the SX path.
+        'cached': use the compiled functions the cache holds, the SX ones for the others
+        (``compiled`` says which).
     """
 
     def __init__(self, model: ModelParams, task: Task, form: Formulation,
@@ -45,16 +50,80 @@ class Problem:
         self.N, self.h = N, task.T / N
         self.q_start = np.asarray(task.q_start, dtype=float)
         self.u0 = np.asarray(form.u0, dtype=float)
+        self.layout = Layout(self._blocks())
+        self._stage: ca.Function | None = None
+        self._packed: ca.Function | None = None
+        self._blocks_of_stage: dict[str, int] = {}
+        self._build()
+
+    def _blocks(self) -> list[Block]:
+        """The decision-vector blocks (see :mod:`getup.ocp.layout`)."""
+        N, form = self.N, self.form
         blocks = [Block("q", NLINK, N, (1.0,) * NLINK),
                   Block("qd", NLINK, N - 2, (QD_SCALE,) * NLINK),
                   Block("u", NLINK, N - 1, (U_SCALE,) * NLINK)]
         if form.forces == "A":
             nf = len(form.active_contacts)
-            blocks.append(Block("fc", 2 * nf, N, (model.weight / 4,) * (2 * nf)))
-        self.layout = Layout(blocks)
-        self.stage = stage_function(model, task, form)
-        self.mapped = self.stage.map(N)
-        self._build()
+            blocks.append(Block("fc", 2 * nf, N, (self.model.weight / 4,) * (2 * nf)))
+        return blocks
+
+    def _stage_function(self) -> ca.Function:
+        """The SX stage function this problem maps."""
+        return stage_function(self.model, self.task, self.form)
+
+    @property
+    def stage(self) -> ca.Function:
+        """The SX stage function (:func:`getup.ocp.stage.stage_function`), built on first use."""
+        if self._stage is None:
+            self._stage = self._stage_function()
+        return self._stage
+
+    @property
+    def mapped(self) -> ca.Function:
+        """The stage function mapped over the N intervals."""
+        return self.stage.map(self.N)
+
+    def recipe(self) -> str:
+        """Everything the stage graph depends on, as text (a JIT recipe key)."""
+        return self.recipe_for(self.model, self.task, self.form)
+
+    @staticmethod
+    def recipe_for(model: ModelParams, task: Task, form: Formulation) -> str:
+        """:meth:`recipe` of the problem these would build."""
+        h = task.T / form.N
+        return (f"stage {model!r} {task.weights!r} {form.contact!r} h={h!r} "
+                f"forces={form.forces} F={form.active_contacts} dynamic={form.dynamic} "
+                f"margins={form.margins!r}")
+
+    @classmethod
+    def is_cached(cls, model: ModelParams, task: Task, form: Formulation, **kw) -> bool:
+        """Whether the JIT cache holds every compiled function of this problem."""
+        from getup.ocp.jit import recipe_path
+
+        r = cls.recipe_for(model, task, form, **kw)
+        return (recipe_path(f"{r}\npacked", reverse=True).exists()
+                and recipe_path(f"{r}\njac").exists() and recipe_path(f"{r}\nhess").exists())
+
+    def packed(self) -> ca.Function:
+        """The stage as ``(z) -> (c, l)``: inputs stacked, rows of :data:`ROW_BLOCKS`, cost."""
+        if self._packed is None:
+            names = self.stage.name_in()[:self.stage.n_in()]
+            sizes = [self.stage.size1_in(n) for n in names]
+            z = ca.SX.sym("z", sum(sizes))
+            parts = dict(zip(names, ca.vertsplit(z, np.cumsum([0, *sizes]).tolist())))
+            out = self.stage(**parts)
+            keys = [k for k in ROW_BLOCKS if k in out]
+            self._blocks_of_stage = {k: out[k].shape[0] for k in keys}
+            self._packed = ca.Function("stage_packed", [z], [
+                ca.vertcat(*[out[k] for k in keys]), out["cost"]])
+        return self._packed
+
+    def _packed_with_blocks(self) -> tuple[ca.Function, dict]:
+        """:meth:`packed` and the sizes of its row blocks (arrays, for a recipe file)."""
+        packed = self.packed()
+        names = list(self._blocks_of_stage)
+        return packed, {"blocks": np.array(names),
+                        "block_rows": np.array([self._blocks_of_stage[k] for k in names])}
 
     def nodes(self, parts: dict) -> dict:
         """Full node / interval matrices from the layout blocks (fixed values filled in).
@@ -90,10 +159,16 @@ class Problem:
         """The stage inputs stacked, Z (nz, N): rows q0, qd0, q1, qd1, u (5 each), fc (2|F|)."""
         return ca.vertcat(*self.stage_args(x).values())
 
-    def _du_cost(self, x):
-        """The torque-rate cost term w_du h sum_k |(u_(k+1) - u_k) / h|^2 (MX or SX)."""
+    def _extra_cost(self, x):
+        """The torque-rate cost term w_du h sum_k |(u_(k+1) - u_k) / h|^2 (MX or SX), which
+        couples two intervals and is quadratic: its Hessian is a constant."""
         U = self.nodes(self.layout.split(x))["u"]
         return self.h * self.task.weights.du * ca.sumsqr((U[:, 1:] - U[:, :-1]) / self.h)
+
+    def _extra_rows(self, x):
+        """Rows of g beyond the stages', or None: (g rows (MX), their constant Jacobian (DM),
+        lower and upper bounds)."""
+        return None
 
     def _selection(self) -> tuple[np.ndarray, np.ndarray]:
         """Which entry of x (or -1) and with which scale feeds each stage input, (nz, N)."""
@@ -109,34 +184,44 @@ class Problem:
 
     def _build(self) -> None:
         N = self.N
-        names = self.stage.name_in()[:self.stage.n_in()]
-        sizes = [self.stage.size1_in(n) for n in names]
-        z = ca.SX.sym("z", sum(sizes))
-        parts = dict(zip(names, ca.vertsplit(z, np.cumsum([0, *sizes]).tolist())))
-        out = self.stage(**parts)
-        keys = ("defect", "foot", "law", "clear") + (("margin",) if "margin" in out else ())
-        self.g_blocks = {k: out[k].shape[0] for k in keys}
-        packed = ca.Function("stage_packed", [z], [ca.vertcat(*[out[k] for k in self.g_blocks]),
-                                                   out["cost"]])
         x = ca.MX.sym("x", self.layout.size)
         Z = self.stage_inputs(x)
-        c, cost = (compiled(packed, reverse=True) if self.jit else packed).map(N)(Z)
-        f = ca.sum2(cost) + self._du_cost(x)
-        g = ca.vec(c)
+        packed = None
+        extras = None
+        if self.jit:
+            packed, extras = compiled_recipe(f"{self.recipe()}\npacked",
+                                             self._packed_with_blocks, reverse=True,
+                                             cached_only=self.jit == "cached")
+        self.compiled = {"packed": packed is not None}
+        if packed is None:
+            packed, extras = self._packed_with_blocks()
+        self.g_blocks = {str(k): int(r) for k, r in zip(extras["blocks"], extras["block_rows"])}
+        self.nc_stage = sum(self.g_blocks.values())
+        c, cost = packed.map(N)(Z)
+        f = ca.sum2(cost)
+        H_extra = None
+        if self._extra_cost(x) is not None:
+            f = f + self._extra_cost(x)
+            xs = ca.SX.sym("x", self.layout.size)
+            H_extra = ca.Function("H", [xs], [ca.hessian(self._extra_cost(xs), xs)[0]])(
+                np.zeros(self.layout.size))
+        g, jac_rows = ca.vec(c), self._extra_rows(x)
+        if jac_rows is not None:
+            g = ca.vertcat(g, jac_rows[0])
         self.nlp = {"x": x, "f": f, "g": g}
-        xs = ca.SX.sym("x", self.layout.size)
-        H_du = ca.Function("H", [xs], [ca.hessian(self._du_cost(xs), xs)[0]])(
-            np.zeros(self.layout.size))
         select, scale = self._selection()
-        self.assembly = Assembly(packed, select, scale, self.layout.size, extra_hessian=H_du,
-                                 jit=self.jit)
+        self.assembly = Assembly(self.packed, select, scale, self.layout.size,
+                                 extra_hessian=H_extra, jit=self.jit, recipe=self.recipe())
+        self.compiled.update(self.assembly.compiled)
         p = ca.MX.sym("p", 0)
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.shape[0])
+        J = self.assembly.jacobian(Z)
+        if jac_rows is not None:
+            J = ca.vertcat(J, jac_rows[1])
         self.functions = {
-            "jac_g": ca.Function("nlp_jac_g", [x, p], [g, self.assembly.jacobian(Z)],
-                                 ["x", "p"], ["g", "jac_g_x"]),
+            "jac_g": ca.Function("nlp_jac_g", [x, p], [g, J], ["x", "p"], ["g", "jac_g_x"]),
             "hess_lag": ca.Function("nlp_hess_l", [x, p, lam_f, lam_g],
-                                    [self.assembly.hessian(Z, lam_f, lam_g)],
+                                    [self.assembly.hessian(Z, lam_f, lam_g[:N * self.nc_stage])],
                                     ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"]),
         }
         self.lbx, self.ubx = self._variable_bounds()
@@ -145,12 +230,19 @@ class Problem:
         lo_k = np.concatenate([np.full(r, lo[k]) for k, r in self.g_blocks.items()])
         hi_k = np.concatenate([np.full(r, hi[k]) for k, r in self.g_blocks.items()])
         self.lbg, self.ubg = np.tile(lo_k, N), np.tile(hi_k, N)
+        if jac_rows is not None:
+            self.lbg, self.ubg = np.r_[self.lbg, jac_rows[2]], np.r_[self.ubg, jac_rows[3]]
         self.nc = lo_k.size
         if "margin" in self.g_blocks:  # interval 0 has the start pose's fixed torques
             start = self.nc - self.g_blocks["margin"]
             self.lbg[start:self.nc] = -np.inf
 
     def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = self._bound_values()
+        return self.layout.join(lo), self.layout.join(hi)
+
+    def _bound_values(self) -> tuple[dict, dict]:
+        """Lower and upper bounds of each layout block, physical units."""
         b, N = self.task.bounds, self.N
         u_max = np.asarray(b.u_max) * (self.form.margins.torque if self.form.margins else 1.0)
         qlo = np.tile(np.asarray(b.q_min)[:, None], (1, N))
@@ -167,7 +259,7 @@ class Problem:
             flo = np.full((rows, N), -np.inf)
             flo[1::2, :] = 0.0  # fn >= 0; ft is free
             lo["fc"], hi["fc"] = flo, np.full((rows, N), np.inf)
-        return self.layout.join(lo), self.layout.join(hi)
+        return lo, hi
 
     @property
     def n_variables(self) -> int:
@@ -203,9 +295,13 @@ class Problem:
 
         Fixed entries (q_0, qd_0, qd_(N-1), qd_N, u_0) are dropped; they are not variables.
         """
+        return self.layout.join(self._pack_values(q, qd, u, fc))
+
+    def _pack_values(self, q, qd, u, fc) -> dict:
+        """The layout blocks (physical units) of a trajectory on this grid."""
         N = self.N
         values = {"q": q[1:].T, "qd": qd[1:N - 1].T, "u": u[1:].T}
         if "fc" in self.layout:
             idx = [i - 1 for i in self.form.active_contacts]
             values["fc"] = fc[:, idx, :].reshape(N, -1).T
-        return self.layout.join(values)
+        return values

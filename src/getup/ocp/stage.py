@@ -83,16 +83,18 @@ def force_matrix(fc_vars: ca.SX, active_contacts: tuple[int, ...]) -> ca.SX:
     return ca.horzcat(*cols)
 
 
-def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Function:
+def stage_function(model: ModelParams, task: Task, form: Formulation, *,
+                   free_h: bool = False) -> ca.Function:
     """The discrete stage of one interval, built once (SX).
 
-    Inputs (named): q0, qd0, q1, qd1, u (5 each, physical units) and, for scheme A, fc
-    (2|F|,) N. Outputs (named): defect, foot, law, clear (scaled, see module docstring),
-    cost (1,) the interval's share of the objective without the torque-rate term (w_du
-    couples two intervals and is added over the whole grid by ``_du_cost``), reaction (2,)
+    Inputs (named): q0, qd0, q1, qd1, u (5 each, physical units), for scheme A fc (2|F|,)
+    N, and with ``free_h`` the interval length h (1,) s. Outputs (named): defect, foot, law,
+    clear (scaled, see module docstring; with ``free_h`` the defect rows are divided by the
+    nominal T / N, not by h), cost (1,) the interval's share of the objective without the
+    torque-rate term (w_du couples two intervals and is added by the problem), reaction (2,)
     (ft0, fn0) in N, and contact_forces (2, 5) at O1..O5 in N.
     """
-    h = task.T / form.N
+    h = h_row = task.T / form.N
     w = task.weights
     q0, qd0, q1, qd1, u = (ca.SX.sym(n, NLINK) for n in ("q0", "qd0", "q1", "qd1", "u"))
     qb, qdb = 0.5 * (q0 + q1), 0.5 * (qd0 + qd1)
@@ -109,8 +111,12 @@ def stage_function(model: ModelParams, task: Task, form: Formulation) -> ca.Func
     else:
         fc = law
         law_res = ca.SX(0, 1)
+    if free_h:
+        h = ca.SX.sym("h")
+        inputs.append(h)
+        names.append("h")
     defect = midpoint_defect_expr(model, q0, qd0, q1, qd1, u, fc, h, dynamic=form.dynamic)
-    defect = ca.vertcat(defect[:NLINK] / h, defect[NLINK:] / (h * U_SCALE))
+    defect = ca.vertcat(defect[:NLINK] / h_row, defect[NLINK:] / (h_row * U_SCALE))
     acc = (qd1 - qd0) / h
     reaction = foot_reaction(model, qb, qdb, acc if form.dynamic else None, fc)
     foot = foot_constraints(model, form.contact.mu, reaction, u[0]) * (FOOT_UNITS / model.weight)

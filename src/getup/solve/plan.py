@@ -7,6 +7,7 @@ name: a new plan is a new TOML file.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,7 +17,9 @@ from getup.model.params import contact_set_names
 from getup.solve.ipopt import check_ipopt_options
 
 FORCES = ("E", "A")
-CONTACTS = ("F", "F+C")
+CONTACTS = ("F", "F+C", "auto")
+"""F: all five contacts; F+C: the task's set F; auto: F+C with F picked by a detection stage
+(:mod:`getup.solve.contacts`)."""
 
 
 @dataclass(frozen=True)
@@ -53,6 +56,12 @@ class Stage:
     jit : bool
         Compile the stage functions and their derivatives to C (:mod:`getup.ocp.jit`, needs a
         C compiler, cached on disk); same derivatives, faster evaluation.
+    mesh : {'uniform', 'free'}
+        Equal intervals T / N, or interval lengths as decision variables summing to T
+        (:mod:`getup.ocp.free_mesh`); a stage after a free one starts from its solution
+        interpolated in the free mesh's time.
+    h_ratio : float
+        With ``mesh = "free"``: each interval within [h / h_ratio, h_ratio h], h = T / N.
     ipopt : tuple of (str, value)
         Further IPOPT options of this stage, from a ``[stages.ipopt]`` table (e.g.
         ``mu_strategy = "adaptive"``); checked by IPOPT itself when the plan is loaded.
@@ -71,6 +80,8 @@ class Stage:
     max_iter: int = spec(1, 100000, default=3000)
     tol: float = spec(0.0, 1.0, strict_lo=True, default=1e-6)
     jit: bool = spec(default=False)
+    mesh: str = spec(choices=("uniform", "free"), default="uniform")
+    h_ratio: float = spec(1.0, 100.0, strict_lo=True, default=2.0)
     ipopt: tuple[tuple[str, Any], ...] = spec(options=True, default=())
 
     def validate(self, prefix: str = "") -> None:
@@ -88,12 +99,25 @@ class StagePlan:
     iterate (recorded in the summary); 'restart' drops it and starts the next stage from the
     initial guess (a fallback, recorded); 'stop' ends the run. ``description`` is optional
     (free text, default empty).
+
+    A plan may instead list other plans (names or paths) in ``portfolio``: they run at once,
+    one process each, and ``rule`` picks the winner, 'first' to succeed (the others are
+    stopped) or 'best' objective (:mod:`getup.solve.portfolio`).
     """
 
     name: str = spec()
-    stages: tuple[Stage, ...] = spec()
+    stages: tuple[Stage, ...] = spec(default=())
     description: str = spec(default="")
     on_failure: str = spec(choices=("continue", "restart", "stop"), default="continue")
+    portfolio: tuple[str, ...] = spec(default=())
+    rule: str = spec(choices=("first", "best"), default="first")
+
+    @property
+    def final_stage(self) -> Stage:
+        """The last stage (of the first member plan, for a portfolio)."""
+        if self.portfolio:
+            return load_plan(self.portfolio[0]).stages[-1]
+        return self.stages[-1]
 
 
 @dataclass(frozen=True)
@@ -123,8 +147,21 @@ def load_plan(name_or_path: str | Path) -> StagePlan:
     """Load a stage plan by name (``1S``, ``2S`` ...) or from a TOML path."""
     path = shipped_or_path(name_or_path, "strategies", "unknown stage plan", "stages")
     plan = build(StagePlan, read_toml(path), prefix=f"{path.name}: ")
-    if not plan.stages:
-        raise ConfigError(f"{path.name}: stages: at least one stage is needed")
+    if bool(plan.stages) == bool(plan.portfolio):
+        raise ConfigError(f"{path.name}: stages: a plan has stages or a portfolio of plans "
+                          f"(one of the two)")
+    members = []
+    for i, member in enumerate(plan.portfolio):
+        where = str((path.parent / member).resolve()) if member.endswith(".toml") else member
+        try:
+            sub = load_plan(where)
+        except ConfigError as exc:
+            raise ConfigError(f"{path.name}: portfolio[{i}]: {exc}") from None
+        if sub.portfolio:
+            raise ConfigError(f"{path.name}: portfolio[{i}]: {member} is itself a portfolio")
+        members.append(where)
+    if members:
+        plan = dataclasses.replace(plan, portfolio=tuple(members))
     known = contact_set_names()
     for i, stage in enumerate(plan.stages):
         if stage.contact not in known:

@@ -6,8 +6,8 @@
 
 from __future__ import annotations
 
+import functools
 import platform
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -20,15 +20,18 @@ import numpy as np
 from getup._version import __version__
 from getup.io.grid import interpolate, resample
 from getup.io.margins import Margins
-from getup.io.names import NLINK
 from getup.io.records import as_dict
 from getup.io.runs import write_run
 from getup.io.task import Task
 from getup.model.kinematics import positions_array
-from getup.model.params import ContactParams, ModelParams, load_contact, load_model
+from getup.model.params import ContactParams, ModelParams, load_model
+from getup.ocp.free_mesh import FreeMeshProblem
 from getup.ocp.guess import linear_guess, static_consistent
 from getup.ocp.problem import Problem
-from getup.ocp.stage import Formulation, static_torques
+from getup.ocp.stage import Formulation
+from getup.solve.build import active_contacts_of, compile_in_background, final_first, stage_forms
+from getup.solve.build import build_problem as _build_problem
+from getup.solve.contacts import detect_contacts
 from getup.solve.ipopt import (
     LINEAR_SOLVER,
     Progress,
@@ -38,6 +41,8 @@ from getup.solve.ipopt import (
     solve,
 )
 from getup.solve.plan import Stage, Strategy, load_strategy
+from getup.solve.warm import MU_INIT as WARM_MU_INIT
+from getup.solve.warm import Neighbour, multipliers_of, start_from
 
 StageProgress = Callable[[int, Stage, int, float, float, float], None]
 """progress(stage_index, stage, iteration, objective, inf_pr, inf_du)."""
@@ -69,7 +74,14 @@ class StageRecord:
                 "hessian": self.stage.hessian, "n_variables": self.problem.n_variables,
                 "n_constraints": self.problem.n_constraints,
                 "build_s": self.build_s + r.build_s, "solve_s": r.solve_s, "eval_s": r.eval_s,
-                "jit": self.jit, "ipopt": dict(self.stage.ipopt), "timings": r.timings}
+                "jit": self.jit, "ipopt": dict(self.stage.ipopt), "timings": r.timings,
+                "mesh": self.stage.mesh, **self._mesh_summary()}
+
+    def _mesh_summary(self) -> dict:
+        """The free mesh's h range, s (empty for a uniform grid)."""
+        if "h" not in self.traj:
+            return {}
+        return {"h_min": float(np.min(self.traj["h"])), "h_max": float(np.max(self.traj["h"]))}
 
 
 @dataclass
@@ -86,12 +98,15 @@ class RunOutcome:
         ``warmstart.npz`` arrays (t, q, qd, u, P) of a multi-stage run.
     logs : list of str
         IPOPT's output of each stage.
+    multipliers : dict of str to ndarray or None
+        ``multipliers.npz``: the final stage's multipliers (:mod:`getup.solve.warm`).
     """
 
     summary: dict
     traj: dict[str, np.ndarray]
     warm: dict[str, np.ndarray] | None
     logs: list[str] = field(default_factory=list)
+    multipliers: dict[str, np.ndarray] | None = None
 
     def write(self, path: str | Path, *, force: bool = False) -> Path:
         """Write the run folder (atomically, :func:`getup.io.runs.write_run`) with the logs.
@@ -100,7 +115,9 @@ class RunOutcome:
         :class:`getup.io.runs.RunDestinationError` for a place that may not be written.
         """
         logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(self.logs)}
-        return write_run(path, self.summary, self.traj, self.warm, force=force, texts=logs)
+        arrays = {"multipliers.npz": self.multipliers} if self.multipliers else None
+        return write_run(path, self.summary, self.traj, self.warm, force=force, texts=logs,
+                         arrays=arrays)
 
     @property
     def success(self) -> bool:
@@ -114,36 +131,39 @@ class RunOutcome:
             s["status"] == "interrupted" for s in self.summary["stages"])
 
 
-def active_contacts_of(task: Task, contacts: str) -> tuple[int, ...]:
-    """The contact points with a contact force: all five (F) or the task's set (F+C)."""
-    return tuple(range(1, NLINK + 1)) if contacts == "F" else tuple(sorted(task.active_contacts))
+def _block_times(problem: Problem, t: np.ndarray) -> dict[str, np.ndarray]:
+    """The time of each column of each layout block, s, for node times t (N+1,)."""
+    N = problem.N
+    mid = 0.5 * (t[1:] + t[:-1])
+    return {"q": t[1:], "qd": t[1:N - 1], "u": mid[1:], "fc": mid, "h": mid}
 
 
-def _resample(mat: np.ndarray, cols: int) -> np.ndarray:
-    """Linear resampling of a (rows, c) matrix onto ``cols`` evenly spaced columns."""
-    if mat.shape[1] == cols:
-        return mat
-    return resample(np.linspace(0.0, 1.0, cols), np.linspace(0.0, 1.0, mat.shape[1]), mat.T).T
+def _warm_multipliers(prev: StageRecord, problem: Problem,
+                      t_new: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Multipliers of ``prev`` mapped onto ``problem`` (same block structure, other grid).
 
-
-def _warm_multipliers(prev: StageRecord, problem: Problem) -> tuple[np.ndarray, np.ndarray]:
-    """Multipliers of ``prev`` mapped onto ``problem`` (same block structure, other N).
-
-    The objective is a time integral, so multipliers scale with h: they are resampled along
-    the time axis and multiplied by N_prev / N.
+    Each block of the bound multipliers and the stage rows' multipliers are interpolated in
+    time (the previous stage's t, which a free mesh warps; the new grid's ``t_new``). The
+    objective is a time integral, so multipliers scale with h: they are multiplied by
+    N_prev / N. Rows beyond the stages' (a free mesh's sum row) start at zero.
     """
     ratio = prev.problem.N / problem.N
+    t_old = np.asarray(prev.traj["t"])
+    old_times, new_times = _block_times(prev.problem, t_old), _block_times(problem, t_new)
     lam_x = {}
     split = prev.problem.layout.split(prev.result.lam_x, physical=False)
     for b in problem.layout.blocks:
-        lam_x[b.name] = _resample(split[b.name], b.cols) if b.name in split else np.zeros(
-            (b.rows, b.cols))
+        if b.name in split and b.name != "h":
+            lam_x[b.name] = resample(new_times[b.name], old_times[b.name], split[b.name].T).T
+        else:
+            lam_x[b.name] = np.zeros((b.rows, b.cols))
     x = problem.layout.join(lam_x, physical=False) * ratio
-    old = prev.result.lam_g.reshape(prev.problem.N, prev.problem.nc).T
+    n_old = prev.problem.N * prev.problem.nc
+    lam_g = np.zeros(problem.lbg.size)
     if prev.problem.nc == problem.nc:
-        lam_g = _resample(old, problem.N).T.ravel()
-    else:
-        lam_g = np.zeros(problem.nc * problem.N)
+        old = prev.result.lam_g[:n_old].reshape(prev.problem.N, prev.problem.nc)
+        mid_old, mid_new = 0.5 * (t_old[1:] + t_old[:-1]), 0.5 * (t_new[1:] + t_new[:-1])
+        lam_g[:problem.N * problem.nc] = resample(mid_new, mid_old, old).ravel()
     return x, lam_g * ratio
 
 
@@ -162,23 +182,6 @@ def _start_point(task: Task, model: ModelParams, stage: Stage, problem: Problem,
     return guess
 
 
-def _build_problem(model: ModelParams, task: Task, form: Formulation,
-                   stage: Stage) -> tuple[Problem, str]:
-    """The stage's Problem, compiled when the stage asks for JIT and a C compiler works.
-
-    Returns the problem and what happened to JIT: 'off', 'on', or 'unavailable: <reason>'
-    (then the problem is built without it, and a warning says so on stderr).
-    """
-    if not stage.jit:
-        return Problem(model, task, form), "off"
-    try:
-        return Problem(model, task, form, jit=True), "on"
-    except RuntimeError as exc:
-        print(f"getup: warning: JIT unavailable ({exc}); stage {stage.name} runs without it",
-              file=sys.stderr)
-        return Problem(model, task, form), f"unavailable: {exc}"
-
-
 def run_provenance(settings: dict) -> dict:
     """Versions, solver and platform for ``summary.json``."""
     return {"getup": __version__, "casadi": ca.__version__, "ipopt": ipopt_version(),
@@ -191,7 +194,9 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
                *, progress: StageProgress | None = None,
                on_stage: Callable[[int, dict], None] | None = None,
                contacts: Sequence[ContactParams] | None = None,
-               margins: Margins | None = None) -> RunOutcome:
+               margins: Margins | None = None,
+               neighbour: Neighbour | None = None,
+               jit_mode: bool | str | None = None) -> RunOutcome:
     """Solve ``task`` with ``strategy``: one IPOPT solve per stage of the plan.
 
     Parameters
@@ -213,36 +218,60 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         stage under the relaxed law cannot hold them: its own equilibrium of the start pose
         has the centre of pressure off the sole); None: the paper's problem. Recorded as
         ``summary["margins"]``.
+    neighbour : Neighbour, optional
+        Solve only the plan's final stage, started primal and dual from this run
+        (:mod:`getup.solve.warm`); recorded as ``strategy.warm_start``.
+    jit_mode : {None, True, 'cached'}
+        None: compile what the JIT cache misses in the background
+        (:func:`getup.solve.build.compile_in_background`); True: compile before each stage;
+        'cached': use what the cache holds (a portfolio's members, whose compiles their
+        parent has started).
 
     A Ctrl-C inside IPOPT ends the run after that iteration (the stage's status is
     'interrupted'); one anywhere else in a later stage (building or compiling its problem,
     setting up the solver) ends it with the stages already solved, ``summary["interrupted"]``
     saying where. Before the first stage has solved, the KeyboardInterrupt propagates.
     """
-    t_run = time.perf_counter()
     strategy = load_strategy() if strategy is None else strategy
     model = load_model() if model is None else model
-    active_contacts = active_contacts_of(task, strategy.contacts)
+    if strategy.plan.portfolio:
+        from getup.solve.portfolio import run_portfolio
+
+        members = [load_strategy(strategy.forces, strategy.contacts, p)
+                   for p in strategy.plan.portfolio]
+        wanted = [] if strategy.contacts == "auto" else [
+            sf for m in members for sf in stage_forms(task, model, m, margins=margins)]
+        mode = compile_in_background(task, model, final_first(wanted, members))
+        member = functools.partial(solve_task, jit_mode=mode, margins=margins)
+        return run_portfolio(task, strategy, model, member, on_stage=on_stage)
+    t_run = time.perf_counter()
+    auto = None
+    if strategy.contacts == "auto":
+        active_contacts, auto, _ = detect_contacts(task, model, _solve_stage)
+    else:
+        active_contacts = active_contacts_of(task, strategy.contacts)
     plan = strategy.plan
-    laws = (list(contacts) if contacts is not None
-            else [load_contact(stage.contact) for stage in plan.stages])
-    final_law = laws[-1]
-    u0 = tuple(static_torques(model, final_law, active_contacts, np.asarray(task.q_start)))
     records: list[StageRecord] = []
     fallback: list[str] = []
-    prev: StageRecord | None = None
+    prev: StageRecord | Neighbour | None = neighbour
     stopped = None
+    first = len(plan.stages) - 1 if neighbour is not None else 0
+    forms = [f for _, f in stage_forms(task, model, strategy, active_contacts, contacts,
+                                        margins)]
+    if jit_mode is None:
+        wanted = list(zip(plan.stages, forms))[first:]
+        jit_mode = compile_in_background(task, model, [wanted[-1], *wanted[:-1]])
     for index, stage in enumerate(plan.stages):
-        dynamic = stage.dynamics == "dynamic"
-        form = Formulation(stage.forces or strategy.forces, active_contacts, dynamic,
-                           stage.N or task.N, laws[index], u0, margins if dynamic else None)
+        if index < first:
+            continue
+        form = forms[index]
 
         def stage_progress(it, obj, pr, du, _i=index, _s=stage):
             if progress is not None:
                 progress(_i, _s, it, obj, pr, du)
 
         try:
-            record = _solve_stage(task, model, stage, form, prev, stage_progress)
+            record = _solve_stage(task, model, stage, form, prev, stage_progress, jit_mode)
         except KeyboardInterrupt:  # IPOPT's own iterations turn Ctrl-C into a stop flag
             if not records:
                 raise  # nothing solved yet: nothing to write
@@ -261,25 +290,45 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
             prev = None if plan.on_failure == "restart" else record
         else:
             prev = record
-    outcome = _outcome(task, strategy, model, records, fallback, time.perf_counter() - t_run,
-                       stopped)
-    outcome.summary["margins"] = None if margins is None else margins.summary()
-    return outcome
+    out = _outcome(task, strategy, model, records, fallback, time.perf_counter() - t_run,
+                   stopped, neighbour)
+    out.summary["margins"] = None if margins is None else margins.summary()
+    if auto is not None:
+        out.summary["strategy"].update(contacts="F+C", auto_contacts=auto)
+        out.summary["iterations"] += auto["iterations"]
+    return out
 
 
 def _solve_stage(task: Task, model: ModelParams, stage: Stage, form: Formulation,
-                 prev: StageRecord | None, progress: Progress) -> StageRecord:
+                 prev: StageRecord | None, progress: Progress,
+                 jit_mode: bool | str = True) -> StageRecord:
     """Build one stage's problem, start it from ``prev`` (or the guess) and solve it."""
     t0 = time.perf_counter()
-    problem, jit = _build_problem(model, task, form, stage)
+    problem, jit = _build_problem(model, task, form, stage, jit_mode)
+    if isinstance(prev, Neighbour):
+        start, lam_x0, lam_g0 = start_from(prev, problem)
+        x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
+        return _solve_from(problem, stage, jit, start, x0, lam_x0, lam_g0, progress,
+                           time.perf_counter() - t0, extra=(("mu_init", WARM_MU_INIT),))
     start = _start_point(task, model, stage, problem, prev)
-    x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
+    if isinstance(problem, FreeMeshProblem):
+        x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"], t=start["t"])
+    else:
+        x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
     lam_x0 = lam_g0 = None
     if prev is not None and stage.warm_start == "primal-dual":
-        lam_x0, lam_g0 = _warm_multipliers(prev, problem)
-    build_s = time.perf_counter() - t0
+        lam_x0, lam_g0 = _warm_multipliers(prev, problem, start["t"])
+    return _solve_from(problem, stage, jit, start, x0, lam_x0, lam_g0, progress,
+                       time.perf_counter() - t0)
+
+
+def _solve_from(problem: Problem, stage: Stage, jit: str, start: dict, x0: np.ndarray,
+                lam_x0: np.ndarray | None, lam_g0: np.ndarray | None, progress: Progress,
+                build_s: float, extra: tuple = ()) -> StageRecord:
+    """Solve a built stage problem from x0 (and multipliers, if given); ``extra`` IPOPT
+    options come before the stage's own (which win)."""
     settings = SolverSettings(hessian=stage.hessian, max_iter=stage.max_iter, tol=stage.tol,
-                              warm_start=lam_g0 is not None, extra=stage.ipopt)
+                              warm_start=lam_g0 is not None, extra=(*extra, *stage.ipopt))
     bounds = {"lbx": problem.lbx, "ubx": problem.ubx, "lbg": problem.lbg, "ubg": problem.ubg}
     result = solve(problem.nlp, bounds, x0, settings, lam_x0=lam_x0, lam_g0=lam_g0,
                    progress=progress, functions=problem.functions)
@@ -287,20 +336,22 @@ def _solve_stage(task: Task, model: ModelParams, stage: Stage, form: Formulation
 
 
 def _outcome(task: Task, strategy: Strategy, model: ModelParams, records: list[StageRecord],
-             fallback: list[str], wall_s: float, stopped: str | None = None) -> RunOutcome:
+             fallback: list[str], wall_s: float, stopped: str | None = None,
+             neighbour: Neighbour | None = None) -> RunOutcome:
     final = records[-1]
-    completed = len(records) == len(strategy.plan.stages)
+    completed = len(records) == (1 if neighbour is not None else len(strategy.plan.stages))
     traj = dict(final.traj)
     traj["P"] = positions_array(model, traj["q"])
     warm = None
-    if len(records) > 1:  # the start point of the final stage, whatever it was
+    if len(records) > 1 or neighbour is not None:  # the start point of the final stage
         warm = {k: np.asarray(final.start[k]) for k in ("t", "q", "qd", "u")}
         warm["P"] = positions_array(model, warm["q"])
     stages = [r.summary() for r in records]
     summary = {
         "task": task.name, "q_start": list(task.q_start), "q_goal": list(task.q_goal),
         "T": task.T, "N": final.problem.N,
-        "strategy": {**strategy.as_summary(), "fallback": fallback},
+        "strategy": {**strategy.as_summary(), "fallback": fallback,
+                     **({"warm_start": neighbour.record()} if neighbour is not None else {})},
         "active_contacts": list(final.problem.form.active_contacts),
         "contact": as_dict(final.problem.form.contact), "model": as_dict(model),
         "weights": as_dict(task.weights), "bounds": as_dict(task.bounds),
@@ -312,4 +363,6 @@ def _outcome(task: Task, strategy: Strategy, model: ModelParams, records: list[S
     }
     if stopped:
         summary["interrupted"] = stopped
-    return RunOutcome(summary=summary, traj=traj, warm=warm, logs=[r.result.log for r in records])
+    mult = multipliers_of(final.problem, final.result.lam_x, final.result.lam_g)
+    return RunOutcome(summary=summary, traj=traj, warm=warm, logs=[r.result.log for r in records],
+                      multipliers=mult)

@@ -1,0 +1,133 @@
+"""Building a stage's problem, with JIT, and compiling in the background what the cache misses.
+
+:func:`build_problem` makes a stage's :class:`~getup.ocp.problem.Problem` (or its free-mesh
+kind), compiled when the stage asks for JIT; :func:`compile_in_background` starts a
+detached process that compiles the stages the JIT cache misses while the run goes on with
+what the cache holds (bitwise the same results either way).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from getup.io.margins import Margins
+from getup.io.names import NLINK
+from getup.io.task import Task
+from getup.model.params import ContactParams, ModelParams, load_contact
+from getup.ocp.free_mesh import FreeMeshProblem
+from getup.ocp.jit import find_compiler
+from getup.ocp.problem import Problem
+from getup.ocp.stage import Formulation, static_torques
+from getup.solve.plan import Stage, Strategy
+
+
+def active_contacts_of(task: Task, contacts: str) -> tuple[int, ...]:
+    """The contact points with a contact force: all five (F) or the task's set (F+C, and
+    for ``auto`` before its detection stage has run)."""
+    return tuple(range(1, NLINK + 1)) if contacts == "F" else tuple(sorted(task.active_contacts))
+
+
+
+def problem_class(stage: Stage) -> type[Problem]:
+    return FreeMeshProblem if stage.mesh == "free" else Problem
+
+
+def build_problem(model: ModelParams, task: Task, form: Formulation,
+                   stage: Stage, jit_mode: bool | str = True) -> tuple[Problem, str]:
+    """The stage's Problem, compiled when the stage asks for JIT and a C compiler works.
+
+    ``jit_mode`` 'cached' takes only what the cache holds (a background process compiles
+    the rest, :func:`compile_in_background`). Returns the problem and what happened to
+    JIT: 'off', 'on', 'partial: <compiled functions>' or 'unavailable: <reason>' (then the
+    problem is built without it, and a warning says so on stderr).
+    """
+    def make(jit: bool | str) -> Problem:
+        if stage.mesh == "free":
+            return FreeMeshProblem(model, task, form, jit=jit, h_ratio=stage.h_ratio)
+        return Problem(model, task, form, jit=jit)
+
+    if not stage.jit:
+        return make(False), "off"
+    try:
+        problem = make(jit_mode)
+        done = [k for k, v in problem.compiled.items() if v]
+        if len(done) == len(problem.compiled):
+            return problem, "on"
+        return problem, f"partial: {', '.join(done) or 'none'} compiled (background compile)"
+    except RuntimeError as exc:
+        print(f"getup: warning: JIT unavailable ({exc}); stage {stage.name} runs without it",
+              file=sys.stderr)
+        return make(False), f"unavailable: {exc}"
+
+
+BACKGROUND_ENV = "GETUP_JIT_BACKGROUND"
+"""Set to 0 to compile a missing stage in the foreground, before its solve."""
+
+
+def stage_forms(task: Task, model: ModelParams, strategy: Strategy,
+                active_contacts: tuple[int, ...] | None = None,
+                laws: Sequence[ContactParams] | None = None,
+                margins: Margins | None = None) -> list[tuple[Stage, Formulation]]:
+    """Each stage of the plan with its formulation.
+
+    ``active_contacts`` default the strategy's set F; ``laws`` (one a stage) default the sets
+    of ``contact.toml`` the stages name; ``margins`` go to the dynamic stages.
+    """
+    stages = strategy.plan.stages
+    if active_contacts is None:
+        active_contacts = active_contacts_of(task, strategy.contacts)
+    laws = list(laws) if laws is not None else [load_contact(s.contact) for s in stages]
+    u0 = tuple(static_torques(model, laws[-1], active_contacts, np.asarray(task.q_start)))
+    return [(stage, Formulation(stage.forces or strategy.forces, active_contacts,
+                                stage.dynamics == "dynamic", stage.N or task.N, law, u0,
+                                margins if stage.dynamics == "dynamic" else None))
+            for stage, law in zip(stages, laws)]
+
+
+def final_first(stages: list[tuple[Stage, Formulation]], members: list[Strategy]) -> list:
+    """The members' final stages first, then the rest, in order."""
+    finals = {id(m.plan.stages[-1]) for m in members}
+    return ([sf for sf in stages if id(sf[0]) in finals]
+            + [sf for sf in stages if id(sf[0]) not in finals])
+
+
+def compile_in_background(task: Task, model: ModelParams,
+                           stages: list[tuple[Stage, Formulation]]) -> bool | str:
+    """Start compiling, in a detached process, the stages the JIT cache misses, in order.
+
+    Returns the JIT mode of the run: True when nothing is missing (or no compiler, or
+    background compiling is off: :data:`BACKGROUND_ENV`), else 'cached': each stage then runs
+    with what the cache holds when it is built, bitwise the same results either way.
+    """
+    wanted = [(s, f) for s, f in stages if s.jit]
+    if not wanted or os.environ.get(BACKGROUND_ENV, "1") == "0" or find_compiler() is None:
+        return True
+    missing, seen = [], set()
+    for s, f in wanted:
+        key = (problem_class(s).recipe_for(model, task, f), s.mesh)
+        if key not in seen and not problem_class(s).is_cached(model, task, f):
+            missing.append((s, f))
+        seen.add(key)
+    if not missing:
+        return True
+    pid = os.fork()
+    if pid:  # the parent waits only for the short-lived child below
+        os.waitpid(pid, 0)
+        return "cached"
+    try:  # child: fork once more so that the compiler process is not our zombie
+        if os.fork() == 0:
+            os.setsid()
+            null = os.open(os.devnull, os.O_RDWR)
+            for fd in (0, 1, 2):
+                os.dup2(null, fd)
+            for stage, form in missing:
+                try:
+                    build_problem(model, task, form, stage, True)
+                except Exception:  # the foreground run reports what fails
+                    pass
+    finally:
+        os._exit(0)

@@ -1,0 +1,148 @@
+"""A portfolio: several stage plans at once, one process each; the first success wins.
+
+A plan file with ``portfolio = ["4S-FM", "2S"]`` (and no stages) runs each listed plan in
+a forked child process (the two cores of the machine, one plan each). With ``rule =
+"first"`` (the default) the first plan to succeed wins and the others are stopped (SIGTERM
+to the children this process started); with ``rule = "best"`` every plan runs to its end
+and the lowest objective among the successful ones wins. The run folder is the winner's,
+with ``strategy.stages`` the portfolio's name and ``strategy.portfolio`` = {``plans``,
+``rule``, ``winner``, ``results``: one entry a plan, {``plan``, ``status``: the final
+stage's IPOPT status, or ``stopped``, ``iterations``, ``wall_s``, ``objective``}}. A
+Ctrl-C reaches every plan (one process group): they stop at the end of their IPOPT
+iteration, and the best of what they return within :data:`GRACE_S` is the run.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import time
+from multiprocessing.connection import wait
+
+from getup.io.task import Task
+from getup.model.params import ModelParams
+from getup.solve.plan import Strategy, load_plan
+
+
+def _child(conn, solve, task: Task, strategy: Strategy, model: ModelParams) -> None:
+    try:
+        out = solve(task, strategy, model)
+        conn.send(("ok", out))
+    except BaseException as exc:
+        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        conn.close()
+
+
+def run_portfolio(task: Task, strategy: Strategy, model: ModelParams, solve, on_stage=None):
+    """Run the plans of ``strategy.plan.portfolio`` at once; return the winner's outcome.
+
+    Parameters
+    ----------
+    task, model
+    strategy : Strategy
+        Its plan lists the member plans (names or paths) in ``portfolio``.
+    solve : callable
+        ``solve(task, strategy, model) -> RunOutcome`` for one member (the runner's).
+    on_stage : callable, optional
+        Called with (stage_index, stage summary) for the winner's stages, at the end.
+
+    Returns
+    -------
+    RunOutcome
+        The winner's, its summary amended (see module docstring). If no plan succeeds, the
+        one whose final stage got furthest (lowest objective) is returned, unsuccessful.
+    """
+    plan = strategy.plan
+    ctx = mp.get_context("fork")
+    t0 = time.perf_counter()
+    members = [Strategy(strategy.forces, strategy.contacts, load_plan(p)) for p in plan.portfolio]
+    procs, conns = [], {}
+    for member in members:
+        parent, child = ctx.Pipe(duplex=False)
+        proc = ctx.Process(target=_child, args=(child, solve, task, member, model), daemon=True)
+        proc.start()
+        child.close()
+        procs.append(proc)
+        conns[parent] = (member, proc, time.perf_counter())
+    results: dict[str, dict] = {}
+    outcomes: dict = {}
+    interrupted = False
+    try:
+        while conns:
+            try:
+                ready = wait(list(conns), timeout=None if not interrupted else GRACE_S)
+            except KeyboardInterrupt:  # the children stop at the end of their iteration
+                interrupted = True
+                continue
+            if not ready:
+                break  # the grace period after a Ctrl-C is over
+            for conn in ready:
+                member, proc, _ = conns.pop(conn)
+                _collect(conn, proc, member.plan.name, t0, outcomes, results)
+                name = member.plan.name
+                if plan.rule == "first" and results[name]["success"]:
+                    for other, p, _ in list(conns.values()):
+                        p.terminate()
+                        p.join()
+                        results[other.plan.name] = {"plan": other.plan.name,
+                                                    "status": "stopped", "success": False}
+                    conns.clear()
+                    break
+    finally:
+        for p in procs:
+            if p.is_alive():
+                p.terminate()
+                p.join()
+    for m in members:
+        results.setdefault(m.plan.name, {"plan": m.plan.name, "status": "stopped",
+                                         "success": False})
+    if interrupted and not outcomes:
+        raise KeyboardInterrupt
+    winner = _pick(outcomes, results, plan.rule)
+    if winner is None:
+        raise RuntimeError("portfolio: no plan returned a result: "
+                           + "; ".join(f"{k}: {v['status']}" for k, v in results.items()))
+    out = outcomes[winner]
+    s = out.summary
+    s["strategy"] = {**s["strategy"], "stages": plan.name, "on_failure": plan.on_failure,
+                     "portfolio": {"plans": [m.plan.name for m in members], "rule": plan.rule,
+                                   "winner": winner,
+                                   "results": [results[m.plan.name] for m in members]}}
+    s["wall_s"] = time.perf_counter() - t0
+    if on_stage is not None:
+        for i, stage in enumerate(s["stages"]):
+            on_stage(i, stage)
+    return out
+
+
+GRACE_S = 10.0
+"""s: how long a Ctrl-C waits for the plans to stop at the end of their iteration."""
+
+
+def _collect(conn, proc, name: str, t0: float, outcomes: dict, results: dict) -> None:
+    """Receive one plan's result into ``outcomes`` and ``results``."""
+    try:
+        kind, payload = conn.recv()
+    except EOFError:
+        kind, payload = "error", "the process ended without a result"
+    proc.join()
+    if kind == "ok":
+        s = payload.summary
+        outcomes[name] = payload
+        results[name] = {"plan": name, "status": s["stages"][-1]["status"],
+                         "success": s["success"], "iterations": s["iterations"],
+                         "wall_s": time.perf_counter() - t0,
+                         "objective": s["stages"][-1]["objective"]}
+    else:
+        results[name] = {"plan": name, "status": f"error: {payload}", "success": False}
+
+
+def _pick(outcomes: dict, results: dict, rule: str) -> str | None:
+    ok = [k for k in outcomes if results[k]["success"]]
+    if ok:
+        if rule == "first":
+            return min(ok, key=lambda k: results[k]["wall_s"])
+        return min(ok, key=lambda k: results[k]["objective"])
+    if outcomes:
+        return min(outcomes, key=lambda k: results[k]["objective"])
+    return None

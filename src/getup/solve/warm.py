@@ -1,0 +1,203 @@
+"""Re-planning from a neighbour: the final stage started, primal and dual, from a run folder.
+
+A run folder holds, besides SPEC's files, ``multipliers.npz``: the final stage's IPOPT
+multipliers, as the solver saw them (scaled rows and variables), with what is needed to
+carry them to another problem:
+
+| array | shape | meaning |
+|---|---|---|
+| lam_<block> | (rows, cols) | bound multipliers of layout block q, qd, u, fc (see ocp.layout) |
+| lam_g | (N, nc) | multipliers of the stage rows, interval by interval |
+| lam_g_extra | (m,) | multipliers of rows beyond the stages' (none on a uniform grid) |
+| T, h, weight, f0 | () | horizon (s), interval (s), body weight M g (N), law's f0 (N) |
+| rows | (nc,) str | the block of each stage row: defect, foot, law or clear |
+
+:func:`load_neighbour` reads a run and refuses what cannot be carried over (another start
+pose, beyond :data:`START_LOOSE`, or another contact set: exit 2 in the CLI,
+:class:`ConfigError` with ``field="warm_start"``) and lists what is carried over only
+approximately (``looser``, recorded in summary.json);
+:func:`start_from` moves its trajectory and multipliers onto the new problem in normalised
+time t / T (so another N or T is interpolated), with the multipliers scaled by the ratio of
+the interval lengths (the objective is a time integral) and of the units of the rows.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from getup.io.grid import resample
+from getup.io.records import ConfigError
+from getup.io.runs import RunFormatError, read_run
+from getup.io.task import Task
+from getup.model.params import ModelParams
+from getup.ocp.problem import Problem
+
+FORMAT = "getup.multipliers/1"
+MU_INIT = 1e-4
+"""IPOPT's initial barrier parameter for a re-plan (unless the stage sets its own): the
+neighbour's optimum is not this problem's, and 1e-4 re-planned T1-T4 in 3-7 % of the cold
+iterations where the warm-start default 1e-6 took up to 33 % (docs/notes-speed.md)."""
+START_TOL = 1e-6
+"""rad: start poses closer than this are the same."""
+START_LOOSE = 0.05
+"""rad: start poses closer than this (the same pose balanced for another body, say) are
+carried over with the difference faded out along the motion, a looser start; farther ones
+are refused."""
+
+
+def multipliers_of(problem: Problem, lam_x: np.ndarray, lam_g: np.ndarray) -> dict:
+    """The arrays of ``multipliers.npz`` for a solved problem (see module docstring)."""
+    out = {f"lam_{k}": v for k, v in problem.layout.split(lam_x, physical=False).items()}
+    n = problem.N * problem.nc
+    rows = [name for name, r in problem.g_blocks.items() for _ in range(r)]
+    out.update({"format": np.array(FORMAT), "lam_g": lam_g[:n].reshape(problem.N, problem.nc),
+                "lam_g_extra": lam_g[n:], "T": np.array(problem.task.T),
+                "h": np.array(problem.h), "weight": np.array(problem.model.weight),
+                "f0": np.array(problem.form.contact.f0), "rows": np.array(rows)})
+    return out
+
+
+@dataclass
+class Neighbour:
+    """A run to start the final stage from.
+
+    Attributes
+    ----------
+    path : Path
+    summary : dict
+    traj : dict of str to ndarray
+        The run's trajectory (SPEC layout).
+    multipliers : dict of str to ndarray or None
+        ``multipliers.npz``, None if the run has none (then a primal start).
+    looser : list of str
+        What differs from the task and is carried over only approximately.
+    """
+
+    path: Path
+    summary: dict
+    traj: dict[str, np.ndarray]
+    multipliers: dict[str, np.ndarray] | None
+    looser: list[str] = field(default_factory=list)
+
+    def record(self) -> dict:
+        """The ``strategy.warm_start`` entry of summary.json."""
+        return {"run": str(self.path), "task": self.summary.get("task"),
+                "dual": self.multipliers is not None, "looser": list(self.looser)}
+
+
+def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str,
+                   active_contacts: tuple[int, ...]) -> Neighbour:
+    """Read run ``path`` as a warm start for ``task``; refuse what cannot be carried over.
+
+    Raises
+    ------
+    ConfigError
+        ``field="warm_start"``: not a run folder, another start pose, another contact set F.
+    """
+    try:
+        run = read_run(path)
+    except RunFormatError as exc:
+        raise ConfigError(str(exc), field="warm_start") from None
+    s = run.summary
+    start = np.asarray(s["q_start"], dtype=float)
+    shift = np.max(np.abs(start - np.asarray(task.q_start))) if start.shape == (5,) else np.inf
+    if shift > START_LOOSE:
+        raise ConfigError(f"{run.path}: its start pose {np.round(start, 4).tolist()} is not "
+                          f"the task's {np.round(task.q_start, 4).tolist()}; a warm start "
+                          f"needs the same start pose (within {START_LOOSE} rad)",
+                          field="warm_start")
+    if tuple(s["active_contacts"]) != tuple(active_contacts):
+        raise ConfigError(f"{run.path}: its contact set F = {s['active_contacts']} is not "
+                          f"{list(active_contacts)}; a warm start needs the same set",
+                          field="warm_start")
+    looser = []
+    if shift > START_TOL:
+        looser.append(f"start pose {shift:.3g} rad away: the difference is faded out along "
+                      f"the motion")
+    mult = None
+    mpath = run.path / "multipliers.npz"
+    if mpath.exists():
+        with np.load(mpath) as data:
+            mult = {k: data[k] for k in data.files}
+        if str(mult.get("format", "")) != FORMAT:
+            looser.append(f"multipliers.npz of unknown format {mult.get('format')}: not used")
+            mult = None
+    else:
+        looser.append("no multipliers.npz: primal start only")
+    if s["strategy"]["forces"] != forces:
+        looser.append(f"forces {s['strategy']['forces']} -> {forces}: contact forces from "
+                      f"the run's trajectory, no multipliers")
+        mult = None
+    if np.max(np.abs(np.asarray(s["q_goal"]) - np.asarray(task.q_goal))) > START_TOL:
+        looser.append("another goal pose: the end of the run is clipped into the goal box")
+    for key in ("T", "N"):
+        if s[key] != getattr(task, key):
+            looser.append(f"{key} {s[key]} -> {getattr(task, key)}: interpolated in t / T")
+    if s["model"] != _model_dict(model):
+        looser.append("another body")
+    return Neighbour(run.path, s, run.traj, mult, looser)
+
+
+def _model_dict(model: ModelParams) -> dict:
+    from getup.io.records import as_dict
+
+    return as_dict(model)
+
+
+def start_from(nb: Neighbour, problem: Problem) -> tuple[dict, np.ndarray | None,
+                                                         np.ndarray | None]:
+    """The neighbour's trajectory and multipliers on ``problem``'s grid.
+
+    Returns
+    -------
+    traj : dict of str to ndarray
+        t, q, qd, u, fc on the new grid (normalised time t / T interpolated).
+    lam_x, lam_g : ndarray or None
+        Multipliers for IPOPT (scaled as the solver sees them), or None without them.
+    """
+    T_old = float(nb.summary["T"])
+    T_new, N = problem.task.T, problem.N
+    t_new = np.linspace(0.0, T_new, N + 1)
+    s_old = np.asarray(nb.traj["t"]) / T_old
+    s_new = t_new / T_new
+    mid_old, mid_new = 0.5 * (s_old[1:] + s_old[:-1]), 0.5 * (s_new[1:] + s_new[:-1])
+    rate = T_old / T_new  # d/dt of a path stretched in time
+    q = resample(s_new, s_old, nb.traj["q"])
+    q = q + (np.asarray(problem.task.q_start) - q[0]) * (1.0 - s_new)[:, None]
+    traj = {"t": t_new, "q": q,
+            "qd": resample(s_new, s_old, nb.traj["qd"]) * rate,
+            "u": resample(mid_new, mid_old, nb.traj["u"]),
+            "fc": resample(mid_new, mid_old, nb.traj["fc"])}
+    m = nb.multipliers
+    if m is None:
+        return traj, None, None
+    ratio = problem.h / float(m["h"])
+    weight = problem.model.weight / float(m["weight"])
+    times = {"q": s_new[1:], "qd": s_new[1:N - 1], "u": mid_new[1:], "fc": mid_new}
+    Nold = m["lam_g"].shape[0]
+    s_nodes = np.linspace(0.0, 1.0, Nold + 1)
+    old_times = {"q": s_nodes[1:], "qd": s_nodes[1:Nold - 1],
+                 "u": 0.5 * (s_nodes[2:] + s_nodes[1:-1]),
+                 "fc": 0.5 * (s_nodes[1:] + s_nodes[:-1])}
+    lam = {}
+    for b in problem.layout.blocks:
+        key = f"lam_{b.name}"
+        if key in m and m[key].shape[0] == b.rows:
+            lam[b.name] = resample(times[b.name], old_times[b.name], m[key].T).T * ratio
+            if b.name == "fc":
+                lam[b.name] = lam[b.name] * weight
+        else:
+            lam[b.name] = np.zeros((b.rows, b.cols))
+    lam_x = problem.layout.join(lam, physical=False)
+    rows = [name for name, r in problem.g_blocks.items() for _ in range(r)]
+    lam_g = np.zeros(problem.lbg.size)
+    if list(m["rows"]) == rows:
+        scale = np.array([weight if r == "foot" else 1.0 for r in rows]) * ratio
+        law = np.array([r == "law" for r in rows])
+        scale[law] *= problem.form.contact.f0 / float(m["f0"])
+        g = resample(mid_new, 0.5 * (s_nodes[1:] + s_nodes[:-1]), m["lam_g"]) * scale
+        lam_g[:N * problem.nc] = g.ravel()
+    return traj, lam_x, lam_g

@@ -40,7 +40,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from getup.ocp.lift import c_source, lift_numbers  # noqa: F401 (c_source: API)
+from getup.ocp.lift import LiftError, c_source, lift_numbers
 
 FLAGS = ("-O1",)
 """Optimisation flags. Measured on the stage functions of T2 (scheme A, gcc 12): -O2 and
@@ -85,26 +85,44 @@ class Compiled:
     Attributes
     ----------
     external : casadi.Function
-        The library's Function: the inputs of ``fun`` and then the numbers.
-    numbers : casadi.DM
+        The library's Function: the inputs of ``fun`` and then the numbers (none for a
+        Function whose code :func:`getup.ocp.lift.lift_numbers` does not know: then the
+        numbers stay in the code).
+    numbers : casadi.DM or None
         The values of the numbers input.
     library : str
         Path of the shared library.
     """
 
-    def __init__(self, external: ca.Function, numbers: np.ndarray, library: str = "") -> None:
-        self.external, self.numbers = external, ca.DM(numbers)
+    def __init__(self, external: ca.Function, numbers: np.ndarray | None,
+                 library: str = "") -> None:
+        self.external = external
+        self.numbers = None if numbers is None else ca.DM(numbers)
         self.library = library or external.name()
 
     def name(self) -> str:
         return self.external.name()
 
+    def _args(self, args) -> list:
+        return [*args] if self.numbers is None else [*args, self.numbers]
+
     def __call__(self, *args):
-        out = self.external(*args, self.numbers)
-        return out
+        return self.external(*self._args(args))
+
+    def call(self, args):
+        """Like :meth:`casadi.Function.call` (a list of inputs, a list of outputs)."""
+        return self.external.call(self._args(args))
+
+    def n_in(self) -> int:
+        return self.external.n_in() - (self.numbers is not None)
+
+    def n_out(self) -> int:
+        return self.external.n_out()
 
     def map(self, n: int) -> ca.Function:
         """``fun.map(n)`` with the numbers passed once, not repeated per column."""
+        if self.numbers is None:
+            return self.external.map(n)
         k = self.external.n_in() - 1
         mapped = self.external.map(f"map{n}_{self.name()}", "serial", n, [k], [])
         ins = [ca.MX.sym(mapped.name_in(i), mapped.sparsity_in(i)) for i in range(k)]
@@ -147,7 +165,7 @@ def _compile(cc: str, source: str, target: Path, flags: tuple[str, ...]) -> None
 
 
 def compiled(fun: ca.Function, reverse: bool = False,
-             flags: tuple[str, ...] = FLAGS) -> Compiled:
+             flags: tuple[str, ...] = FLAGS) -> Compiled | ca.Function:
     """A compiled equivalent of ``fun``, from the on-disk cache or freshly built.
 
     Parameters
@@ -162,10 +180,11 @@ def compiled(fun: ca.Function, reverse: bool = False,
 
     Returns
     -------
-    Compiled
+    Compiled or casadi.Function
         Called and mapped like ``fun`` (same inputs, outputs and sparsity), with its numbers
-        bound (:func:`getup.ocp.lift.lift_numbers`). It has no derivatives but, with
-        ``reverse``, the first-order reverse one.
+        bound (:func:`getup.ocp.lift.lift_numbers`); for a Function whose code cannot be
+        lifted (not SX, or with loops), the plain external Function of its code. It has no
+        derivatives but, with ``reverse``, the first-order reverse one.
 
     Raises
     ------
@@ -176,7 +195,14 @@ def compiled(fun: ca.Function, reverse: bool = False,
     cc = find_compiler()
     if cc is None:
         raise RuntimeError(f"jit: no C compiler on PATH (looked for {', '.join(COMPILERS)})")
-    source, numbers = lift_numbers(fun, reverse)
+    source = numbers = None
+    if fun.is_a("SXFunction"):
+        try:
+            source, numbers = lift_numbers(fun, reverse)
+        except LiftError as exc:
+            log.debug("jit: %s not lifted (%s)", fun.name(), exc)
+    if source is None:  # code of another kind (MX, loops, calls): the numbers stay in it
+        source = c_source(fun, reverse)
     command = " ".join([Path(cc).name, *flags])
     key = hashlib.sha256(f"{command}\n{source}".encode()).hexdigest()
     target = cache_dir() / f"{key}.so"
@@ -188,6 +214,8 @@ def compiled(fun: ca.Function, reverse: bool = False,
         _compile(cc, source, target, flags)
         log.info("jit: compiled %s (%d kB of C) in %.2f s -> %s", fun.name(),
                  len(source) // 1024, time.perf_counter() - t0, target)
+    if numbers is None:
+        return ca.external(fun.name(), str(target))  # a plain library, as compiled
     out = Compiled(ca.external(fun.name(), str(target)), numbers, str(target))
     _check_same(fun, out, reverse)
     return out
@@ -267,6 +295,8 @@ def compiled_recipe(recipe: str, build: Callable[[], tuple[ca.Function, dict]],
         return None, None
     fun, extras = build()
     out = compiled(fun, reverse, flags)
+    if not isinstance(out, Compiled):
+        return out, extras  # not lifted: no recipe (its numbers are in the code)
     library = Path(out.library).stem
     fd, tmp = tempfile.mkstemp(suffix=".npz", prefix=".recipe-", dir=cache_dir())
     try:
@@ -286,12 +316,13 @@ def _check_same(fun: ca.Function, comp: Compiled, reverse: bool) -> None:
     rng = np.random.default_rng(0)
     args = [ca.DM(fun.sparsity_in(i), rng.uniform(-1.0, 1.0, fun.nnz_in(i)))
             for i in range(fun.n_in())]
-    ref, new = fun.call(args), comp.external.call([*args, comp.numbers])
+    ref, new = fun.call(args), comp.call(args)
     if reverse:
         seeds = [ca.DM(fun.sparsity_out(i), rng.uniform(-1.0, 1.0, fun.nnz_out(i)))
                  for i in range(fun.n_out())]
         ref = ref + fun.reverse(1).call([*args, *ref, *seeds])
-        new = new + comp.external.reverse(1).call([*args, comp.numbers, *new, *seeds])
+        lead = args if comp.numbers is None else [*args, comp.numbers]
+        new = new + comp.external.reverse(1).call([*lead, *new, *seeds])
     for a, b in zip(ref, new):
         if not np.array_equal(np.array(a.nonzeros()), np.array(b.nonzeros()), equal_nan=True):
             raise RuntimeError(f"jit: the library of {fun.name()} does not evaluate it to the "

@@ -11,6 +11,7 @@ from getup.solve.overrides import (
     all_keys,
     apply_contact,
     apply_model,
+    plan_laws,
     split_overrides,
     stage_laws,
 )
@@ -63,6 +64,23 @@ def test_kappa_f0_xdot_hat_change_the_final_set_and_mu_every_stage():
         relaxed.kappa, relaxed.f0, relaxed.xdot_hat, 0.7)
     assert (laws[1].kappa, laws[1].f0, laws[1].xdot_hat, laws[1].mu) == (7e4, 150.0, 0.05, 0.7)
     assert stage_laws(plan) == [relaxed, nominal]
+
+
+def test_a_portfolio_plan_has_its_first_members_laws_and_refuses_contact_overrides():
+    portfolio = load_plan("P-FM")
+    assert portfolio.portfolio
+    assert plan_laws(portfolio) == stage_laws(load_plan(portfolio.portfolio[0]))
+    assert plan_laws(load_plan("2S"), [("mu", 0.7)])[-1].mu == 0.7
+    with pytest.raises(ConfigError, match="portfolio") as exc:
+        plan_laws(portfolio, [("mu", 0.7)])
+    assert exc.value.field == "overrides"
+
+
+def test_bench_takes_a_portfolio_column(tmp_path):
+    from getup.bench.cells import make_config
+
+    config = make_config("T4", "A:F+C:2S,A:F+C:P-FM", out=str(tmp_path / "b"))
+    assert [c.stages for c in config.columns] == ["2S", "P-FM"]
 
 
 @pytest.mark.parametrize(("arg", "text"), [

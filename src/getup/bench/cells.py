@@ -25,7 +25,7 @@ from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.task import load_task, task_names
 from getup.model.params import load_model
-from getup.solve.overrides import apply_model, split_overrides, stage_laws
+from getup.solve.overrides import apply_model, plan_laws, split_overrides
 from getup.solve.plan import CONTACTS, FORCES, load_plan, plan_names
 from getup.sweep.child import solve_args
 from getup.sweep.engine import EngineOptions
@@ -195,7 +195,7 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     split = split_overrides(overrides)  # task, model.* and contact.* keys, as getup solve
     apply_model(load_model(model), split.model)
     for column in columns:
-        stage_laws(load_plan(column.stages), split.contact)
+        plan_laws(load_plan(column.stages), split.contact)
     refs = [TaskRef(arg, load_task(arg, list(split.task)).name) for arg in task_args]
     _unique([r.name for r in refs], "tasks")
     _unique([c.slug for c in columns], "strategies")

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from getup.cli.errors import UsageError
-from getup.io.records import ConfigError, data_path
+from getup.io.records import data_path
 from getup.io.runs import (
     RunDestinationError,
     RunFormatError,
@@ -90,7 +90,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     from rich.console import Console
 
     from getup.model.params import load_model
-    from getup.solve.overrides import apply_model, split_overrides, stage_laws
+    from getup.solve.overrides import apply_model, plan_laws, split_overrides
     from getup.solve.runner import solve_task
 
     split = split_overrides(overrides or [])
@@ -104,13 +104,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
         if margin_set.N and not any(o.split("=")[0].strip() == "N" for o in split.task):
             task = load_task(task_arg, [*split.task, f"N={margin_set.N}"])
     strategy = load_strategy(forces, contacts, stages)
-    laws = None
-    if not strategy.plan.portfolio:
-        laws = stage_laws(strategy.plan, split.contact)
-    elif split.contact:
-        raise ConfigError(f"contact.* overrides are not taken with the portfolio plan "
-                          f"{strategy.plan.name}: give one of its plans "
-                          f"({', '.join(strategy.plan.portfolio)})", field="overrides")
+    laws = plan_laws(strategy.plan, split.contact)
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
     try:
@@ -124,8 +118,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
 
         neighbour = load_neighbour(warm_start, task, model, forces,
                                    active_contacts_of(task, contacts))
-    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path,
-                           laws[-1] if laws else None)
+    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, laws[-1])
     console = Console(stderr=True, quiet=quiet)
     print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
           f"N={task.N}, T={task.T:g} s", flush=True)
@@ -136,7 +129,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages
     with console.status("building the problem ...") as status:
         outcome = solve_task(task, strategy, model, progress=_progress_printer(status),
                              on_stage=lambda i, s: print(_stage_line(i, s), flush=True),
-                             contacts=laws, margins=margin_set, neighbour=neighbour)
+                             contacts=None if strategy.plan.portfolio else laws,
+                             margins=margin_set, neighbour=neighbour)
     summary = outcome.summary
     try:
         outcome.write(folder, force=force)

@@ -23,7 +23,7 @@ from typing import Any
 from getup.io.records import ConfigError, as_dict, build
 from getup.io.task import override_keys, parse_override
 from getup.model.params import ContactParams, ModelParams, load_contact
-from getup.solve.plan import StagePlan
+from getup.solve.plan import StagePlan, load_plan
 
 MODEL_PREFIX = "model."
 CONTACT_PREFIX = "contact."
@@ -153,6 +153,24 @@ def stage_laws(plan: StagePlan, values: Sequence[tuple[str, Any]] = ()) -> list[
                 if stage.contact == final or k in PLAN_WIDE_CONTACT_FIELDS]
         laws.append(apply_contact(load_contact(stage.contact), mine))
     return laws
+
+
+def plan_laws(plan: StagePlan, values: Sequence[tuple[str, Any]] = ()) -> list[ContactParams]:
+    """:func:`stage_laws` of any plan; for a portfolio, its first member's, without overrides.
+
+    Raises
+    ------
+    ConfigError
+        ``field="overrides"``: contact.* overrides with a portfolio plan (each member plan
+        has its own stage laws; give one of them instead).
+    """
+    if not plan.portfolio:
+        return stage_laws(plan, values)
+    if values:
+        raise ConfigError(f"contact.* overrides are not taken with the portfolio plan "
+                          f"{plan.name}: give one of its plans ({', '.join(plan.portfolio)})",
+                          field="overrides")
+    return stage_laws(load_plan(plan.portfolio[0]))
 
 
 def contact_record(values: Mapping[str, Any] | Sequence[tuple[str, Any]]) -> dict[str, Any]:

@@ -26,8 +26,8 @@ from getup.solve.overrides import (
     CONTACT_PREFIX,
     MODEL_PREFIX,
     apply_model,
+    plan_laws,
     split_overrides,
-    stage_laws,
 )
 from getup.solve.plan import load_strategy
 from getup.sweep.sampling import Distribution, check_list_key, sample_rng
@@ -153,7 +153,7 @@ def check_item(item: Item) -> tuple[Any, ModelParams, list[ContactParams]]:
     split = split_overrides(list(item.set))
     model = apply_model(_model(item.model, item.digests), split.model)
     task = load_task(item.task, list(split.task))
-    laws = stage_laws(_plan(item.strategy, item.digests), split.contact)
+    laws = plan_laws(_plan(item.strategy, item.digests), split.contact)
     return task, model, laws
 
 

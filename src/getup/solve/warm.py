@@ -39,7 +39,7 @@ FORMAT = "getup.multipliers/1"
 MU_INIT = 1e-4
 """IPOPT's initial barrier parameter for a re-plan (unless the stage sets its own): the
 neighbour's optimum is not this problem's, and 1e-4 re-planned T1-T4 in 3-7 % of the cold
-iterations where the warm-start default 1e-6 took up to 33 % (docs/notes-speed.md)."""
+iterations where the warm-start default 1e-6 took up to 33 % (docs/notes.md)."""
 START_TOL = 1e-6
 """rad: start poses closer than this are the same."""
 START_LOOSE = 0.05

@@ -23,7 +23,7 @@ $(TSTAMP): pyproject.toml $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $@
 
-## run: install, solve T1 with the default strategy (A, F+C, 2S), then write its figures,
+## run: install, solve T1 with the default strategy (A, F+C, 4S-FM), then write its figures,
 ## animation (GIF and MP4) and HTML report, and say where they are
 run: $(STAMP)
 	$(BIN)/getup solve T1 --out $(OUT)/T1 --force
@@ -42,7 +42,7 @@ test: $(TSTAMP)
 	$(BIN)/python -m pytest -q
 	$(BIN)/ruff check src tests examples tools
 
-## bench: reproduce Table II (its 16 cells and our column, 20 cells) and write bench/table.md
+## bench: reproduce Table II (its 16 cells and our two columns, 24 cells) and write bench/table.md
 bench: $(STAMP)
 	$(BIN)/getup bench --out bench --repeat 3
 

@@ -8,7 +8,7 @@ The public API, in the order of a session::
     import getup
 
     task = getup.load_task("T1")                  # a shipped task, or a path to a .toml
-    outcome = getup.solve_task(task)              # strategy A, F+C, 2S on the Table I body
+    outcome = getup.solve_task(task)              # strategy A, F+C, 4S-FM on the Table I body
     folder = outcome.write("runs/T1")             # the run folder (docs/conventions.md)
     run = getup.read_run(folder)
     failed = [row for row in getup.check_run(run) if not row.ok]

@@ -12,18 +12,20 @@ from getup.bench.results import two_stage_reductions
 
 DATA = load_bench_data()
 TASKS = ("T1", "T2", "T3", "T4")
-COLUMNS = ("E:F:1S", "A:F:1S", "A:F+C:1S", "A:F+C:2S")
+COLUMNS = ("E:F:1S", "A:F:1S", "A:F+C:1S", "A:F+C:2S", "A:F+C:4S-FM")
 # Whole-run seconds and iterations of a bench that confirms every claim: F+C faster than F
-# except on T3 (as in the paper), 2S 90 % faster than 1S with 80 % fewer dynamic iterations.
-WALL = {"E:F:1S": 4.0, "A:F:1S": 5.0, "A:F+C:1S": 4.0, "A:F+C:2S": 0.4}
-ITS = {"E:F:1S": [300], "A:F:1S": [300], "A:F+C:1S": [200], "A:F+C:2S": [60, 40]}
+# except on T3 (as in the paper), 2S 90 % faster than 1S with 80 % fewer dynamic iterations,
+# our default 4S-FM at 0.2 x the time of 1S with 50 fine-grid iterations.
+WALL = {"E:F:1S": 4.0, "A:F:1S": 5.0, "A:F+C:1S": 4.0, "A:F+C:2S": 0.4, "A:F+C:4S-FM": 0.8}
+ITS = {"E:F:1S": [300], "A:F:1S": [300], "A:F+C:1S": [200], "A:F+C:2S": [60, 40],
+       "A:F+C:4S-FM": [30, 30, 30, 50]}
 
 
 def _cell(task: str, column: str) -> dict:
     wall, its = WALL[column], list(ITS[column])
     if task == "T3" and column == "A:F+C:1S":  # the paper's exception: F+C slower on T3
         wall, its = 6.0, [400]
-    paper = DATA.paper[task, column].record()
+    paper = DATA.paper[task, column].record() if (task, column) in DATA.paper else None
     return {"task": task, "column": column, "success": True, "check_passed": True,
             "status": "Solve_Succeeded", "iterations": its,
             "total_wall_s": {"median": wall, "min": wall, "max": wall},
@@ -50,7 +52,8 @@ def _refresh(results: dict) -> dict:
 
 
 def test_every_claim_is_met_when_every_number_agrees():
-    assert _verdicts(_results()) == ["met"] * 7
+    assert DATA.claims.ours == "A:F+C:4S-FM"
+    assert _verdicts(_results()) == ["met"] * 8
     text = claims_markdown(_results())
     assert text.startswith("### The paper's claims, checked on this machine")
     assert "T3 400 / 300 it, 6.00 / 5.00 s (the paper's exception)" in text
@@ -65,6 +68,10 @@ def test_every_claim_is_met_when_every_number_agrees():
     ({4}, "T2", "A:F+C:2S", {"total_wall_s": {"median": 1.0}}),    # 2S only 75 % faster
     ({5}, "T4", "A:F+C:2S", {"iterations": [60, 60]}),             # dynamic iterations -70 %
     ({6}, "T1", "A:F+C:2S", {"objective": [12.0, 10.2]}),          # 2S 2 % above 1S
+    ({7}, "T2", "A:F+C:4S-FM", {"total_wall_s": {"median": 1.2}}),  # ours 0.3 x 1S
+    ({7}, "T3", "A:F+C:4S-FM", {"objective": [12.0, 10.2]}),       # ours 2 % above the best
+    ({7}, "T4", "A:F+C:4S-FM", {"iterations": [30, 30, 30, 101]}),  # 101 fine iterations
+    ({7}, "T1", "A:F+C:4S-FM", {"check_passed": False}),           # ours fails the check
 ])
 def test_each_claim_can_fail(failing, task, column, change):
     results = copy.deepcopy(_results())

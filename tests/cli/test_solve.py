@@ -259,7 +259,8 @@ def test_ctrl_c_while_a_later_stage_builds_keeps_the_solved_stages(tmp_path, mon
 
     monkeypatch.setattr(target, name, second_call_interrupted)
     out = tmp_path / "run"
-    code, stdout, _ = run_cli(["solve", "T4", "--N", "30", "--out", str(out), "--quiet"], capsys)
+    code, stdout, _ = run_cli(["solve", "T4", "--N", "30", "--stages", "2S", "--out", str(out),
+                               "--quiet"], capsys)
     assert code == 130 and "interrupted" in stdout
     run = read_run(out)
     assert run.summary["interrupted"] == "at stage 2 (dynamic), outside IPOPT's iterations"

@@ -172,6 +172,36 @@ def _iteration_reduction(cells: Sequence[dict], data: BenchData) -> ClaimRow:
                     _join(parts), _verdict(None if missing else not short))
 
 
+def _default_strategy(cells: Sequence[dict], data: BenchData) -> ClaimRow:
+    """getup's default strategy makes the two-stage claim on every task: time, objective,
+    fine-grid iterations (bench.toml's ``ours*`` keys)."""
+    by, c = _by(cells), data.claims
+    parts, bad, missing = [], [], False
+    for task in _tasks(data):
+        ours, one = by.get((task, c.ours)), by.get((task, c.one_stage))
+        if ours is None or one is None:
+            missing = True
+            continue
+        if not (_solved(ours) and _solved(one) and ours["check_passed"]):
+            parts.append(f"{task} —")
+            bad.append(task)
+            continue
+        solved = [x for (t, _), x in by.items() if t == task and _solved(x)]
+        best = min(solved, key=lambda x: x["objective"][-1])
+        ratio, rel = total_wall(ours) / total_wall(one), _relative(ours, best)
+        fine = ours["iterations"][-1]
+        of_best = "" if best is ours else f" of {best['column']}"
+        parts.append(f"{task} {ratio:.2f} x, {100 * rel:+.1f} %{of_best}, {fine} it")
+        if ratio > c.ours_time_ratio or rel > c.same_objective or fine > c.ours_fine_iterations:
+            bad.append(task)
+    return ClaimRow(f"getup's default {c.ours} makes the claim on every task: at most "
+                    f"{c.ours_time_ratio:g} x the whole-run time of {c.one_stage}, an objective "
+                    f"at most {100 * c.same_objective:g} % above the best column's, at most "
+                    f"{c.ours_fine_iterations} fine-grid iterations",
+                    "; ".join(parts) if parts else _join(parts),
+                    _verdict(None if missing else not bad))
+
+
 def claim_rows(results: dict) -> list[ClaimRow]:
     """The paper's claims against ``results``; empty for a bench of another problem (an
     override, another body, or none of the paper's cells)."""
@@ -192,7 +222,7 @@ def claim_rows(results: dict) -> list[ClaimRow]:
         _iteration_reduction(cells, data),
         _same_objective(cells, data, c.two_stage, c.one_stage,
                         f"{c.two_stage} ends at the trajectory of {c.one_stage}"),
-    ]
+    ] + ([_default_strategy(cells, data)] if c.ours else [])
 
 
 def claims_markdown(results: dict) -> str:

@@ -53,6 +53,13 @@ class Claims:
         74 % of the dynamic-stage iterations).
     same_objective : float
         Relative objective difference within which two columns end at the same trajectory.
+    ours : str
+        getup's default strategy, judged against the paper's claim made on every task
+        ('' to leave that row out).
+    ours_time_ratio : float
+        Its largest whole-run time as a fraction of ``one_stage``'s, on every task.
+    ours_fine_iterations : int
+        Its largest number of iterations in the final (fine-grid) stage.
     """
 
     embedded: str = spec()
@@ -62,6 +69,9 @@ class Claims:
     time_reduction: float = spec(0.0, 1.0)
     iteration_reduction: float = spec(0.0, 1.0)
     same_objective: float = spec(0.0, 1.0)
+    ours: str = spec(default="")
+    ours_time_ratio: float = spec(0.0, 1.0, strict_lo=True, default=0.25)
+    ours_fine_iterations: int = spec(1, 100000, default=100)
 
 
 @dataclass(frozen=True)

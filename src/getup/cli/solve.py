@@ -15,7 +15,7 @@ from getup.io.runs import (
     read_run,
 )
 from getup.io.task import load_task, override_keys, task_names
-from getup.solve.plan import CONTACTS, FORCES, load_strategy, plan_names
+from getup.solve.plan import CONTACTS, DEFAULT_PLAN, FORCES, load_strategy, plan_names
 
 MODEL_HELP = ("body model: a TOML file with the fields of src/getup/data/model.toml (Table I, "
               "h0, the sole, g); default that file")
@@ -66,8 +66,9 @@ def _poses_recipe(task_arg: str, model_path: str | None) -> str:
     return f"`getup poses {task_arg}{model} --write` recomputes the poses"
 
 
-def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C", stages: str = "2S",
-              overrides: list[str] | None = None, out: str | None = None, force: bool = False,
+def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
+              stages: str = DEFAULT_PLAN, overrides: list[str] | None = None,
+              out: str | None = None, force: bool = False,
               quiet: bool = False, model_path: str | None = None,
               margins: str | None = None, warm_start: str | None = None) -> int:
     """Solve a task and write its run folder; returns the exit code (0, 1 or 130).
@@ -272,8 +273,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="E: contact forces inside Q; A: forces as variables (default A)")
     p.add_argument("--contacts", choices=CONTACTS, default="F+C",
                    help="F: all five contacts; F+C: the task's set F, others y >= 0 (default F+C)")
-    p.add_argument("--stages", default="2S",
-                   help=f"stage plan: {', '.join(plan_names())} or a .toml path (default 2S)")
+    p.add_argument("--stages", default=DEFAULT_PLAN,
+                   help=f"stage plan: {', '.join(plan_names())} or a .toml path "
+                        f"(default {DEFAULT_PLAN}; the paper's is 2S)")
     p.add_argument("--N", type=int, help="intervals of the final stage (task default 100)")
     p.add_argument("--T", type=float, help="time horizon, s (task default 5)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",

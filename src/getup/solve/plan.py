@@ -16,6 +16,8 @@ from getup.io.records import ConfigError, build, data_path, read_toml, shipped_o
 from getup.model.params import contact_set_names
 from getup.solve.ipopt import check_ipopt_options
 
+# getup's default stage plan (docs/benchmark.md: the fastest at the best objectives on T1-T3).
+DEFAULT_PLAN = "4S-FM"
 FORCES = ("E", "A")
 CONTACTS = ("F", "F+C", "auto")
 """F: all five contacts; F+C: the task's set F; auto: F+C with F picked by a detection stage
@@ -174,8 +176,9 @@ def load_plan(name_or_path: str | Path) -> StagePlan:
     return plan
 
 
-def load_strategy(forces: str = "A", contacts: str = "F+C", stages: str = "2S") -> Strategy:
-    """Validate the three choices and load the stage plan."""
+def load_strategy(forces: str = "A", contacts: str = "F+C",
+                  stages: str = DEFAULT_PLAN) -> Strategy:
+    """Validate the three choices and load the stage plan (default getup's 4S-FM)."""
     if forces not in FORCES:
         raise ConfigError(f"{forces!r} is not one of {', '.join(FORCES)}", field="forces")
     if contacts not in CONTACTS:

@@ -241,7 +241,8 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     texts : dict of str to str, optional
         Further files, name to text contents (e.g. IPOPT logs).
     arrays : dict of str to dict, optional
-        Further ``.npz`` files, name to arrays (e.g. ``multipliers.npz``, not part of SPEC).
+        Further ``.npz`` files, name to arrays (e.g. ``multipliers.npz``, beyond the
+        run-folder format of docs/conventions.md).
 
     Returns
     -------

@@ -1,8 +1,8 @@
 """Re-planning from a neighbour: the final stage started, primal and dual, from a run folder.
 
-A run folder holds, besides SPEC's files, ``multipliers.npz``: the final stage's IPOPT
-multipliers, as the solver saw them (scaled rows and variables), with what is needed to
-carry them to another problem:
+A run folder holds, besides the files of docs/conventions.md, ``multipliers.npz``: the
+final stage's IPOPT multipliers, as the solver saw them (scaled rows and variables), with
+what is needed to carry them to another problem:
 
 | array | shape | meaning |
 |---|---|---|
@@ -69,7 +69,7 @@ class Neighbour:
     path : Path
     summary : dict
     traj : dict of str to ndarray
-        The run's trajectory (SPEC layout).
+        The run's trajectory (the layout of docs/conventions.md).
     multipliers : dict of str to ndarray or None
         ``multipliers.npz``, None if the run has none (then a primal start).
     looser : list of str

@@ -46,8 +46,8 @@ test: $(TSTAMP)
 bench: $(STAMP)
 	$(BIN)/getup bench --out bench --repeat 3
 
-## grid: robustness over the grid, A,F+C with 1S, 2S and 3S-E on T1-T4 at N = 20 ... 200
-## (the shipped sweep spec `grid`, 108 items) into bench-grid/; run again, it resumes
+## grid: robustness over the grid, A,F+C with 1S, 2S, 3S-E and 4S-FM on T1-T4 at N = 20 ... 200
+## (the shipped sweep spec `grid`, 144 items) into bench-grid/; run again, it resumes
 grid: $(STAMP)
 	$(BIN)/getup sweep grid --out bench-grid
 

@@ -99,7 +99,7 @@ T = { uniform = [3.0, 8.0] }
 def test_shipped_specs_are_named_like_tasks():
     assert {"robustness", "robustness-full", "grid"} <= set(sweep_names())
     grid = expand(load_spec("grid"), check=False)
-    assert len(grid) == 4 * 3 * 9
+    assert len(grid) == 4 * 4 * 9
     rob = load_spec("robustness")
     assert len(expand(rob, check=False)) == 100 and rob.strategy == "A:F+C:2S"
     assert load_spec("robustness-full").samples == 1000

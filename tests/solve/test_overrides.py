@@ -66,14 +66,15 @@ def test_kappa_f0_xdot_hat_change_the_final_set_and_mu_every_stage():
     assert stage_laws(plan) == [relaxed, nominal]
 
 
-def test_a_portfolio_plan_has_its_first_members_laws_and_refuses_contact_overrides():
+def test_a_portfolio_plan_has_its_first_members_laws_with_the_contact_overrides():
     portfolio = load_plan("P-FM")
     assert portfolio.portfolio
     assert plan_laws(portfolio) == stage_laws(load_plan(portfolio.portfolio[0]))
     assert plan_laws(load_plan("2S"), [("mu", 0.7)])[-1].mu == 0.7
-    with pytest.raises(ConfigError, match="portfolio") as exc:
-        plan_laws(portfolio, [("mu", 0.7)])
-    assert exc.value.field == "overrides"
+    values = [("mu", 0.7), ("kappa", 7e4)]
+    assert plan_laws(portfolio, values) == stage_laws(load_plan(portfolio.portfolio[0]), values)
+    with pytest.raises(ConfigError, match="f0"):  # refused as for one plan
+        plan_laws(portfolio, [("f0", 0.0)])
 
 
 def test_bench_takes_a_portfolio_column(tmp_path):

@@ -156,21 +156,18 @@ def stage_laws(plan: StagePlan, values: Sequence[tuple[str, Any]] = ()) -> list[
 
 
 def plan_laws(plan: StagePlan, values: Sequence[tuple[str, Any]] = ()) -> list[ContactParams]:
-    """:func:`stage_laws` of any plan; for a portfolio, its first member's, without overrides.
+    """:func:`stage_laws` of any plan; for a portfolio, its first member's.
 
-    Raises
-    ------
-    ConfigError
-        ``field="overrides"``: contact.* overrides with a portfolio plan (each member plan
-        has its own stage laws; give one of them instead).
+    Each member of a portfolio gets the overrides applied to its own stages
+    (``solve_task(contact_overrides=...)``); the first member's laws are those a caller
+    checks the overrides with and computes the poses for (the shipped portfolios' members
+    all end with the ``nominal`` set, so their final laws agree).
     """
     if not plan.portfolio:
         return stage_laws(plan, values)
-    if values:
-        raise ConfigError(f"contact.* overrides are not taken with the portfolio plan "
-                          f"{plan.name}: give one of its plans ({', '.join(plan.portfolio)})",
-                          field="overrides")
-    return stage_laws(load_plan(plan.portfolio[0]))
+    for member in plan.portfolio[1:]:
+        stage_laws(load_plan(member), values)  # a bad value is refused for every member
+    return stage_laws(load_plan(plan.portfolio[0]), values)
 
 
 def contact_record(values: Mapping[str, Any] | Sequence[tuple[str, Any]]) -> dict[str, Any]:

@@ -100,9 +100,11 @@ class StagePlan:
     initial guess (a fallback, recorded); 'stop' ends the run. ``description`` is optional
     (free text, default empty).
 
-    A plan may instead list other plans (names or paths) in ``portfolio``: they run at once,
-    one process each, and ``rule`` picks the winner, 'first' to succeed (the others are
-    stopped) or 'best' objective (:mod:`getup.solve.portfolio`).
+    A plan may instead list other plans (names or paths) in ``portfolio``, and ``rule`` says
+    how they run and which wins (:mod:`getup.solve.portfolio`): 'first' and 'best' run them
+    at once, one process each, the first to succeed winning (the others are stopped) or the
+    best objective; 'fallback' runs them one after the other in this process, each only if
+    every plan before it failed (a restart from another plan, recorded in the summary).
     """
 
     name: str = spec()
@@ -110,7 +112,7 @@ class StagePlan:
     description: str = spec(default="")
     on_failure: str = spec(choices=("continue", "restart", "stop"), default="continue")
     portfolio: tuple[str, ...] = spec(default=())
-    rule: str = spec(choices=("first", "best"), default="first")
+    rule: str = spec(choices=("first", "best", "fallback"), default="first")
 
     @property
     def final_stage(self) -> Stage:

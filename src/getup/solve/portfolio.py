@@ -1,4 +1,4 @@
-"""A portfolio: several stage plans at once, one process each; the first success wins.
+"""A portfolio: several stage plans at once, one process each, or one after the other.
 
 A plan file with ``portfolio = ["4S-FM", "2S"]`` (and no stages) runs each listed plan in
 a forked child process (the two cores of the machine, one plan each). With ``rule =
@@ -10,6 +10,12 @@ with ``strategy.stages`` the portfolio's name and ``strategy.portfolio`` = {``pl
 stage's IPOPT status, or ``stopped``, ``iterations``, ``wall_s``, ``objective``}}. A
 Ctrl-C reaches every plan (one process group): they stop at the end of their IPOPT
 iteration, and the best of what they return within :data:`GRACE_S` is the run.
+
+With ``rule = "fallback"`` (:func:`run_in_turn`) the plans run one after the other in this
+process, each only if every plan before it failed: the first success wins, and a plan not
+reached has the status ``not run``. The summary's ``iterations`` and ``wall_s`` are then
+those of every plan that ran (the failed attempts cost their time too), while ``stages``
+are the winner's.
 """
 
 from __future__ import annotations
@@ -146,3 +152,77 @@ def _pick(outcomes: dict, results: dict, rule: str) -> str | None:
     if outcomes:
         return min(outcomes, key=lambda k: results[k]["objective"])
     return None
+
+
+def run_in_turn(task: Task, strategy: Strategy, model: ModelParams, solve, on_stage=None):
+    """Run the plans of ``strategy.plan.portfolio`` one after the other until one succeeds.
+
+    Parameters
+    ----------
+    task, model
+    strategy : Strategy
+        Its plan lists the member plans (names or paths) in ``portfolio``, the first being
+        the one tried first.
+    solve : callable
+        ``solve(task, strategy, model, on_stage=...) -> RunOutcome`` for one member (the
+        runner's).
+    on_stage : callable, optional
+        Called with (stage_index, stage summary) after each stage of every plan that runs,
+        as it ends, the stage's name prefixed with its plan's (``2S/dynamic``).
+
+    Returns
+    -------
+    RunOutcome
+        The first successful plan's, its summary amended as :func:`run_portfolio` does, with
+        ``iterations`` and ``wall_s`` over every plan that ran. If none succeeds, the first
+        plan's (unsuccessful). A Ctrl-C (an interrupted outcome) ends the turn with that
+        outcome; a KeyboardInterrupt before a later plan has solved a stage returns the first
+        plan's, ``summary["interrupted"]`` saying so.
+    """
+    plan = strategy.plan
+    t0 = time.perf_counter()
+    members = [Strategy(strategy.forces, strategy.contacts, load_plan(p)) for p in plan.portfolio]
+    results: dict[str, dict] = {}
+    outcomes: dict = {}
+    winner = stopped = None
+    for member in members:
+        name = member.plan.name
+        t1 = time.perf_counter()
+        try:
+            out = solve(task, member, model, on_stage=_named(on_stage, name))
+        except KeyboardInterrupt:
+            if not outcomes:
+                raise
+            stopped = f"before plan {name} had solved a stage"
+            break
+        s = out.summary
+        outcomes[name] = out
+        results[name] = {"plan": name, "status": s["stages"][-1]["status"],
+                         "success": s["success"], "iterations": s["iterations"],
+                         "wall_s": time.perf_counter() - t1,
+                         "objective": s["stages"][-1]["objective"]}
+        if s["success"] or out.interrupted:
+            winner = name
+            break
+    for m in members:
+        results.setdefault(m.plan.name, {"plan": m.plan.name, "status": "not run",
+                                         "success": False})
+    winner = winner or members[0].plan.name
+    out = outcomes[winner]
+    s = out.summary
+    if stopped:
+        s["interrupted"] = stopped
+    s["strategy"] = {**s["strategy"], "stages": plan.name, "on_failure": plan.on_failure,
+                     "portfolio": {"plans": [m.plan.name for m in members], "rule": plan.rule,
+                                   "winner": winner,
+                                   "results": [results[m.plan.name] for m in members]}}
+    s["iterations"] = sum(r.get("iterations", 0) for r in results.values())
+    s["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+def _named(on_stage, plan: str):
+    """``on_stage`` with the stage's name prefixed by its plan's; None for None."""
+    if on_stage is None:
+        return None
+    return lambda i, stage: on_stage(i, {**stage, "name": f"{plan}/{stage['name']}"})

@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -40,6 +41,7 @@ from getup.solve.ipopt import (
     ipopt_version,
     solve,
 )
+from getup.solve.overrides import stage_laws
 from getup.solve.plan import Stage, Strategy, load_strategy
 from getup.solve.warm import MU_INIT as WARM_MU_INIT
 from getup.solve.warm import Neighbour, multipliers_of, start_from
@@ -196,7 +198,8 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
                contacts: Sequence[ContactParams] | None = None,
                margins: Margins | None = None,
                neighbour: Neighbour | None = None,
-               jit_mode: bool | str | None = None) -> RunOutcome:
+               jit_mode: bool | str | None = None,
+               contact_overrides: Sequence[tuple[str, Any]] = ()) -> RunOutcome:
     """Solve ``task`` with ``strategy``: one IPOPT solve per stage of the plan.
 
     Parameters
@@ -209,6 +212,9 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     contacts : sequence of ContactParams, optional
         The contact law of each stage (see :func:`getup.solve.overrides.stage_laws`);
         default the sets of ``contact.toml`` the plan's stages name.
+    contact_overrides : sequence of (str, value), optional
+        ``contact.*`` overrides (field, value) instead of ``contacts``: each plan's stage laws
+        are :func:`getup.solve.overrides.stage_laws` of them, a portfolio's member by member.
     progress : callable, optional
         Live IPOPT iterations, see :data:`StageProgress`.
     on_stage : callable, optional
@@ -234,15 +240,25 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     """
     strategy = load_strategy() if strategy is None else strategy
     model = load_model() if model is None else model
+    if contact_overrides and not strategy.plan.portfolio:
+        contacts = stage_laws(strategy.plan, contact_overrides)
+    if strategy.plan.portfolio and strategy.plan.rule == "fallback":
+        from getup.solve.portfolio import run_in_turn
+
+        member = functools.partial(solve_task, progress=progress, margins=margins,
+                                   contact_overrides=contact_overrides)
+        return run_in_turn(task, strategy, model, member, on_stage=on_stage)
     if strategy.plan.portfolio:
         from getup.solve.portfolio import run_portfolio
 
         members = [load_strategy(strategy.forces, strategy.contacts, p)
                    for p in strategy.plan.portfolio]
         wanted = [] if strategy.contacts == "auto" else [
-            sf for m in members for sf in stage_forms(task, model, m, margins=margins)]
+            sf for m in members for sf in stage_forms(
+                task, model, m, laws=stage_laws(m.plan, contact_overrides), margins=margins)]
         mode = compile_in_background(task, model, final_first(wanted, members))
-        member = functools.partial(solve_task, jit_mode=mode, margins=margins)
+        member = functools.partial(solve_task, jit_mode=mode, margins=margins,
+                                   contact_overrides=contact_overrides)
         return run_portfolio(task, strategy, model, member, on_stage=on_stage)
     t_run = time.perf_counter()
     auto = None

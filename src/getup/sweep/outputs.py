@@ -2,8 +2,9 @@
 
 A row of ``results.csv`` is one item: key, status, success, check, iterations, wall_s,
 objective, run, then one column per varied parameter (named as its spec key), then
-task, strategy, poses_recomputed, simulation (what ``[simulate]`` gave, if the spec has
-one), process_s, exit_code and log. Both files are written
+task, strategy, plans (what each plan of a portfolio strategy gave, the winner starred),
+poses_recomputed, simulation (what ``[simulate]`` gave, if the spec has one), process_s,
+exit_code and log. Both files are written
 to a temporary name and renamed, so a reader never sees half of one.
 """
 
@@ -27,7 +28,8 @@ from getup.sweep.journal import ok
 
 SWEEP_FORMAT = "getup.sweep/1"
 FIRST = ("key", "status", "success", "check", "iterations", "wall_s", "objective", "run")
-LAST = ("task", "strategy", "poses_recomputed", "simulation", "process_s", "exit_code", "log")
+LAST = ("task", "strategy", "plans", "poses_recomputed", "simulation", "process_s", "exit_code",
+        "log")
 
 
 def _write_atomic(path: Path, text: str) -> None:

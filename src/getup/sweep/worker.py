@@ -95,9 +95,20 @@ def row_of(item: dict[str, Any], code: int | None, facts: dict[str, Any], summar
         "exit_code": code, "process_s": process_s, "check_s": facts.get("check_s"),
         "checks_failed": facts.get("checks_failed", []), "report_s": facts.get("report_s"),
         "poses": facts.get("poses"), "log": item["run"] + ".log",
+        "plans": plans_text(summary),
         "simulation": _simulation_text(facts.get("simulation")),
         "simulation_facts": facts.get("simulation"), "simulate_s": facts.get("simulate_s"),
     }
+
+
+def plans_text(summary: dict | None) -> str:
+    """What each plan of a portfolio gave (``2S: Infeasible_Problem_Detected, 4S-FM:
+    Solve_Succeeded``), the winner's marked with a star; '' for a run of one plan."""
+    portfolio = ((summary or {}).get("strategy") or {}).get("portfolio")
+    if not portfolio:
+        return ""
+    return ", ".join(f"{r['plan']}{'*' if r['plan'] == portfolio['winner'] else ''}: "
+                     f"{r['status']}" for r in portfolio["results"])
 
 
 def _simulation_text(sim: dict | None) -> str:

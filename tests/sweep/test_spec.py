@@ -8,6 +8,7 @@ import pytest
 
 from cli_helpers import run_cli
 from getup.io.records import ConfigError
+from getup.solve.plan import load_plan
 from getup.sweep.items import expand, make_item
 from getup.sweep.spec import load_spec, sweep_names
 
@@ -101,8 +102,13 @@ def test_shipped_specs_are_named_like_tasks():
     grid = expand(load_spec("grid"), check=False)
     assert len(grid) == 4 * 3 * 9
     rob = load_spec("robustness")
-    assert len(expand(rob, check=False)) == 100 and rob.strategy == "A:F+C:2S"
-    assert load_spec("robustness-full").samples == 1000
+    # checked as getup solve would: the contact.* draws are taken by the portfolio's plans
+    assert len(expand(rob)) == 100 and rob.strategy == "A:F+C:2S-R"
+    plan = load_plan("2S-R")  # the paper's 2S first, the restarts after it
+    assert plan.rule == "fallback" and [load_plan(p).name for p in plan.portfolio] == [
+        "2S", "3S-E", "4S-FM"]
+    full = load_spec("robustness-full")
+    assert full.samples == 1000 and full.strategy == rob.strategy
 
 
 def test_unquoted_dotted_keys_are_the_same_keys(tmp_path):

@@ -124,3 +124,23 @@ def test_a_simulate_table_plays_every_solved_plan(tmp_path, spec_of, capsys):
     fall = summary["fall"]
     assert row["simulation"] == (f"fall ({fall['kind']}) at {fall['t']:.2f} s" if fall else
                                  f"ok (max error {summary['max_error']:.3f} rad)")
+
+
+def test_a_fallback_items_row_says_what_each_plan_gave():
+    from getup.sweep.worker import plans_text, row_of
+
+    results = [{"plan": "2S", "status": "Infeasible_Problem_Detected", "success": False},
+               {"plan": "3S-E", "status": "Solve_Succeeded", "success": True},
+               {"plan": "4S-FM", "status": "not run", "success": False}]
+    summary = {"success": True, "iterations": 900, "wall_s": 30.0,
+               "stages": [{"status": "Solve_Succeeded", "objective": 1.0, "iterations": 12}],
+               "strategy": {"stages": "2S-R", "portfolio": {"plans": ["2S", "3S-E", "4S-FM"],
+                                                            "rule": "fallback",
+                                                            "winner": "3S-E",
+                                                            "results": results}}}
+    item = {"key": "k", "run": "runs/x"}
+    row = row_of(item, 0, {"check_passed": True}, summary, 31.0)
+    assert row["plans"] == ("2S: Infeasible_Problem_Detected, 3S-E*: Solve_Succeeded, "
+                            "4S-FM: not run")
+    assert row["success"] and row["status"] == "Solve_Succeeded" and row["iterations"] == 900
+    assert plans_text({"strategy": {"stages": "2S"}}) == "" and plans_text(None) == ""

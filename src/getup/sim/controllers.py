@@ -26,8 +26,9 @@ from dataclasses import asdict, dataclass
 import casadi as ca
 import numpy as np
 
+from getup.sim.compliance import ComplianceSettings, ContactShift, StiffnessFilter
 from getup.sim.fastcall import FastCall
-from getup.sim.plant import NX, Plant
+from getup.sim.plant import NP, NX, Plant
 from getup.sim.reference import Reference
 
 KINDS = ("open", "tvlqr", "qp")
@@ -54,11 +55,15 @@ class LqrWeights:
         Weight of a joint-rate error, s^2/rad^2.
     u : float
         Weight of a torque, 1/(N m)^2.
+    u_ankle : float or None
+        Weight of the ankle torque u_1 (None: ``u``); the ankle torque moves the foot's
+        centre of pressure, the other joints do not.
     """
 
     q: float = 1.0e3
     qd: float = 1.0e1
     u: float = 1.0e-2
+    u_ankle: float | None = None
 
 
 @dataclass(frozen=True)
@@ -68,7 +73,9 @@ class QpSettings:
     Attributes
     ----------
     cop_margin : float
-        d, m: the exact centre of pressure kept this far inside the sole.
+        d, m: the exact centre of pressure kept this far inside the sole. 5 mm: the
+        plans keep 2-3 cm, so feedback has 1.5-2.5 cm of the sole to use (with 2 cm, T3's
+        plan rides the QP's own limit and its feedback has none; docs/simulation.md).
     friction : float
         phi, fraction of the nominal mu the foot may use.
     fn_min : float
@@ -92,7 +99,7 @@ class QpSettings:
         change that harms the cost-to-go least; or plainly |u - u_lqr|^2.
     """
 
-    cop_margin: float = 0.02
+    cop_margin: float = 0.005
     friction: float = 0.8
     fn_min: float = 50.0
     slack_weight: float = 1.0e3
@@ -190,6 +197,8 @@ class Tvlqr(Controller):
         t0 = time.perf_counter()
         self.weights = weights
         self.R = weights.u * np.eye(5)
+        if weights.u_ankle is not None:
+            self.R[0, 0] = weights.u_ankle
         key = ("lqr", weights, len(times), model_plant.dt)
         if cache is not None and key in cache:
             self.K, self.P, self.lin_ref = cache[key]
@@ -229,9 +238,19 @@ class FootQp(Tvlqr):
     kind = "qp"
 
     def __init__(self, ref, model_plant, times, u_max, weights: LqrWeights = LqrWeights(),
-                 settings: QpSettings = QpSettings(), cache: dict | None = None):
+                 settings: QpSettings = QpSettings(), cache: dict | None = None,
+                 compliance: ComplianceSettings | None = None):
         super().__init__(ref, model_plant, times, u_max, weights, cache)
-        self.settings = settings
+        compliance = compliance or ComplianceSettings()
+        self.settings, self.compliance = settings, compliance
+        self.filter = StiffnessFilter(compliance)
+        self.mu_filter = StiffnessFilter(compliance, friction=True)
+        self._sens_mu = 0.0
+        self.shift = ContactShift(model_plant.model, model_plant.cp, compliance)
+        self._probe = Plant(model_plant.model, model_plant.cp, model_plant.dt,
+                            model_plant.method, model_plant.fun)
+        self._p_nom = model_plant.p[:NP].copy()
+        self._sens = 0.0
         m = model_plant.model
         self.h0, self.a0f, self.a0b = m.h0, m.a0f, m.a0b
         self.mu = float(model_plant.cp.mu)
@@ -265,7 +284,16 @@ class FootQp(Tvlqr):
         self.lin_failures = 0
 
     def params(self) -> dict:
-        return {**super().params(), "kind": self.kind, "qp": asdict(self.settings)}
+        return {**super().params(), "kind": self.kind, "qp": asdict(self.settings),
+                "compliance": asdict(self.compliance)}
+
+    def p_hat(self, theta: float, theta_mu: float = 0.0) -> np.ndarray:
+        """The nominal parameter vector (14,) with kappa scaled by e^theta, mu by
+        e^theta_mu."""
+        p = self._p_nom.copy()
+        p[10] *= np.exp(theta)
+        p[13] *= np.exp(theta_mu)
+        return p
 
     def rows(self, r_bar: np.ndarray, Fu: np.ndarray, u_bar: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray]:
@@ -323,12 +351,23 @@ class FootQp(Tvlqr):
         return np.vstack(Gs), np.concatenate(lbs)
 
     def __call__(self, k, x, measured):
-        s = self.settings
+        s, comp = self.settings, self.compliance
         if s.bias and measured is not None and self._pred is not None:
             self.bias = self.bias + s.bias_gain * (measured - self._pred - self.bias)
-        u_lqr = np.clip(self.lqr(k, x), -self.u_max, self.u_max)
+        if measured is not None and self._pred is not None:
+            if comp.enabled:
+                self.filter.update(measured[1] - self._pred[1], self._sens)
+            if comp.mu:
+                self.mu_filter.update(measured[0] - self._pred[0], self._sens_mu)
+        theta = self.filter.theta if comp.enabled else 0.0
+        theta_mu = self.mu_filter.theta if comp.mu else 0.0
+        self.mu = self._p_nom[13] * np.exp(theta_mu)
+        p_hat = self.p_hat(theta, theta_mu)
+        dx = self.shift(self.x_ref[k], theta) if comp.enabled and comp.shift else 0.0
+        u_lqr = np.clip(self.u_ff[k] - self.K[k] @ (x - self.x_ref[k] - dx),
+                        -self.u_max, self.u_max)
         t0 = time.perf_counter()
-        st, _, B, _, Fu = self.nominal.linearise(x, u_lqr, self.z)
+        st, _, B, _, Fu = self.nominal.linearise(x, u_lqr, self.z, p_hat)
         t1 = time.perf_counter()
         self.wall["linearise"] += t1 - t0
         if not st.residual <= 1e-6:  # Newton failed on the full step: no linear model
@@ -337,6 +376,12 @@ class FootQp(Tvlqr):
             self._pred = None
             return self.clip(u_lqr)
         self.z = st.z
+        if comp.enabled:  # d fn0_pred / d theta, for the next step's filter update
+            probe = self._probe.step(x, u_lqr, st.z, self.p_hat(theta + comp.fd, theta_mu))
+            self._sens = (probe.reaction[1] - st.reaction[1]) / comp.fd
+        if comp.mu:  # d ft0_pred / d theta_mu
+            probe = self._probe.step(x, u_lqr, st.z, self.p_hat(theta, theta_mu + comp.fd))
+            self._sens_mu = (probe.reaction[0] - st.reaction[0]) / comp.fd
         r_bar = st.reaction + (self.bias if s.bias else 0.0)
         G, lb = self.rows(r_bar, Fu, u_lqr)
         if s.preview:
@@ -375,7 +420,10 @@ class FootQp(Tvlqr):
     def qp_report(self) -> dict:
         """Slack use and solver failures, for summary.json."""
         return {"slack_steps": self.slack_steps, "max_slack": self.max_slack,
-                "failures": self.failures, "linearisation_failures": self.lin_failures}
+                "failures": self.failures, "linearisation_failures": self.lin_failures,
+                "kappa_scale_estimate": float(np.exp(self.filter.theta)),
+                "mu_estimate": float(self.mu),
+                "fn0_bias_estimate": self.filter.bias}
 
 
 def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.ndarray,

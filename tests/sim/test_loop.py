@@ -100,3 +100,34 @@ def test_bad_inputs(small_run, setting):
         run_loop(setting, "pid")
     with pytest.raises(ValueError, match="dt"):
         load_setting(small_run, dt=-0.001)
+
+
+
+def test_qp_estimates_contact_stiffness(solve_small):
+    """On a plant with kappa x 2.5 the qp controller's estimate (from the foot reaction
+    alone) comes near 2.5 while T1's knee and hand carry load; off, it stays 1."""
+    from getup.sim import controllers
+    from getup.sim.compliance import ComplianceSettings
+
+    code, run = solve_small("T1", N=30)
+    assert code == 0
+    seen = []
+    original = controllers.FootQp.__call__
+
+    def spy(self, k, x, measured):
+        seen.append(self.filter.theta)
+        return original(self, k, x, measured)
+
+    controllers.FootQp.__call__ = spy
+    try:
+        st = load_setting(run)
+        pert = {"kappa_scale": 2.5}
+        run_loop(st, "qp", perturbation=pert, record=False)
+        on = np.exp(seen[-1])  # the paper's plan: the loop ends at a fall near 0.47 s
+        seen.clear()
+        run_loop(st, "qp", perturbation=pert, record=False,
+                 compliance=ComplianceSettings(enabled=False))
+    finally:
+        controllers.FootQp.__call__ = original
+    assert 1.6 < on < 3.2
+    assert not any(seen)

@@ -55,15 +55,11 @@ class LqrWeights:
         Weight of a joint-rate error, s^2/rad^2.
     u : float
         Weight of a torque, 1/(N m)^2.
-    u_ankle : float or None
-        Weight of the ankle torque u_1 (None: ``u``); the ankle torque moves the foot's
-        centre of pressure, the other joints do not.
     """
 
     q: float = 1.0e3
     qd: float = 1.0e1
     u: float = 1.0e-2
-    u_ankle: float | None = None
 
 
 @dataclass(frozen=True)
@@ -197,8 +193,6 @@ class Tvlqr(Controller):
         t0 = time.perf_counter()
         self.weights = weights
         self.R = weights.u * np.eye(5)
-        if weights.u_ankle is not None:
-            self.R[0, 0] = weights.u_ankle
         key = ("lqr", weights, len(times), model_plant.dt)
         if cache is not None and key in cache:
             self.K, self.P, self.lin_ref = cache[key]

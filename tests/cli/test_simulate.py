@@ -1,0 +1,32 @@
+"""``getup simulate``: bad input is one line and exit 2, before anything is compiled or written."""
+
+from __future__ import annotations
+
+import pytest
+
+from cli_helpers import run_cli
+
+
+@pytest.mark.parametrize(("flags", "text"), [
+    (["--controller", "pid"], "--controller: 'pid' is not one of open, tvlqr, qp"),
+    (["--dt", "-0.005"], "--dt: -0.005 s is outside the allowed range [0.0005, 0.02]"),
+    (["--dt", "0.1"], "--dt: 0.1 s is outside the allowed range"),
+    (["--samples", "0"], "--samples: 0 must be at least 1"),
+    (["--samples", "3", "--kick", "-1"], "--kick: -1 rad/s must not be negative"),
+    (["--samples", "3", "--jobs", "0"], "--jobs: 0 must be at least 1"),
+    (["--label", "../x"], "--label: '../x' is not a folder name"),
+])
+def test_bad_flags_exit_2_with_one_line_and_write_nothing(synthetic_run_dir, capsys, flags,
+                                                          text):
+    code, _, err = run_cli(["simulate", str(synthetic_run_dir), *flags], capsys)
+    assert code == 2 and text in err and len(err.strip().splitlines()) == 1, err
+    assert not (synthetic_run_dir / "sim").exists()
+
+
+def test_a_folder_that_is_not_a_run_exits_2(tmp_path, capsys):
+    code, _, err = run_cli(["simulate", str(tmp_path / "nowhere")], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "nowhere" in err
+    (tmp_path / "empty").mkdir()
+    code, _, err = run_cli(["simulate", str(tmp_path / "empty")], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "summary.json" in err
+    assert not (tmp_path / "empty" / "sim").exists()

@@ -29,6 +29,13 @@ from getup.model.params import ModelParams
 from getup.solve.plan import Strategy, load_plan
 
 
+def _result(name: str, summary: dict, wall_s: float) -> dict:
+    """One member's entry of ``summary["strategy"]["portfolio"]["results"]``."""
+    return {"plan": name, "status": summary["stages"][-1]["status"],
+            "success": summary["success"], "iterations": summary["iterations"],
+            "wall_s": wall_s, "objective": summary["stages"][-1]["objective"]}
+
+
 def _child(conn, solve, task: Task, strategy: Strategy, model: ModelParams) -> None:
     try:
         out = solve(task, strategy, model)
@@ -133,12 +140,8 @@ def _collect(conn, proc, name: str, t0: float, outcomes: dict, results: dict) ->
         kind, payload = "error", "the process ended without a result"
     proc.join()
     if kind == "ok":
-        s = payload.summary
         outcomes[name] = payload
-        results[name] = {"plan": name, "status": s["stages"][-1]["status"],
-                         "success": s["success"], "iterations": s["iterations"],
-                         "wall_s": time.perf_counter() - t0,
-                         "objective": s["stages"][-1]["objective"]}
+        results[name] = _result(name, payload.summary, time.perf_counter() - t0)
     else:
         results[name] = {"plan": name, "status": f"error: {payload}", "success": False}
 
@@ -195,13 +198,9 @@ def run_in_turn(task: Task, strategy: Strategy, model: ModelParams, solve, on_st
                 raise
             stopped = f"before plan {name} had solved a stage"
             break
-        s = out.summary
         outcomes[name] = out
-        results[name] = {"plan": name, "status": s["stages"][-1]["status"],
-                         "success": s["success"], "iterations": s["iterations"],
-                         "wall_s": time.perf_counter() - t1,
-                         "objective": s["stages"][-1]["objective"]}
-        if s["success"] or out.interrupted:
+        results[name] = _result(name, out.summary, time.perf_counter() - t1)
+        if out.summary["success"] or out.interrupted:
             winner = name
             break
     for m in members:

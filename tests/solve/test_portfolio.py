@@ -1,5 +1,6 @@
-"""A fallback portfolio (``rule = "fallback"``): its plans in turn, each only if the ones
-before it failed, every attempt recorded in the summary."""
+"""Portfolios: the race (``rule = "first"``, P-FM) keeps the first success and stops the
+other; the fallback (``rule = "fallback"``) runs its plans in turn, each only if the ones
+before it failed; every attempt is recorded in the summary."""
 
 import pytest
 
@@ -104,3 +105,20 @@ def test_a_real_fallback_solves_with_the_contact_overrides_after_a_failed_plan(t
     assert results[0]["status"] == "Maximum_Iterations_Exceeded" and results[1]["success"]
     assert s["contact"]["mu"] == 0.9  # the overrides reached the member that ran
     assert s["iterations"] == 2 + sum(st["iterations"] for st in s["stages"])
+
+
+def test_a_real_race_keeps_the_first_success_and_stops_the_other():
+    import getup
+
+    strategy = getup.load_strategy("A", "F+C", "P-FM")  # 4S-FM and 2S, one process each
+    out = getup.solve_task(getup.load_task("T4", ["N=30"]), strategy)
+    s = out.summary
+    assert s["success"], s["strategy"]
+    portfolio = s["strategy"]["portfolio"]
+    assert portfolio["plans"] == ["4S-FM", "2S"] and portfolio["rule"] == "first"
+    by = {r["plan"]: r for r in portfolio["results"]}
+    winner = portfolio["winner"]
+    assert by[winner]["success"] and by[winner]["iterations"] == s["iterations"]
+    other = by["2S" if winner == "4S-FM" else "4S-FM"]
+    assert other["status"] == "stopped" or other["success"]  # stopped, or done in the meantime
+    assert [st["name"] for st in s["stages"]] == [st.name for st in load_plan(winner).stages]

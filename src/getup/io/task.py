@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -168,6 +169,28 @@ def parse_override(text: str) -> tuple[str, Any]:
     return key, value
 
 
+def parse_overrides(texts: Sequence[str], keys: Sequence[str]) -> list[tuple[str, Any]]:
+    """:func:`parse_override` of each text, each key one of ``keys`` and given once.
+
+    Raises
+    ------
+    ConfigError
+        ``field="overrides"``: not ``key=value``, a key not in ``keys`` (the message lists
+        them), or a key given twice.
+    """
+    parsed, seen = [], set()
+    for text in texts:
+        key, value = parse_override(text)
+        if key not in keys:
+            raise ConfigError(f"unknown key (accepted: {', '.join(keys)})", field="overrides",
+                              key=key)
+        if key in seen:
+            raise ConfigError("given twice", field="overrides", key=key)
+        seen.add(key)
+        parsed.append((key, value))
+    return parsed
+
+
 def apply_overrides(table: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """A copy of the task table with dotted ``key=value`` overrides applied.
 
@@ -178,16 +201,7 @@ def apply_overrides(table: dict[str, Any], overrides: list[str]) -> dict[str, An
         a key given twice.
     """
     table = copy.deepcopy(table)
-    keys = override_keys()
-    seen: set[str] = set()
-    for text in overrides:
-        key, value = parse_override(text)
-        if key not in keys:
-            raise ConfigError(f"unknown key (accepted: {', '.join(keys)})", field="overrides",
-                              key=key)
-        if key in seen:
-            raise ConfigError("given twice", field="overrides", key=key)
-        seen.add(key)
+    for key, value in parse_overrides(overrides, override_keys()):
         node = table
         parts = key.split(".")
         for part in parts[:-1]:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from getup.io.records import ConfigError, as_dict, build
-from getup.io.task import override_keys, parse_override
+from getup.io.task import override_keys, parse_overrides
 from getup.model.params import ContactParams, ModelParams, load_contact
 from getup.solve.plan import StagePlan, load_plan
 
@@ -77,16 +77,8 @@ def split_overrides(texts: Sequence[str]) -> Overrides:
         ``field="overrides"``: not ``key=value``, a key :func:`all_keys` does not list (the
         message lists those it does), or a key given twice.
     """
-    keys = all_keys()
-    task, model, contact, seen = [], [], [], set()
-    for text in texts:
-        key, value = parse_override(text)
-        if key not in keys:
-            raise ConfigError(f"unknown key (accepted: {', '.join(keys)})", field="overrides",
-                              key=key)
-        if key in seen:
-            raise ConfigError("given twice", field="overrides", key=key)
-        seen.add(key)
+    task, model, contact = [], [], []
+    for text, (key, value) in zip(texts, parse_overrides(texts, all_keys())):
         if key.startswith(MODEL_PREFIX):
             model.append((key.removeprefix(MODEL_PREFIX), value))
         elif key.startswith(CONTACT_PREFIX):

@@ -34,8 +34,8 @@ def _verdict(ok: bool | None) -> str:
     return "not judged" if ok is None else ("met" if ok else "not met")
 
 
-def _join(parts: Sequence[str]) -> str:
-    return ", ".join(parts) if parts else "no such cells in this bench"
+def _join(parts: Sequence[str], sep: str = ", ") -> str:
+    return sep.join(parts) if parts else "no such cells in this bench"
 
 
 def _tasks(data: BenchData) -> list[str]:
@@ -198,7 +198,7 @@ def _default_strategy(cells: Sequence[dict], data: BenchData) -> ClaimRow:
                     f"{c.ours_time_ratio:g} x the whole-run time of {c.one_stage}, an objective "
                     f"at most {100 * c.same_objective:g} % above the best column's, at most "
                     f"{c.ours_fine_iterations} fine-grid iterations",
-                    "; ".join(parts) if parts else _join(parts),
+                    _join(parts, "; "),
                     _verdict(None if missing else not bad))
 
 

@@ -130,9 +130,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     with console.status("building the problem ...") as status:
         outcome = solve_task(task, strategy, model, progress=_progress_printer(status),
                              on_stage=lambda i, s: print(_stage_line(i, s), flush=True),
-                             contacts=None if strategy.plan.portfolio else laws,
-                             contact_overrides=split.contact if strategy.plan.portfolio else (),
-                             margins=margin_set, neighbour=neighbour)
+                             contact_overrides=split.contact, margins=margin_set,
+                             neighbour=neighbour)
     summary = outcome.summary
     try:
         outcome.write(folder, force=force)

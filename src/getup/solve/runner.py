@@ -206,7 +206,7 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     ----------
     task : Task
     strategy : Strategy, optional
-        Default :func:`getup.solve.plan.load_strategy` (A, F+C, 2S).
+        Default :func:`getup.solve.plan.load_strategy` (A, F+C, 4S-FM).
     model : ModelParams, optional
         The body; default the shipped Table I model.
     contacts : sequence of ContactParams, optional

@@ -26,7 +26,7 @@ from multiprocessing.connection import wait
 
 from getup.io.task import Task
 from getup.model.params import ModelParams
-from getup.solve.plan import Strategy, load_plan
+from getup.solve.plan import StagePlan, Strategy, load_plan
 
 
 def _result(name: str, summary: dict, wall_s: float) -> dict:
@@ -34,6 +34,16 @@ def _result(name: str, summary: dict, wall_s: float) -> dict:
     return {"plan": name, "status": summary["stages"][-1]["status"],
             "success": summary["success"], "iterations": summary["iterations"],
             "wall_s": wall_s, "objective": summary["stages"][-1]["objective"]}
+
+
+def _record(summary: dict, plan: StagePlan, members: list[Strategy], winner: str,
+            results: dict) -> None:
+    """Put the portfolio (its plans, rule, winner and every member's entry) in the winner's
+    ``summary["strategy"]``, named after the portfolio plan."""
+    summary["strategy"] = {
+        **summary["strategy"], "stages": plan.name, "on_failure": plan.on_failure,
+        "portfolio": {"plans": [m.plan.name for m in members], "rule": plan.rule,
+                      "winner": winner, "results": [results[m.plan.name] for m in members]}}
 
 
 def _child(conn, solve, task: Task, strategy: Strategy, model: ModelParams) -> None:
@@ -117,10 +127,7 @@ def run_portfolio(task: Task, strategy: Strategy, model: ModelParams, solve, on_
                            + "; ".join(f"{k}: {v['status']}" for k, v in results.items()))
     out = outcomes[winner]
     s = out.summary
-    s["strategy"] = {**s["strategy"], "stages": plan.name, "on_failure": plan.on_failure,
-                     "portfolio": {"plans": [m.plan.name for m in members], "rule": plan.rule,
-                                   "winner": winner,
-                                   "results": [results[m.plan.name] for m in members]}}
+    _record(s, plan, members, winner, results)
     s["wall_s"] = time.perf_counter() - t0
     if on_stage is not None:
         for i, stage in enumerate(s["stages"]):
@@ -211,10 +218,7 @@ def run_in_turn(task: Task, strategy: Strategy, model: ModelParams, solve, on_st
     s = out.summary
     if stopped:
         s["interrupted"] = stopped
-    s["strategy"] = {**s["strategy"], "stages": plan.name, "on_failure": plan.on_failure,
-                     "portfolio": {"plans": [m.plan.name for m in members], "rule": plan.rule,
-                                   "winner": winner,
-                                   "results": [results[m.plan.name] for m in members]}}
+    _record(s, plan, members, winner, results)
     s["iterations"] = sum(r.get("iterations", 0) for r in results.values())
     s["wall_s"] = time.perf_counter() - t0
     return out

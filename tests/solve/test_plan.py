@@ -52,3 +52,33 @@ def test_every_option_getup_sets_itself_is_refused(tmp_path, name):
     path.write_text(IPOPT_PLAN.replace("mu_init = 0.01\nmax_soc = 2", f'{name} = "x"'))
     with pytest.raises(ConfigError, match=rf"ipopt\.{name}: set by getup"):
         load_plan(path)
+
+
+def test_the_default_plan_adds_its_n100_stage_only_before_a_finer_final_grid():
+    plan = load_plan("4S-FM")
+    names = [s.name for s in plan.stages]
+    assert names[-2] == "mid-dynamic" and plan.stages[-2].N == 100
+    assert [s.name for s in plan.for_grid(100).stages] == names[:-2] + names[-1:]
+    assert [s.name for s in plan.for_grid(60).stages] == names[:-2] + names[-1:]
+    assert plan.for_grid(101).stages == plan.stages and plan.for_grid(200) is plan
+    assert plan.kept_stages(150) == list(range(len(names)))
+
+
+def _below_final_plan(tmp_path, stages):
+    path = tmp_path / "mesh.toml"
+    path.write_text('name = "mesh"\n' + "".join(
+        f'\n[[stages]]\nname = "s{i}"\nmodel = "dynamic"\ncontact = "nominal"\n{body}\n'
+        for i, body in enumerate(stages)))
+    return path
+
+
+def test_only_below_final_needs_a_stage_n_and_not_the_final_stage(tmp_path):
+    with pytest.raises(ConfigError, match=r"stages\[0\].only_below_final: needs the stage's own N"):
+        load_plan(_below_final_plan(tmp_path, ["only_below_final = true", ""]))
+    with pytest.raises(ConfigError, match=r"stages\[1\].only_below_final: the final stage always"):
+        load_plan(_below_final_plan(tmp_path, ["N = 30", "N = 60\nonly_below_final = true"]))
+
+
+def test_a_final_stage_with_its_own_n_decides_what_is_below_it(tmp_path):
+    plan = load_plan(_below_final_plan(tmp_path, ["N = 50\nonly_below_final = true", "N = 40"]))
+    assert plan.kept_stages(200) == [1]  # the final grid is the stage's 40, not the task's 200

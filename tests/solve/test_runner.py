@@ -112,3 +112,18 @@ def test_jit_falls_back_without_a_compiler(monkeypatch, tmp_path):
     run = getup.read_run(outcome.write(tmp_path / "run"))
     assert run.summary["success"]
     assert run.summary["stages"][0]["jit"].startswith("unavailable: jit: no C compiler")
+
+
+def test_a_stage_only_below_final_runs_only_before_a_finer_grid(tmp_path):
+    """The N = 40 step runs before a final N = 50 and is left out (law and all) before N = 30."""
+    path = tmp_path / "mesh.toml"
+    path.write_text('name = "mesh"\n\n[[stages]]\nname = "step"\nmodel = "dynamic"\nN = 40\n'
+                    'contact = "nominal"\nonly_below_final = true\n\n[[stages]]\nname = "final"\n'
+                    'model = "dynamic"\ncontact = "nominal"\nwarm_start = "primal-dual"\n')
+    strategy = getup.load_strategy("A", "F+C", str(path))
+    laws = [getup.load_contact("nominal"), getup.load_contact("nominal")]
+    short = getup.solve_task(getup.load_task("T1", ["N=30"]), strategy, contacts=laws)
+    assert [s["name"] for s in short.summary["stages"]] == ["final"] and short.summary["success"]
+    long = getup.solve_task(getup.load_task("T1", ["N=50"]), strategy, contacts=laws)
+    assert [(s["name"], s["N"]) for s in long.summary["stages"]] == [("step", 40), ("final", 50)]
+    assert long.summary["success"]

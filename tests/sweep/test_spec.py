@@ -103,10 +103,11 @@ def test_shipped_specs_are_named_like_tasks():
     assert len(grid) == 4 * 4 * 9
     rob = load_spec("robustness")
     # checked as getup solve would: the contact.* draws are taken by the portfolio's plans
-    assert len(expand(rob)) == 100 and rob.strategy == "A:F+C:2S-R"
-    plan = load_plan("2S-R")  # the paper's 2S first, the restarts after it
+    assert len(expand(rob)) == 100 and rob.strategy == "A:F+C:4S-R"
+    plan = load_plan("4S-R")  # the default 4S-FM first, the restarts after it
     assert plan.rule == "fallback" and [load_plan(p).name for p in plan.portfolio] == [
-        "2S", "3S-E", "4S-FM"]
+        "4S-FM", "2S", "3S-E"]
+    assert [load_plan(p).name for p in load_plan("2S-R").portfolio] == ["2S", "3S-E", "4S-FM"]
     full = load_spec("robustness-full")
     assert full.samples == 1000 and full.strategy == rob.strategy
 

@@ -64,6 +64,10 @@ class Stage:
         interpolated in the free mesh's time.
     h_ratio : float
         With ``mesh = "free"``: each interval within [h / h_ratio, h_ratio h], h = T / N.
+    only_below_final : bool
+        Run this stage only when its N is below the final grid's (a step of the mesh
+        sequence towards a finer final grid, say N = 100 before N = 200); otherwise the
+        plan runs without it (:meth:`StagePlan.for_grid`).
     ipopt : tuple of (str, value)
         Further IPOPT options of this stage, from a ``[stages.ipopt]`` table (e.g.
         ``mu_strategy = "adaptive"``); checked by IPOPT itself when the plan is loaded.
@@ -84,6 +88,7 @@ class Stage:
     jit: bool = spec(default=False)
     mesh: str = spec(choices=("uniform", "free"), default="uniform")
     h_ratio: float = spec(1.0, 100.0, strict_lo=True, default=2.0)
+    only_below_final: bool = spec(default=False)
     ipopt: tuple[tuple[str, Any], ...] = spec(options=True, default=())
 
     def validate(self, prefix: str = "") -> None:
@@ -91,6 +96,9 @@ class Stage:
         if 0 < self.N < 4:
             raise ConfigError(f"{prefix}N: {self.N} intervals is too few (0 = the task's N, "
                               f"else at least 4)")
+        if self.only_below_final and self.N == 0:
+            raise ConfigError(f"{prefix}only_below_final: needs the stage's own N (N = 0 is "
+                              f"the final grid itself)")
 
 
 @dataclass(frozen=True)
@@ -115,6 +123,22 @@ class StagePlan:
     on_failure: str = spec(choices=("continue", "restart", "stop"), default="continue")
     portfolio: tuple[str, ...] = spec(default=())
     rule: str = spec(choices=("first", "best", "fallback"), default="first")
+
+    def kept_stages(self, N: int) -> list[int]:
+        """Indices of the stages a final grid of ``N`` intervals (the task's) runs.
+
+        A stage marked ``only_below_final`` is left out unless its N is below the final
+        stage's (whose own N, or else ``N``).
+        """
+        final = self.stages[-1].N or N
+        return [i for i, s in enumerate(self.stages) if not s.only_below_final or s.N < final]
+
+    def for_grid(self, N: int) -> StagePlan:
+        """This plan as run on a final grid of ``N`` intervals (see :meth:`kept_stages`)."""
+        kept = self.kept_stages(N)
+        if len(kept) == len(self.stages):
+            return self
+        return dataclasses.replace(self, stages=tuple(self.stages[i] for i in kept))
 
     @property
     def final_stage(self) -> Stage:
@@ -167,6 +191,9 @@ def load_plan(name_or_path: str | Path) -> StagePlan:
     if members:
         plan = dataclasses.replace(plan, portfolio=tuple(members))
     known = contact_set_names()
+    if plan.stages and plan.stages[-1].only_below_final:
+        raise ConfigError(f"{path.name}: stages[{len(plan.stages) - 1}].only_below_final: the "
+                          f"final stage always runs")
     for i, stage in enumerate(plan.stages):
         if stage.contact not in known:
             raise ConfigError(f"{path.name}: stages[{i}].contact: {stage.contact!r} is not one "

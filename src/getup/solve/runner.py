@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import platform
 import time
@@ -210,8 +211,10 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     model : ModelParams, optional
         The body; default the shipped Table I model.
     contacts : sequence of ContactParams, optional
-        The contact law of each stage (see :func:`getup.solve.overrides.stage_laws`);
-        default the sets of ``contact.toml`` the plan's stages name.
+        The contact law of each stage of the plan as loaded (see
+        :func:`getup.solve.overrides.stage_laws`); default the sets of ``contact.toml`` the
+        plan's stages name. Stages the task's grid leaves out (``only_below_final``) are
+        dropped with their laws.
     contact_overrides : sequence of (str, value), optional
         ``contact.*`` overrides (field, value) instead of ``contacts``: each plan's stage laws
         are :func:`getup.solve.overrides.stage_laws` of them, a portfolio's member by member.
@@ -240,6 +243,10 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     """
     strategy = load_strategy() if strategy is None else strategy
     model = load_model() if model is None else model
+    if not strategy.plan.portfolio:  # the stages this grid runs (StagePlan.kept_stages)
+        kept = strategy.plan.kept_stages(task.N)
+        strategy = dataclasses.replace(strategy, plan=strategy.plan.for_grid(task.N))
+        contacts = None if contacts is None else [contacts[i] for i in kept]
     if contact_overrides and not strategy.plan.portfolio:
         contacts = stage_laws(strategy.plan, contact_overrides)
     if strategy.plan.portfolio and strategy.plan.rule == "fallback":
@@ -253,6 +260,7 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
 
         members = [load_strategy(strategy.forces, strategy.contacts, p)
                    for p in strategy.plan.portfolio]
+        members = [dataclasses.replace(m, plan=m.plan.for_grid(task.N)) for m in members]
         wanted = [] if strategy.contacts == "auto" else [
             sf for m in members for sf in stage_forms(
                 task, model, m, laws=stage_laws(m.plan, contact_overrides), margins=margins)]

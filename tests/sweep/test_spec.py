@@ -154,3 +154,17 @@ def test_spec_errors_exit_2_naming_the_field_and_write_nothing(tmp_path, capsys,
 def test_an_unknown_spec_name_lists_the_shipped_ones(tmp_path, capsys):
     code, _, err = run_cli(["sweep", "nope", "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "robustness" in err and "SPEC" in err
+
+
+def test_a_portfolio_members_values_are_part_of_the_key(tmp_path):
+    from getup.io.records import data_path
+
+    member = tmp_path / "mine.toml"
+    text = data_path("strategies", "2S.toml").read_text().replace('name = "2S"', 'name = "mine"')
+    member.write_text(text)
+    (tmp_path / "both.toml").write_text('name = "both"\nportfolio = ["mine.toml", "1S"]\n'
+                                        'rule = "fallback"\n')
+    strategy = f"A:F+C:{tmp_path / 'both.toml'}"
+    key = make_item("T4", strategy, []).key
+    member.write_text(text.replace("N = 30", "N = 40"))
+    assert make_item("T4", strategy, []).key != key

@@ -134,12 +134,21 @@ def make_item(task: str, strategy: str, overrides: list[str], model: str | None 
               params: tuple = (), repeat: int = 1, folder: str = "") -> Item:
     """An item with the digests of its files; poses recomputed when the physics changes."""
     stages = strategy.split(":", 2)[2]
-    files = (task_path(task), shipped_or_path(stages, "strategies", "unknown stage plan",
-                                              "stages"),
+    files = (task_path(task), *_plan_files(stages),
              Path(model) if model else data_path("model.toml"))
     split = split_overrides(overrides)
     return Item(task, strategy, tuple(overrides), model, split.physics, tuple(params), repeat,
                 folder, tuple(_digest(p) for p in files))
+
+
+def _plan_files(stages: str) -> list[Path]:
+    """The plan's file and, for a portfolio, its members' files (as ``load_plan`` finds
+    them), so that a member's change changes the key too."""
+    path = shipped_or_path(stages, "strategies", "unknown stage plan", "stages")
+    members = read_toml(path).get("portfolio", [])
+    return [path, *(shipped_or_path(str((path.parent / m).resolve()) if str(m).endswith(".toml")
+                                    else str(m), "strategies", "unknown stage plan", "stages")
+                    for m in members)]
 
 
 def check_item(item: Item) -> tuple[Any, ModelParams, list[ContactParams]]:

@@ -121,4 +121,5 @@ def test_a_real_race_keeps_the_first_success_and_stops_the_other():
     assert by[winner]["success"] and by[winner]["iterations"] == s["iterations"]
     other = by["2S" if winner == "4S-FM" else "4S-FM"]
     assert other["status"] == "stopped" or other["success"]  # stopped, or done in the meantime
-    assert [st["name"] for st in s["stages"]] == [st.name for st in load_plan(winner).stages]
+    assert [st["name"] for st in s["stages"]] == [
+        st.name for st in load_plan(winner).for_grid(30).stages]  # N = 30: no N = 100 stage

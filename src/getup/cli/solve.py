@@ -15,7 +15,14 @@ from getup.io.runs import (
     read_run,
 )
 from getup.io.task import load_task, override_keys, task_names
-from getup.solve.plan import CONTACTS, DEFAULT_PLAN, FORCES, load_strategy, plan_names
+from getup.solve.plan import (
+    CONTACTS,
+    DEFAULT_PLAN,
+    FORCES,
+    load_strategy,
+    plan_names,
+    plan_path,
+)
 
 MODEL_HELP = ("body model: a TOML file with the fields of src/getup/data/model.toml (Table I, "
               "h0, the sole, g); default that file")
@@ -150,11 +157,10 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
 
 def _input_files(task_arg: str, stages: str, model_path: str | None) -> tuple[Path, ...]:
     """The files a solve reads: its task, stage plan and model (shipped or the user's)."""
-    from getup.io.records import shipped_or_path
     from getup.io.task import task_path
 
-    plan = shipped_or_path(stages, "strategies", "unknown stage plan", "stages")
-    return (task_path(task_arg), plan, Path(model_path) if model_path else data_path("model.toml"))
+    return (task_path(task_arg), plan_path(stages),
+            Path(model_path) if model_path else data_path("model.toml"))
 
 
 def _save_elsewhere(folder: Path, outcome) -> Path:

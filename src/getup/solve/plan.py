@@ -171,16 +171,34 @@ def plan_names() -> list[str]:
     return sorted(p.stem for p in data_path("strategies").glob("*.toml"))
 
 
+def plan_path(name_or_path: str | Path) -> Path:
+    """The file of a stage plan given by name (``1S``, ``2S`` ...) or path."""
+    return shipped_or_path(name_or_path, "strategies", "unknown stage plan", "stages")
+
+
+def _member(path: Path, member: str) -> str:
+    """A portfolio member as :func:`load_plan` takes it: a ``.toml`` path relative to the
+    portfolio's file, made absolute, or a shipped plan's name."""
+    return str((path.parent / member).resolve()) if member.endswith(".toml") else member
+
+
+def plan_files(name_or_path: str | Path) -> list[Path]:
+    """The plan's file and, for a portfolio, its member plans' files (unchecked)."""
+    path = plan_path(name_or_path)
+    members = read_toml(path).get("portfolio", [])
+    return [path, *(plan_path(_member(path, str(m))) for m in members)]
+
+
 def load_plan(name_or_path: str | Path) -> StagePlan:
     """Load a stage plan by name (``1S``, ``2S`` ...) or from a TOML path."""
-    path = shipped_or_path(name_or_path, "strategies", "unknown stage plan", "stages")
+    path = plan_path(name_or_path)
     plan = build(StagePlan, read_toml(path), prefix=f"{path.name}: ")
     if bool(plan.stages) == bool(plan.portfolio):
         raise ConfigError(f"{path.name}: stages: a plan has stages or a portfolio of plans "
                           f"(one of the two)")
     members = []
     for i, member in enumerate(plan.portfolio):
-        where = str((path.parent / member).resolve()) if member.endswith(".toml") else member
+        where = _member(path, member)
         try:
             sub = load_plan(where)
         except ConfigError as exc:

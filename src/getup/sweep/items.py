@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from getup._version import __version__
-from getup.io.records import ConfigError, data_path, read_toml, shipped_or_path
+from getup.io.records import ConfigError, data_path, read_toml
 from getup.io.task import load_task, task_path
 from getup.model.params import ContactParams, ModelParams, load_model
 from getup.solve.overrides import (
@@ -29,7 +29,7 @@ from getup.solve.overrides import (
     plan_laws,
     split_overrides,
 )
-from getup.solve.plan import load_strategy
+from getup.solve.plan import load_strategy, plan_files
 from getup.sweep.sampling import Distribution, check_list_key, sample_rng
 from getup.sweep.spec import SweepSpec
 
@@ -134,21 +134,11 @@ def make_item(task: str, strategy: str, overrides: list[str], model: str | None 
               params: tuple = (), repeat: int = 1, folder: str = "") -> Item:
     """An item with the digests of its files; poses recomputed when the physics changes."""
     stages = strategy.split(":", 2)[2]
-    files = (task_path(task), *_plan_files(stages),
+    files = (task_path(task), *plan_files(stages),
              Path(model) if model else data_path("model.toml"))
     split = split_overrides(overrides)
     return Item(task, strategy, tuple(overrides), model, split.physics, tuple(params), repeat,
                 folder, tuple(_digest(p) for p in files))
-
-
-def _plan_files(stages: str) -> list[Path]:
-    """The plan's file and, for a portfolio, its members' files (as ``load_plan`` finds
-    them), so that a member's change changes the key too."""
-    path = shipped_or_path(stages, "strategies", "unknown stage plan", "stages")
-    members = read_toml(path).get("portfolio", [])
-    return [path, *(shipped_or_path(str((path.parent / m).resolve()) if str(m).endswith(".toml")
-                                    else str(m), "strategies", "unknown stage plan", "stages")
-                    for m in members)]
 
 
 def check_item(item: Item) -> tuple[Any, ModelParams, list[ContactParams]]:

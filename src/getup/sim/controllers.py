@@ -182,7 +182,8 @@ class FootQp(Tvlqr):
         self.filter = StiffnessFilter(compliance)
         self.mu_filter = StiffnessFilter(compliance, friction=True)
         self._sens_mu = 0.0
-        self.shift = ContactShift(model_plant.model, model_plant.cp, compliance)
+        self.shift = (ContactShift(model_plant.model, model_plant.cp, compliance)
+                      if compliance.enabled and compliance.shift else None)
         self._probe = Plant(model_plant.model, model_plant.cp, model_plant.dt,
                             model_plant.method, model_plant.fun)
         self._p_nom = model_plant.p[:NP].copy()
@@ -299,7 +300,7 @@ class FootQp(Tvlqr):
         theta_mu = self.mu_filter.theta if comp.mu else 0.0
         self.mu = self._p_nom[13] * np.exp(theta_mu)
         p_hat = self.p_hat(theta, theta_mu)
-        dx = self.shift(self.x_ref[k], theta) if comp.enabled and comp.shift else 0.0
+        dx = self.shift(self.x_ref[k], theta) if self.shift is not None else 0.0
         u_lqr = np.clip(self.u_ff[k] - self.K[k] @ (x - self.x_ref[k] - dx),
                         -self.u_max, self.u_max)
         t0 = time.perf_counter()

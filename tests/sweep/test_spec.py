@@ -168,3 +168,40 @@ def test_a_portfolio_members_values_are_part_of_the_key(tmp_path):
     key = make_item("T4", strategy, []).key
     member.write_text(text.replace("N = 30", "N = 40"))
     assert make_item("T4", strategy, []).key != key
+
+
+def test_items_run_largest_grid_first(tmp_path, monkeypatch):
+    """The longest solves start first, so that none starts last and idles the other workers;
+    items of one size keep the spec's order."""
+    import getup.sweep.run as run_mod
+
+    submitted: list[str] = []
+
+    class FakeEngine:
+        def __init__(self, options):
+            pass
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return None
+
+        def check_folder(self, out):
+            pass
+
+        def info(self):
+            return {}
+
+        def run(self, records, out, on_row, on_tick=None):
+            submitted.extend(r["key"] for r in records)
+            return False
+
+    monkeypatch.setattr(run_mod, "Engine", FakeEngine)
+    items = [make_item("T4", "A:F+C:2S", [f"N={n}"]) for n in (40, 200, 30, 200, 100)]
+    items.append(make_item("T4", "A:F+C:2S", ["weights.qd=0.2"]))   # the task's N = 100
+    run_mod.run_items(items, tmp_path / "out", run_mod.EngineOptions())
+    sizes = {i.key: n for i, n in zip(items, (40, 200, 30, 200, 100, 100), strict=True)}
+    assert [sizes[k] for k in submitted] == [200, 200, 100, 100, 40, 30]
+    assert submitted[:2] == [items[1].key, items[3].key]
+    assert submitted[2:4] == [items[4].key, items[5].key]

@@ -156,6 +156,15 @@ def check_item(item: Item) -> tuple[Any, ModelParams, list[ContactParams]]:
     return task, model, laws
 
 
+def grid_size(item: Item) -> int:
+    """The item's final grid N (its ``N`` override, else its task's).
+
+    Items run largest first (:func:`getup.sweep.run.run_items`): solve time grows with N, and a
+    long solve that starts last leaves the other workers idle at the end of a sweep.
+    """
+    return load_task(item.task, list(split_overrides(list(item.set)).task)).N
+
+
 @functools.lru_cache(maxsize=64)
 def _model(path: str | None, digests: tuple[str, ...]) -> ModelParams:
     """The body file, loaded once for these file digests."""

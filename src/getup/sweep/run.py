@@ -16,7 +16,7 @@ from typing import Any
 
 from getup.io.records import ConfigError
 from getup.sweep.engine import Engine, EngineOptions
-from getup.sweep.items import Item
+from getup.sweep.items import Item, grid_size
 from getup.sweep.journal import JOURNAL, Journal, ok
 
 
@@ -96,7 +96,8 @@ def run_items(items: Sequence[Item], out: Path, options: EngineOptions, *,
     journal = Journal(out)
     rows = journal.read() if resume else {}
     keys = {i.key for i in items}
-    todo = pending(items, rows, retry_failed)
+    # longest first (by grid size; a stable sort keeps the spec's order otherwise)
+    todo = sorted(pending(items, rows, retry_failed), key=grid_size, reverse=True)
     result = SweepRun(rows={k: r for k, r in rows.items() if k in keys},
                       resumed=len(items) - len(todo))
     if not todo:

@@ -131,3 +131,11 @@ def test_qp_estimates_contact_stiffness(solve_small):
         controllers.FootQp.__call__ = original
     assert 1.6 < on < 3.2
     assert not any(seen)
+
+
+def test_the_qp_solver_prints_nothing(setting, capfd):
+    """qpOASES prints its licence for every new solver memory: 200 times in a 100-sample
+    Monte Carlo before the controller silenced it."""
+    run_loop(setting, "qp")
+    out, _err = capfd.readouterr()
+    assert "qpOASES" not in out

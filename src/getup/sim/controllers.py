@@ -20,6 +20,11 @@ evaluated with the nominal parameter vector.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import io
+import os
+import sys
 import time
 from dataclasses import asdict, dataclass
 
@@ -36,6 +41,22 @@ KINDS = ("open", "tvlqr", "qp")
 PREVIEW_WEIGHT = 0.01
 """Weight of a violated preview row relative to one of the current step: the preview
 warns early, the current step's rows are the ones that must hold."""
+
+
+@contextlib.contextmanager
+def _stdout_silenced():
+    """Standard output discarded for the block: Python's (where CasADi sends what its
+    plugins print) and C's (file descriptor 1)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null, contextlib.redirect_stdout(io.StringIO()):
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        ctypes.CDLL(None).fflush(None)   # what C buffered goes to /dev/null too
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 @dataclass(frozen=True)
@@ -206,9 +227,10 @@ class FootQp(Tvlqr):
                                   "polish": True}, "error_on_fail": False},
                 "highs": {"highs": {"output_flag": False}, "error_on_fail": False},
                 "proxqp": {"proxqp": {"eps_abs": 1e-7}, "error_on_fail": False}}
-        self.qp = ca.conic("foot_qp", settings.solver, {"h": H.sparsity(), "a": A.sparsity()},
-                           opts.get(settings.solver, {}))
-        self._call = FastCall(self.qp)
+        with _stdout_silenced():   # qpOASES prints its licence for every new solver memory
+            self.qp = ca.conic("foot_qp", settings.solver, {"h": H.sparsity(),
+                               "a": A.sparsity()}, opts.get(settings.solver, {}))
+            self._call = FastCall(self.qp)
         self._index = {self.qp.name_in(i): i for i in range(self.qp.n_in())}
         self._lbx = np.r_[-self.u_max, np.zeros(6)]
         self._ubx = np.r_[self.u_max, np.full(6, np.inf)]

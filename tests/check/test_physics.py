@@ -186,3 +186,38 @@ def test_each_margin_is_judged(solve_small, margin, row):
     assert _rows(run)[row].ok
     judged = _rows(_with_margins(run, **margin))[row]
     assert not judged.ok and "test" in judged.detail
+
+
+def test_margins_are_judged_from_interval_1_as_they_are_planned():
+    """The planner frees the margin rows on interval 0 (its torques hold the start pose and
+    are fixed); the check judges interval 0 by the paper's rows and the rest by the margins."""
+    from getup.check.rows import foot_rows
+    from getup.check.summary import Margins
+
+    n, fn0 = 6, 500.0
+    margins = Margins(name="m", cop="exact", cop_margin=0.03, friction=0.7, fn_min=100.0,
+                      clearance=0.0)
+    reaction = np.tile([0.0, fn0], (n, 1))
+    x_p = np.full(n, 0.10)
+
+    def judged(x_p, reaction):
+        rows = foot_rows(reaction, x_p * reaction[:, 1], BODY, NOMINAL, margins)
+        return {name: worst <= 0.5 for name, worst, _unit, info, _d in rows if not info}
+
+    assert all(judged(x_p, reaction).values())
+    start = x_p.copy()
+    start[0] = 0.18                  # inside the sole, not 3 cm inside the toe: interval 0
+    loose = reaction.copy()
+    loose[0] = [0.9 * 60.0, 60.0]    # 0.9 mu fn0 and fn0 < fn_min, also on interval 0
+    assert all(judged(start, loose).values())
+    later = x_p.copy()
+    later[1] = 0.18
+    assert not judged(later, reaction)["exact centre of pressure"]
+    weak = reaction.copy()
+    weak[1] = [0.9 * 60.0, 60.0]
+    assert judged(x_p, weak) == {"friction cone": False,
+                                 "foot normal force (5a)": False,
+                                 "exact centre of pressure": True}
+    off = x_p.copy()
+    off[0] = 0.21                    # past the toe on interval 0: the paper's row fails
+    assert not judged(off, reaction)["exact centre of pressure"]

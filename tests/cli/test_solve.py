@@ -301,3 +301,26 @@ def test_a_run_that_cannot_be_written_after_the_solve_is_saved_beside(tmp_path, 
     spare = calls[1]
     assert spare.parent == tmp_path and spare.name.startswith("run-unsaved-")
     assert str(spare) in err and read_run(spare).summary["success"] is True
+
+
+def test_a_margin_set_may_name_the_plan_and_stages_wins(tmp_path, capsys):
+    """`stages` in a margin set is the plan of `getup solve --margins` unless --stages is
+    given; an unknown one is blamed on --margins and nothing is written."""
+    margins = tmp_path / "m.toml"
+    margins.write_text('cop = "paper"\n[tasks.T4]\nstages = "2S"\n')
+    out = tmp_path / "run"
+    code, said, _ = run_cli(["solve", "T4", "--N", "30", "--margins", str(margins), "--out",
+                             str(out), "--quiet"], capsys)
+    assert code == 0 and "with A,F+C,2S," in said
+    summary = json.loads((out / "summary.json").read_text())
+    assert [s["name"] for s in summary["stages"]] == ["pseudo-static", "dynamic"]
+    assert "stages" not in summary["margins"]     # the plan is the run's strategy
+    code, said, _ = run_cli(["solve", "T4", "--N", "40", "--margins", str(margins),
+                             "--stages", "3S-E", "--out", str(out), "--force", "--quiet"],
+                            capsys)
+    assert code == 0 and "with A,F+C,3S-E," in said
+    margins.write_text('stages = "9S"\n')
+    code, _, err = run_cli(["solve", "T4", "--margins", str(margins), "--out",
+                            str(tmp_path / "other")], capsys)
+    assert code == 2 and "--margins" in err and "stages: unknown stage plan '9S'" in err
+    assert not (tmp_path / "other").exists()

@@ -87,7 +87,8 @@ def contact_rows(ev: Evaluation, fc: np.ndarray, law: Law, active: tuple[int, ..
     active : tuple of int
         The set F (1-based).
     margins : Margins or None
-        With margins, the points outside F must stay ``clearance`` above the ground.
+        With margins, the points outside F must stay ``clearance`` above the ground (on
+        intervals 1..N-1, like every margin row; interval 0 is judged by the paper's rows).
 
     Returns
     -------
@@ -105,17 +106,27 @@ def contact_rows(ev: Evaluation, fc: np.ndarray, law: Law, active: tuple[int, ..
     detail = f"lowest {low:.4f} m" if outside else "no point outside F"
     if margins is not None:
         detail += f", clearance {clearance:g} m ({margins.name})"
-    below = float((clearance - y[:, outside]).max(initial=-np.inf))
+    held = _margin_intervals(len(y), margins)
+    below = float((np.where(held, clearance, 0.0)[:, None] - y[:, outside]).max(initial=-np.inf))
     rows = [("contact law", float(law_err), "N", False, ""),
             ("non-penetration", max(below, 0.0) if outside else 0.0, "m", False, detail)]
     if margins is not None and margins.approach_speed > 0:  # soft landings of the points in F
         v, band = margins.approach_speed, margins.approach_height
         ydot = ev.velocity[:, :, 1]
-        excess = -(ydot[:, inside] + v * (1.0 + y[:, inside] / band))
+        excess = -(ydot[1:, inside] + v * (1.0 + y[1:, inside] / band))
         rows.append(("approach speed", max(float(excess.max(initial=0.0)), 0.0), "m/s", False,
                      f"points of F come down at most {v:g} (1 + y / {band:g}) m/s "
                      f"({margins.name})"))
     return rows
+
+
+def _margin_intervals(n: int, margins: Margins | None) -> np.ndarray:
+    """Where a margin set's rows hold: intervals 1..N-1 (bool (N,)). Interval 0 has the start
+    pose's holding torques, fixed, so it is judged by the paper's rows (as it is planned)."""
+    held = np.ones(n, dtype=bool)
+    if margins is not None:
+        held[0] = False
+    return held
 
 
 def foot_rows(reaction: np.ndarray, u1: np.ndarray, body: Body, law: Law,
@@ -126,7 +137,8 @@ def foot_rows(reaction: np.ndarray, u1: np.ndarray, body: Body, law: Law,
     x_p = (u_1 - h0 ft0) / fn0 (docs/conventions.md). Both rows are multiplied out by fn0
     (N m). Without margins (the paper's problem) (5c) is judged and x_p is information only;
     a margin set judges the one its ``cop`` names, ``cop_margin`` inside the sole, and
-    reports the other.
+    reports the other. Margins hold on intervals 1..N-1; interval 0 (its torques fixed to
+    the start pose's) is judged by the paper's rows, as the planner leaves it.
 
     Parameters
     ----------
@@ -147,12 +159,15 @@ def foot_rows(reaction: np.ndarray, u1: np.ndarray, body: Body, law: Law,
     ft0, fn0 = reaction[:, 0], reaction[:, 1]
     m = margins or PAPER
     named = f" ({margins.name})" if margins is not None else ""
-    friction = float(np.max(np.abs(ft0) - m.friction * law.mu * fn0))
+    held = _margin_intervals(len(fn0), margins)
+    frac, fn_min = np.where(held, m.friction, 1.0), np.where(held, m.fn_min, 0.0)
+    friction = float(np.max(np.abs(ft0) - frac * law.mu * fn0))
     rows = [("friction cone", friction, "N", False,
              f"|ft0| <= {m.friction:g} mu fn0{named}" if margins is not None else ""),
-            ("foot normal force (5a)", float(np.max(m.fn_min - fn0)), "N", False,
+            ("foot normal force (5a)", float(np.max(fn_min - fn0)), "N", False,
              f"min fn0 {fn0.min():.1f} N" + (f" >= {m.fn_min:g} N{named}" if margins else ""))]
-    toe, heel = body.a0f - m.cop_margin, body.a0b - m.cop_margin
+    inset = np.where(held, m.cop_margin, 0.0)
+    toe, heel = body.a0f - inset, body.a0b - inset
     for name, moment, kind in (("centre of pressure", u1, "paper"),
                                ("exact centre of pressure", u1 - body.h0 * ft0, "exact")):
         worst = float(max(np.max(moment - toe * fn0), np.max(-heel * fn0 - moment)))

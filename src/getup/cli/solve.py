@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from getup.cli.errors import UsageError
-from getup.io.records import data_path
+from getup.io.records import ConfigError, data_path
 from getup.io.runs import (
     RunDestinationError,
     RunFormatError,
@@ -74,7 +74,7 @@ def _poses_recipe(task_arg: str, model_path: str | None) -> str:
 
 
 def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
-              stages: str = DEFAULT_PLAN, overrides: list[str] | None = None,
+              stages: str | None = None, overrides: list[str] | None = None,
               out: str | None = None, force: bool = False,
               quiet: bool = False, model_path: str | None = None,
               margins: str | None = None, warm_start: str | None = None) -> int:
@@ -86,7 +86,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
 
     ``model_path`` is a model TOML of the user's (default: the shipped Table I model).
     ``margins`` is a margin set (:mod:`getup.io.margins`, shipped name or TOML path); its
-    ``N``, when not 0, replaces the task's N (a ``--N`` / ``--set N`` still wins).
+    ``N``, when not 0, replaces the task's N (a ``--N`` / ``--set N`` still wins), and its
+    ``stages``, when set, is the plan unless ``stages`` is given (default: 4S-FM).
     ``warm_start`` is a run folder: only the plan's final stage is solved, started primal and
     dual from it (:mod:`getup.solve.warm`).
 
@@ -111,7 +112,15 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
         margin_set = load_margins(margins, task.name)
         if margin_set.N and not any(o.split("=")[0].strip() == "N" for o in split.task):
             task = load_task(task_arg, [*split.task, f"N={margin_set.N}"])
-    strategy = load_strategy(forces, contacts, stages)
+    if stages is None and margin_set is not None and margin_set.stages:
+        stages = margin_set.stages
+        try:
+            strategy = load_strategy(forces, contacts, stages)
+        except ConfigError as exc:
+            raise ConfigError(f"{margins}: stages: {exc.args[0]}", field="margins") from None
+    else:
+        stages = stages or DEFAULT_PLAN
+        strategy = load_strategy(forces, contacts, stages)
     laws = plan_laws(strategy.plan, split.contact)
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
@@ -279,9 +288,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="E: contact forces inside Q; A: forces as variables (default A)")
     p.add_argument("--contacts", choices=CONTACTS, default="F+C",
                    help="F: all five contacts; F+C: the task's set F, others y >= 0 (default F+C)")
-    p.add_argument("--stages", default=DEFAULT_PLAN,
+    p.add_argument("--stages",
                    help=f"stage plan: {', '.join(plan_names())} or a .toml path "
-                        f"(default {DEFAULT_PLAN}; the paper's is 2S)")
+                        f"(default {DEFAULT_PLAN}, or the plan a --margins set names; the "
+                        f"paper's is 2S)")
     p.add_argument("--N", type=int, help="intervals of the final stage (task default 100)")
     p.add_argument("--T", type=float, help="time horizon, s (task default 5)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",

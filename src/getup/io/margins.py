@@ -18,7 +18,9 @@ the start pose's holding torques, which satisfy the paper's rows only):
                                             y = 0, more higher up); approach_speed = 0: off
 
 ``torque`` plans with that fraction of the task's torque limits (the controller keeps the
-full limits for its feedback). ``N`` (0: the task's) sets a finer final grid. Without a
+full limits for its feedback). ``N`` (0: the task's) sets a finer final grid. ``stages``
+('': none) names the stage plan ``getup solve --margins`` uses when ``--stages`` is not given:
+which optimum a plan falls into decides how well it executes (docs/simulation.md). Without a
 margin set nothing changes.
 """
 
@@ -44,10 +46,11 @@ class Margins:
     approach_height: float = spec(0.0, 1.0, unit="m", strict_lo=True, default=0.05)
     torque: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
     N: int = spec(0, 2000, default=0)
+    stages: str = spec(default="")
 
     def summary(self) -> dict:
-        """The ``margins`` entry of summary.json."""
-        return as_dict(self)
+        """The ``margins`` entry of summary.json (the plan is the run's ``strategy``)."""
+        return {k: v for k, v in as_dict(self).items() if k != "stages"}
 
 
 def load_margins(name_or_path: str | Path, task: str) -> Margins:

@@ -30,3 +30,12 @@ def test_a_folder_that_is_not_a_run_exits_2(tmp_path, capsys):
     code, _, err = run_cli(["simulate", str(tmp_path / "empty")], capsys)
     assert code == 2 and len(err.strip().splitlines()) == 1 and "summary.json" in err
     assert not (tmp_path / "empty" / "sim").exists()
+
+
+def test_the_default_step_is_one_value():
+    """The help text and a sweep's [simulate] table state the library's default step."""
+    from getup.cli.simulate import DEFAULT_DT
+    from getup.sim.simulate import DT
+    from getup.sweep.spec import Simulate
+
+    assert DEFAULT_DT == DT == Simulate().dt

@@ -24,7 +24,7 @@ asymptotically, so a real slip is far above it, while integration noise is far b
 COP_TOL = 0.005
 """Distance the centre of pressure may pass the sole's edge, m (5 mm: the sole's rubber)."""
 DWELL = 0.020
-"""How long a condition must hold to count as a fall, s (20 ms: 4 steps of 5 ms; shorter
+"""How long a condition must hold to count as a fall, s (20 ms: 8 steps of 2.5 ms; shorter
 excursions are impact transients a compliant sole absorbs)."""
 RATE_MAX = 50.0
 """Joint rate beyond which the state counts as diverged, rad/s (2.5 times the plan's

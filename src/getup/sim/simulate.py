@@ -34,8 +34,9 @@ from getup.sim.reference import Reference, from_trajectory
 
 HOLD = 2.0
 """Seconds the reference holds the final pose after the plan's horizon."""
-DT = 0.005
-"""Default step of plant and controller, s (see the README's Simulation section)."""
+DT = 0.0025
+"""Default step of plant and controller, s (400 Hz; docs/simulation.md: at 5 ms the Monte
+Carlo survival of the robust plans was 0.76-0.92, at 2.5 and 2 ms 0.88-0.94)."""
 METHOD = "radau2"
 """Default integrator."""
 SUCCESS_ERROR = 0.3

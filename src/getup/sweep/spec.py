@@ -75,7 +75,7 @@ class Simulate:
 
     controller: str = "qp"
     contact: str = "nominal"
-    dt: float = 0.005
+    dt: float = 0.0025   # getup.sim.simulate.DT (tests/cli/test_simulate.py)
     samples: int = 0
     seed: int = 0
     kick: float = 0.2

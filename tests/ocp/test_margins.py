@@ -15,9 +15,9 @@ def test_robust_set_and_task_override():
     base, t4 = load_margins("robust", "T1"), load_margins("robust", "T4")
     assert base.name == "robust" and base.cop == "exact"
     assert t4.cop_margin < base.cop_margin and t4.friction == base.friction
-    # the plans that execute best (docs/simulation.md): 2S on T1, T2, 3S-E on T3, 4S-FM on T4
+    # the plans that execute best (docs/simulation.md): 2S on T2, 3S-E on T3, else 4S-FM
     assert [load_margins("robust", t).stages for t in ("T1", "T2", "T3", "T4")] == [
-        "2S", "2S", "3S-E", ""]
+        "", "2S", "3S-E", ""]
 
 
 def test_unknown_set_and_bad_value(tmp_path):

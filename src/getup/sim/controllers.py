@@ -46,9 +46,15 @@ warns early, the current step's rows are the ones that must hold."""
 @contextlib.contextmanager
 def _stdout_silenced():
     """Standard output discarded for the block: Python's (where CasADi sends what its
-    plugins print) and C's (file descriptor 1)."""
-    sys.stdout.flush()
-    saved = os.dup(1)
+    plugins print) and C's (file descriptor 1, when the process has one)."""
+    if sys.stdout is not None:
+        sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:   # no file descriptor 1: only Python's output to silence
+        with contextlib.redirect_stdout(io.StringIO()):
+            yield
+        return
     try:
         with open(os.devnull, "w") as null, contextlib.redirect_stdout(io.StringIO()):
             os.dup2(null.fileno(), 1)

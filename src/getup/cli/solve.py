@@ -112,15 +112,14 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
         margin_set = load_margins(margins, task.name)
         if margin_set.N and not any(o.split("=")[0].strip() == "N" for o in split.task):
             task = load_task(task_arg, [*split.task, f"N={margin_set.N}"])
-    if stages is None and margin_set is not None and margin_set.stages:
-        stages = margin_set.stages
-        try:
-            strategy = load_strategy(forces, contacts, stages)
-        except ConfigError as exc:
-            raise ConfigError(f"{margins}: stages: {exc.args[0]}", field="margins") from None
-    else:
-        stages = stages or DEFAULT_PLAN
+    from_margins = stages is None and margin_set is not None and bool(margin_set.stages)
+    stages = margin_set.stages if from_margins else (stages or DEFAULT_PLAN)
+    try:
         strategy = load_strategy(forces, contacts, stages)
+    except ConfigError as exc:
+        if not from_margins:
+            raise
+        raise ConfigError(f"{margins}: stages: {exc.args[0]}", field="margins") from None
     laws = plan_laws(strategy.plan, split.contact)
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")

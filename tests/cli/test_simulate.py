@@ -32,10 +32,10 @@ def test_a_folder_that_is_not_a_run_exits_2(tmp_path, capsys):
     assert not (tmp_path / "empty" / "sim").exists()
 
 
-def test_the_default_step_is_one_value():
+def test_the_default_step_is_one_value(capsys):
     """The help text and a sweep's [simulate] table state the library's default step."""
-    from getup.cli.simulate import DEFAULT_DT
-    from getup.sim.simulate import DT
+    from getup.sim import DT
     from getup.sweep.spec import Simulate
 
-    assert DEFAULT_DT == DT == Simulate().dt
+    _code, out, _ = run_cli(["simulate", "--help"], capsys)
+    assert f"(default {DT:g})" in " ".join(out.split()) and Simulate().dt == DT == 0.0025

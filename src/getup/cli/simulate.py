@@ -12,11 +12,9 @@ from pathlib import Path
 
 from getup.cli.errors import UsageError
 from getup.io.runs import RunFormatError, read_run
+from getup.sim import DT
 
 CONTACTS = ("nominal", "sharp")
-DEFAULT_DT = 0.0025
-"""The ``--dt`` of the help text; the value used is :data:`getup.sim.simulate.DT` (a test
-keeps the two equal: this module does not import CasADi to print its help)."""
 DT_RANGE = (0.0005, 0.02)
 """Allowed ``--dt``, s: the plant is stiff (its friction mode is about -3.4e3 1/s), so an
 L-stable scheme is needed below 1 ms, and beyond 20 ms the control period is too slow for
@@ -26,10 +24,7 @@ the foot (an unstable mode doubles in 35-55 ms)."""
 def _check(args: argparse.Namespace) -> None:
     """Refuse bad flag values with one line (before anything is compiled or written)."""
     from getup.sim.controllers import KINDS
-    from getup.sim.simulate import DT
 
-    if args.dt is None:
-        args.dt = DT
     lo, hi = DT_RANGE
     if args.controller not in KINDS:
         raise UsageError(f"--controller: {args.controller!r} is not one of {', '.join(KINDS)}")
@@ -105,9 +100,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="open (the planned torques), tvlqr, or qp (LQR torques kept inside "
                         "the foot's limits by a QP each step; default)")
     p.add_argument("--label", help="folder name under RUN/sim (default: the controller)")
-    p.add_argument("--dt", type=float,
+    p.add_argument("--dt", type=float, default=DT,
                    help=f"plant and control step, s, {DT_RANGE[0]:g} to {DT_RANGE[1]:g} "
-                        f"(default {DEFAULT_DT:g}, getup.sim.simulate.DT)")
+                        f"(default {DT:g})")
     p.add_argument("--contact", choices=CONTACTS, default="nominal",
                    help="the run's contact law, or a sharper one (kappa x4, xdot_hat / 2)")
     p.add_argument("--samples", type=int, help="Monte Carlo: the number of perturbed samples")

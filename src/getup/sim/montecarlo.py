@@ -31,8 +31,9 @@ import numpy as np
 from getup.io.names import NLINK
 from getup.io.sims import write_montecarlo
 from getup.model.kinematics import com_positions
+from getup.sim import DT
 from getup.sim.provenance import provenance
-from getup.sim.simulate import DT, METHOD, SUCCESS_ERROR, TOUCH_FORCE, load_setting, run_loop
+from getup.sim.simulate import METHOD, SUCCESS_ERROR, TOUCH_FORCE, load_setting, run_loop
 
 REL = 0.10
 MU_RANGE = (0.8, 1.2)

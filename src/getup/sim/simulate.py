@@ -19,7 +19,7 @@ import numpy as np
 from getup.io.runs import read_run
 from getup.io.sims import write_simulation
 from getup.model.params import ContactParams, ModelParams
-from getup.sim import falls
+from getup.sim import DT, falls
 from getup.sim.controllers import KINDS, make_controller
 from getup.sim.plant import (
     Plant,
@@ -34,9 +34,6 @@ from getup.sim.reference import Reference, from_trajectory
 
 HOLD = 2.0
 """Seconds the reference holds the final pose after the plan's horizon."""
-DT = 0.0025
-"""Default step of plant and controller, s (400 Hz; docs/simulation.md: at 5 ms the Monte
-Carlo survival of the robust plans was 0.76-0.92, at 2.5 and 2 ms 0.88-0.94)."""
 METHOD = "radau2"
 """Default integrator."""
 SUCCESS_ERROR = 0.3

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from getup.io.records import ConfigError, data_path, read_toml, shipped_or_path
+from getup.sim import DT
 from getup.solve.overrides import all_keys
 from getup.solve.plan import load_strategy
 from getup.sweep.sampling import Distribution, parse_distribution
@@ -75,7 +76,7 @@ class Simulate:
 
     controller: str = "qp"
     contact: str = "nominal"
-    dt: float = 0.0025   # getup.sim.simulate.DT (tests/cli/test_simulate.py)
+    dt: float = DT
     samples: int = 0
     seed: int = 0
     kick: float = 0.2

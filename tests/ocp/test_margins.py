@@ -59,3 +59,17 @@ def test_torque_margin_scales_the_planned_limits_only():
     u_plain = plain.layout.split(plain.ubx)["u"]
     u_m = with_m.layout.split(with_m.ubx)["u"]
     np.testing.assert_allclose(u_m, m.torque * u_plain)
+
+
+def test_contact_friction_rows_only_below_one(tmp_path):
+    import dataclasses
+
+    m = load_margins("robust", "T1")
+    base = _problem(m).g_blocks["margin"]
+    bounded = dataclasses.replace(m, contact_friction=0.7, contact_friction_floor=50.0)
+    assert _problem(bounded).g_blocks["margin"] == base + 2 * 3  # +- rows at knee, elbow, hand
+    assert bounded.friction_points((1, 4, 5)) == (1, 4, 5) and m.friction_points((1, 4, 5)) == ()
+    f = tmp_path / "m.toml"
+    f.write_text("contact_friction = 1.5\n")
+    with pytest.raises(ConfigError, match="contact_friction"):
+        load_margins(f, "T1")

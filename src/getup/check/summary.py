@@ -86,6 +86,11 @@ class Margins:
         (0: no such limit), m/s and m.
     torque : float
         Fraction of the torque limits the plan may use (intervals 1..N-1).
+    contact_friction : float
+        Fraction of mu the points of F may use: |ft_i| <= contact_friction mu fn_i
+        (1: no such limit).
+    contact_friction_floor : float
+        N: the bound is contact_friction mu fn_i + (1 - contact_friction) mu floor.
     N : float
         The margin set's own grid (0: the task's); information, not judged.
     """
@@ -100,6 +105,8 @@ class Margins:
     approach_height: float = 0.05
     torque: float = 1.0
     N: float = 0.0
+    contact_friction: float = 1.0
+    contact_friction_floor: float = 0.0
 
 
 PAPER = Margins(name="paper", cop="paper", cop_margin=0.0, friction=1.0, fn_min=0.0,
@@ -117,8 +124,10 @@ _MARGIN_RANGES = {"cop_margin": (0.0, 0.5, False, None), "friction": (0.0, 1.0, 
                   "fn_min": (0.0, 1e5, False, None), "clearance": (0.0, 1.0, False, None),
                   "approach_speed": (0.0, 100.0, False, None),
                   "approach_height": (0.0, 10.0, True, None), "torque": (0.0, 1.0, True, None),
-                  "N": (0.0, 1e6, False, None)}
-_MARGIN_DEFAULTS = {"approach_speed": 0.0, "approach_height": 0.05, "torque": 1.0, "N": 0.0}
+                  "N": (0.0, 1e6, False, None), "contact_friction": (0.0, 1.0, True, None),
+                  "contact_friction_floor": (0.0, 1e5, False, None)}
+_MARGIN_DEFAULTS = {"approach_speed": 0.0, "approach_height": 0.05, "torque": 1.0, "N": 0.0,
+                    "contact_friction": 1.0, "contact_friction_floor": 0.0}
 """Margin fields a set may leave out (no landing-speed limit, the full torque limits)."""
 
 

@@ -16,6 +16,14 @@ the start pose's holding torques, which satisfy the paper's rows only):
                                             for the points in F (a soft landing:
                                             at most approach_speed towards the ground at
                                             y = 0, more higher up); approach_speed = 0: off
+    contact_friction * mu fn_i + (1 - contact_friction) mu contact_friction_floor -+ ft_i >= 0
+                                            for the points in F: no saturated sliding,
+                                            so the force does not grow with the plant's mu
+                                            (with ft = -mu fn tanh(xdot / xdot_hat) it keeps
+                                            |xdot_i| <= xdot_hat atanh(contact_friction)
+                                            where fn_i > 0; the floor, N, lets a point slide
+                                            at full friction while fn_i <= floor);
+                                            contact_friction = 1: off
 
 ``torque`` plans with that fraction of the task's torque limits (the controller keeps the
 full limits for its feedback). ``N`` (0: the task's) sets a finer final grid. ``stages``
@@ -45,8 +53,14 @@ class Margins:
     approach_speed: float = spec(0.0, 10.0, unit="m/s", default=0.0)
     approach_height: float = spec(0.0, 1.0, unit="m", strict_lo=True, default=0.05)
     torque: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
+    contact_friction: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
+    contact_friction_floor: float = spec(0.0, 1e4, unit="N", default=0.0)
     N: int = spec(0, 2000, default=0)
     stages: str = spec(default="")
+
+    def friction_points(self, active: tuple[int, ...]) -> tuple[int, ...]:
+        """The points of F whose friction ``contact_friction`` bounds (none when it is 1)."""
+        return () if self.contact_friction >= 1.0 else tuple(active)
 
     def summary(self) -> dict:
         """The ``margins`` entry of summary.json (the plan is the run's ``strategy``)."""

@@ -128,19 +128,20 @@ def stage_function(model: ModelParams, task: Task, form: Formulation, *,
     outs = [defect, foot, law_res, clear, cost, reaction, fc]
     out_names = ["defect", "foot", "law", "clear", "cost", "reaction", "contact_forces"]
     if form.margins is not None:
-        outs.append(margin_rows(model, form, reaction, u[0], qb, qdb))
+        outs.append(margin_rows(model, form, reaction, u[0], qb, qdb, fc))
         out_names.append("margin")
     return ca.Function("stage", inputs, outs, names, out_names)
 
 
 def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.SX,
-                qb: ca.SX, qdb: ca.SX) -> ca.SX:
+                qb: ca.SX, qdb: ca.SX, fc: ca.SX) -> ca.SX:
     """The execution-margin rows of one interval, >= 0 (see :mod:`getup.io.margins`).
 
     Rows: fn0 - fn_min; friction mu fn0 -+ ft0; the centre of pressure's toe and heel rows
     (all in units of M g / FOOT_UNITS, like the foot rows); y_i - clearance for the points
     outside F (m); ydot_i + v (1 + y_i / y_band) for the points in F (m/s), when
-    approach_speed v > 0.
+    approach_speed v > 0; contact_friction mu fn_i -+ ft_i for the chosen points of F
+    (M g / FOOT_UNITS), when contact_friction < 1.
     """
     mg = form.margins
     ft0, fn0 = reaction[0], reaction[1]
@@ -155,6 +156,11 @@ def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.S
         vy = contact_velocities(model, qb, qdb)[1, :].T
         rows += [vy[i - 1] + mg.approach_speed * (1 + y[i - 1] / mg.approach_height)
                  for i in form.active_contacts]
+    scale = FOOT_UNITS / model.weight
+    for i in mg.friction_points(form.active_contacts):
+        fmax = form.contact.mu * (mg.contact_friction * fc[1, i - 1]
+                                  + (1 - mg.contact_friction) * mg.contact_friction_floor)
+        rows += [(fmax - fc[0, i - 1]) * scale, (fmax + fc[0, i - 1]) * scale]
     return ca.vertcat(*rows)
 
 

@@ -8,7 +8,8 @@ evaluated with the nominal parameter vector.
 - ``open``: the planned torque of the interval holding t.
 - ``tvlqr``: u = u_ff + K_k (x_ref,k - x), K_k from a backward Riccati pass (NumPy) on the
   step linearised along the reference, A_k = dx1/dx0, B_k = dx1/du at (x_ref,k, u_ff,k)
-  by the implicit-function theorem; clipped to the torque limits.
+  by the implicit-function theorem; clipped to the torque limits. The state weight adds
+  the capture point's error where the plan stands on its foot (:class:`LqrWeights`).
 - ``qp``: the LQR torque projected by a small QP onto the foot constraints of this step.
   At state x the foot reaction after one step is r(u) ~ r(u_lqr) + F_u (u - u_lqr)
   (the step linearised in u), so the friction cone |ft0| <= phi mu fn0, the exact
@@ -31,6 +32,7 @@ from dataclasses import asdict, dataclass
 import casadi as ca
 import numpy as np
 
+from getup.model.kinematics import com_positions
 from getup.sim.compliance import ComplianceSettings, ContactShift, StiffnessFilter
 from getup.sim.fastcall import FastCall
 from getup.sim.lqr import DEFAULT_WEIGHTS, LqrWeights, riccati
@@ -177,11 +179,26 @@ class Tvlqr(Controller):
             z = st.z
             r_ref[k], drift[k] = st.reaction, st.x1 - x_next[k]
         Q = np.diag([weights.q] * 5 + [weights.qd] * 5)
-        self.K, self.P = riccati(A, B, Q, self.R, Q)
+        Qk = Q
+        if weights.capture:
+            c = self.capture_rows() * (r_ref[:, 1:2] / model_plant.model.weight)
+            Qk = Q + weights.capture * np.einsum("ki,kj->kij", c, c)
+        self.K, self.P = riccati(A, B, Qk, self.R, Q)
         self.lin_ref = {"A": A, "B": B, "Fx": Fx, "Fu": Fu, "r": r_ref, "d": drift}
         self.wall["setup"] = time.perf_counter() - t0
         if cache is not None:
             cache[key] = (self.K, self.P, self.lin_ref)
+
+    def capture_rows(self) -> np.ndarray:
+        """d xi / dx (M, 10) along the reference, xi = x_com + v_com,x / sqrt(g / y_com)."""
+        m = self.nominal.model
+        q, qd = ca.SX.sym("q", 5), ca.SX.sym("qd", 5)
+        com = com_positions(m, q) @ np.asarray(m.m) / m.total_mass
+        v = ca.jacobian(com, q) @ qd
+        xi = com[0] + v[0] / ca.sqrt(m.g / ca.fmax(com[1], 0.05))
+        f = ca.Function("dxi", [q, qd], [ca.jacobian(xi, ca.vertcat(q, qd))])
+        out = f.map(len(self.x_ref))(self.x_ref[:, :5].T, self.x_ref[:, 5:].T)
+        return np.asarray(out).reshape(len(self.x_ref), NX)
 
     def params(self) -> dict:
         return {"kind": self.kind, "weights": asdict(self.weights),

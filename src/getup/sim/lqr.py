@@ -13,13 +13,14 @@ import numpy as np
 
 @dataclass(frozen=True)
 class LqrWeights:
-    """Stage cost x' Q x + u' R u of the discrete LQR (per step).
+    """Stage cost x' Q x + u' R u of the discrete LQR (per step), plus a capture-point term.
 
-    The defaults were chosen by measurement on the robust plans of T1-T4 (qp, 5 ms):
-    q = 1e4, qd = 1e2 tracks T1's joints within 0.007 rad under tvlqr but the closed loop
-    with the foot rows chatters at the elbow's lift-off and falls at 0.36 s; q = 1e3,
-    qd = 10 executes T1, T2 and T4 (worst error 0.019 / 0.030 / 0.114 rad); q = 3e2,
-    qd = 3 also does, with larger errors.
+    The joint weights were chosen by measurement on the robust plans of T1-T4 (qp): at
+    5 ms, q = 1e4, qd = 1e2 tracked T1 within 0.007 rad under tvlqr but chattered at the
+    elbow's lift-off with the foot rows; q = 1e3, qd = 10 executed T1, T2 and T4. At the
+    2.5 ms step, with the capture-point term, q = 2e4 survives the kicks best (Monte
+    Carlo, docs/simulation.md): the term makes the gains balance the body on its foot
+    first, and the stiffer joints keep the errors under the 0.3 rad a survival allows.
 
     Attributes
     ----------
@@ -29,11 +30,17 @@ class LqrWeights:
         Weight of a joint-rate error, s^2/rad^2.
     u : float
         Weight of a torque, 1/(N m)^2.
+    capture : float
+        Weight of the capture point's error, 1/m^2: xi = x_com + v_com,x / omega0,
+        omega0 = sqrt(g / y_com), linearised along the reference and scaled by the share of
+        the weight the plan's foot carries, (fn0_ref / M g)^2, so that it counts where the
+        body balances on the foot and fades where other contacts hold it (0: off).
     """
 
-    q: float = 1.0e3
+    q: float = 2.0e4
     qd: float = 1.0e1
     u: float = 1.0e-2
+    capture: float = 1.0e6
 
 
 DEFAULT_WEIGHTS = LqrWeights()
@@ -47,7 +54,8 @@ def riccati(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
     ----------
     A : ndarray (M, 10, 10)
     B : ndarray (M, 10, 5)
-    Q : ndarray (10, 10)
+    Q : ndarray (10, 10) or (M, 10, 10)
+        State weight, constant or per step.
     R : ndarray (5, 5)
     P_end : ndarray (10, 10)
         Cost-to-go after the last step.
@@ -67,7 +75,7 @@ def riccati(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
         BtP = B[k].T @ P
         K[k] = np.linalg.solve(R + BtP @ B[k], BtP @ A[k])
         Acl = A[k] - B[k] @ K[k]
-        P = Q + K[k].T @ R @ K[k] + Acl.T @ P @ Acl
+        P = (Q if Q.ndim == 2 else Q[k]) + K[k].T @ R @ K[k] + Acl.T @ P @ Acl
         P = 0.5 * (P + P.T)
         Ps[k] = P
     return K, Ps

@@ -160,5 +160,9 @@ def test_a_run_planned_with_margins_is_judged_against_them(tmp_path):
     assert not {r.name: r.ok for r in check_run(slower)}["approach speed"]
     weaker = _with_summary(run, **{"margins.torque": 0.1})
     assert not {r.name: r.ok for r in check_run(weaker)}["torque bounds"]
+    assert "contact friction" not in rows  # contact_friction = 1: no such limit
+    stuck = _with_summary(run, **{"margins.contact_friction": 0.01,
+                                  "margins.contact_friction_floor": 0.0})
+    assert not {r.name: r.ok for r in check_run(stuck)}["contact friction"]
     paper = _with_summary(run, margins=None)
     assert {r.name: r.info for r in check_run(paper)}["exact centre of pressure"]

@@ -145,3 +145,24 @@ def positions_array(model: ModelParams, q: np.ndarray) -> np.ndarray:
     P[:, 0, 1] = model.h0
     P[:, 1:, :] = P[:, :1, :] + np.cumsum(steps, axis=1)
     return P
+
+
+def capture_point(model: ModelParams, q: ca.SX, qd: ca.SX, y_floor: float = 1e-3) -> ca.SX:
+    """The linear-pendulum capture point xi = x_com + v_com,x / sqrt(g / y_com), m.
+
+    Parameters
+    ----------
+    model : ModelParams
+    q, qd : CasADi (5, 1)
+        Joint angles (rad) and rates (rad/s).
+    y_floor : float
+        Least y_com used, m (a body lying on the ground has y_com near 0).
+
+    Returns
+    -------
+    CasADi scalar
+        xi in the world frame (the ankle at x = 0).
+    """
+    com = com_positions(model, q) @ np.asarray(model.m) / model.total_mass
+    v = ca.jacobian(com, q) @ qd
+    return com[0] + v[0] / ca.sqrt(model.g / ca.fmax(com[1], y_floor))

@@ -32,7 +32,7 @@ from dataclasses import asdict, dataclass
 import casadi as ca
 import numpy as np
 
-from getup.model.kinematics import com_positions
+from getup.model.kinematics import capture_point
 from getup.sim.compliance import ComplianceSettings, ContactShift, StiffnessFilter
 from getup.sim.fastcall import FastCall
 from getup.sim.lqr import DEFAULT_WEIGHTS, LqrWeights, riccati
@@ -191,11 +191,8 @@ class Tvlqr(Controller):
 
     def capture_rows(self) -> np.ndarray:
         """d xi / dx (M, 10) along the reference, xi = x_com + v_com,x / sqrt(g / y_com)."""
-        m = self.nominal.model
         q, qd = ca.SX.sym("q", 5), ca.SX.sym("qd", 5)
-        com = com_positions(m, q) @ np.asarray(m.m) / m.total_mass
-        v = ca.jacobian(com, q) @ qd
-        xi = com[0] + v[0] / ca.sqrt(m.g / ca.fmax(com[1], 0.05))
+        xi = capture_point(self.nominal.model, q, qd, y_floor=0.05)  # lying: fn0 weighs it off
         f = ca.Function("dxi", [q, qd], [ca.jacobian(xi, ca.vertcat(q, qd))])
         out = f.map(len(self.x_ref))(self.x_ref[:, :5].T, self.x_ref[:, 5:].T)
         return np.asarray(out).reshape(len(self.x_ref), NX)

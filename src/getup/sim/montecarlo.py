@@ -30,7 +30,7 @@ import numpy as np
 
 from getup.io.names import NLINK
 from getup.io.sims import write_montecarlo
-from getup.model.kinematics import com_positions
+from getup.model.kinematics import capture_point
 from getup.sim import DT
 from getup.sim.provenance import provenance
 from getup.sim.simulate import METHOD, SUCCESS_ERROR, TOUCH_FORCE, load_setting, run_loop
@@ -67,10 +67,9 @@ def wilson(k: int, n: int, z: float = 1.959964) -> list[float]:
     return [max(0.0, centre - half), min(1.0, centre + half)]
 
 
-def _com_function(model) -> ca.Function:
+def _capture_function(model) -> ca.Function:
     q, qd = ca.SX.sym("q", NLINK), ca.SX.sym("qd", NLINK)
-    com = com_positions(model, q) @ np.asarray(model.m) / model.total_mass
-    return ca.Function("com", [q, qd], [com, ca.jacobian(com, q) @ qd])
+    return ca.Function("xi", [q, qd], [capture_point(model, q, qd)])
 
 
 def recoverable(setting, kick: dict) -> tuple[bool, str]:
@@ -86,9 +85,7 @@ def recoverable(setting, kick: dict) -> tuple[bool, str]:
     if loaded:
         return True, f"contacts {loaded} carry load at t = {t:.2f} s"
     q, qd = ref.state(np.array([t]))
-    com, vcom = (np.asarray(v).ravel() for v in _com_function(model)(
-        q[0], qd[0] + np.asarray(kick["dqd"])))
-    xcp = com[0] + vcom[0] / math.sqrt(model.g / max(com[1], 1e-3))
+    xcp = float(_capture_function(model)(q[0], qd[0] + np.asarray(kick["dqd"])))
     inside = -model.a0b <= xcp <= model.a0f
     return inside, (f"on the foot alone at t = {t:.2f} s, capture point {xcp:+.3f} m "
                     f"{'on' if inside else 'off'} the sole")

@@ -119,8 +119,7 @@ def contact_rows(ev: Evaluation, fc: np.ndarray, law: Law, active: tuple[int, ..
                      f"({margins.name})"))
     if margins is not None and margins.contact_friction < 1.0:  # no saturated sliding in F
         s, floor = margins.contact_friction, margins.contact_friction_floor
-        chosen = list(active)
-        pts = [i - 1 for i in chosen]
+        pts = [i - 1 for i in active]
         excess = np.abs(fc[1:, pts, 0]) - law.mu * (s * fc[1:, pts, 1] + (1 - s) * floor)
         rows.append(("contact friction", max(float(excess.max(initial=0.0)), 0.0), "N", False,
                      f"|ft_i| <= mu ({s:g} fn_i + {1 - s:g} x {floor:g} N) in F "

@@ -140,8 +140,8 @@ def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.S
     Rows: fn0 - fn_min; friction mu fn0 -+ ft0; the centre of pressure's toe and heel rows
     (all in units of M g / FOOT_UNITS, like the foot rows); y_i - clearance for the points
     outside F (m); ydot_i + v (1 + y_i / y_band) for the points in F (m/s), when
-    approach_speed v > 0; contact_friction mu fn_i -+ ft_i for the chosen points of F
-    (M g / FOOT_UNITS), when contact_friction < 1.
+    approach_speed v > 0; mu (s fn_i + (1 - s) floor) -+ ft_i for the points of F
+    (M g / FOOT_UNITS), when s = contact_friction < 1.
     """
     mg = form.margins
     ft0, fn0 = reaction[0], reaction[1]

@@ -113,14 +113,14 @@ def contact_rows(ev: Evaluation, fc: np.ndarray, law: Law, active: tuple[int, ..
     if margins is not None and margins.approach_speed > 0:  # soft landings of the points in F
         v, band = margins.approach_speed, margins.approach_height
         ydot = ev.velocity[:, :, 1]
-        excess = -(ydot[1:, inside] + v * (1.0 + y[1:, inside] / band))
+        excess = -(ydot[held][:, inside] + v * (1.0 + y[held][:, inside] / band))
         rows.append(("approach speed", max(float(excess.max(initial=0.0)), 0.0), "m/s", False,
                      f"points of F come down at most {v:g} (1 + y / {band:g}) m/s "
                      f"({margins.name})"))
     if margins is not None and margins.contact_friction < 1.0:  # no saturated sliding in F
         s, floor = margins.contact_friction, margins.contact_friction_floor
-        pts = [i - 1 for i in active]
-        excess = np.abs(fc[1:, pts, 0]) - law.mu * (s * fc[1:, pts, 1] + (1 - s) * floor)
+        f = fc[held][:, inside]
+        excess = np.abs(f[..., 0]) - law.mu * (s * f[..., 1] + (1 - s) * floor)
         rows.append(("contact friction", max(float(excess.max(initial=0.0)), 0.0), "N", False,
                      f"|ft_i| <= mu ({s:g} fn_i + {1 - s:g} x {floor:g} N) in F "
                      f"({margins.name})"))

@@ -68,7 +68,8 @@ def test_contact_friction_rows_only_below_one(tmp_path):
     base = _problem(m).g_blocks["margin"]
     bounded = dataclasses.replace(m, contact_friction=0.7, contact_friction_floor=50.0)
     assert _problem(bounded).g_blocks["margin"] == base + 2 * 3  # +- rows at knee, elbow, hand
-    assert bounded.friction_points((1, 4, 5)) == (1, 4, 5) and m.friction_points((1, 4, 5)) == ()
+    floor_only = dataclasses.replace(m, contact_friction_floor=50.0)  # contact_friction = 1
+    assert _problem(floor_only).g_blocks["margin"] == base
     f = tmp_path / "m.toml"
     f.write_text("contact_friction = 1.5\n")
     with pytest.raises(ConfigError, match="contact_friction"):

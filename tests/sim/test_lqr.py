@@ -42,16 +42,11 @@ def test_the_gains_minimise_the_cost_they_are_built_for():
 def test_capture_rows_match_finite_differences(setting):
     """d(capture point)/dx of the controller's output rows against central differences of
     x_com + v_com / sqrt(g / y_com), on reference states of a real plan."""
-    from getup.sim.controllers import Tvlqr
-    from getup.sim.plant import Plant
+    from getup.sim.controllers import capture_rows
 
-    ref = setting.ref
-    times = np.linspace(0.0, ref.T, 6)
-    plant = Plant(setting.model, setting.contact, 0.01, setting.method, setting.functions)
-    ctrl = Tvlqr.__new__(Tvlqr)   # only the reference and the model: no gains needed
-    q, qd = ref.state(times)
-    ctrl.x_ref, ctrl.nominal = np.hstack([q, qd]), plant
-    rows = ctrl.capture_rows()
+    q, qd = setting.ref.state(np.linspace(0.0, setting.ref.T, 6))
+    x_ref = np.hstack([q, qd])
+    rows = capture_rows(setting.model, x_ref)
     m = setting.model
     a, c, mass = (np.asarray(v, dtype=float) for v in (m.a, m.c, m.m))
 
@@ -68,7 +63,7 @@ def test_capture_rows_match_finite_differences(setting):
         com, vcom = com / mass.sum(), vcom / mass.sum()
         return com[0] + vcom[0] / np.sqrt(m.g / com[1])
 
-    for x, row in zip(ctrl.x_ref, rows):
+    for x, row in zip(x_ref, rows):
         fd = np.array([(xi(x + 1e-6 * e) - xi(x - 1e-6 * e)) / 2e-6 for e in np.eye(10)])
         assert np.allclose(row, fd, rtol=1e-5, atol=1e-7)
 

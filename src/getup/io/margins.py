@@ -58,10 +58,6 @@ class Margins:
     N: int = spec(0, 2000, default=0)
     stages: str = spec(default="")
 
-    def friction_points(self, active: tuple[int, ...]) -> tuple[int, ...]:
-        """The points of F whose friction ``contact_friction`` bounds (none when it is 1)."""
-        return () if self.contact_friction >= 1.0 else tuple(active)
-
     def summary(self) -> dict:
         """The ``margins`` entry of summary.json (the plan is the run's ``strategy``)."""
         return {k: v for k, v in as_dict(self).items() if k != "stages"}

@@ -157,7 +157,7 @@ def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.S
         rows += [vy[i - 1] + mg.approach_speed * (1 + y[i - 1] / mg.approach_height)
                  for i in form.active_contacts]
     scale = FOOT_UNITS / model.weight
-    for i in mg.friction_points(form.active_contacts):
+    for i in form.active_contacts if mg.contact_friction < 1.0 else ():
         fmax = form.contact.mu * (mg.contact_friction * fc[1, i - 1]
                                   + (1 - mg.contact_friction) * mg.contact_friction_floor)
         rows += [(fmax - fc[0, i - 1]) * scale, (fmax + fc[0, i - 1]) * scale]

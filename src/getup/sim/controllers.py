@@ -111,6 +111,15 @@ class QpSettings:
     preview: int = 0
 
 
+def capture_rows(model, x: np.ndarray) -> np.ndarray:
+    """d xi / dx (M, 10) at the states x (M, 10), xi = x_com + v_com,x / sqrt(g / y_com)
+    (y_com floored at 5 cm: lying, the foot carries little and the weight fades it)."""
+    q, qd = ca.SX.sym("q", 5), ca.SX.sym("qd", 5)
+    xi = capture_point(model, q, qd, y_floor=0.05)
+    f = ca.Function("dxi", [q, qd], [ca.jacobian(xi, ca.vertcat(q, qd))])
+    return np.asarray(f.map(len(x))(x[:, :5].T, x[:, 5:].T)).reshape(len(x), NX)
+
+
 class Controller:
     """Base: the reference on the step grid and the torque limits.
 
@@ -181,21 +190,14 @@ class Tvlqr(Controller):
         Q = np.diag([weights.q] * 5 + [weights.qd] * 5)
         Qk = Q
         if weights.capture:
-            c = self.capture_rows() * (r_ref[:, 1:2] / model_plant.model.weight)
+            c = capture_rows(model_plant.model, self.x_ref) * (r_ref[:, 1:2]
+                                                                / model_plant.model.weight)
             Qk = Q + weights.capture * np.einsum("ki,kj->kij", c, c)
         self.K, self.P = riccati(A, B, Qk, self.R, Q)
         self.lin_ref = {"A": A, "B": B, "Fx": Fx, "Fu": Fu, "r": r_ref, "d": drift}
         self.wall["setup"] = time.perf_counter() - t0
         if cache is not None:
             cache[key] = (self.K, self.P, self.lin_ref)
-
-    def capture_rows(self) -> np.ndarray:
-        """d xi / dx (M, 10) along the reference, xi = x_com + v_com,x / sqrt(g / y_com)."""
-        q, qd = ca.SX.sym("q", 5), ca.SX.sym("qd", 5)
-        xi = capture_point(self.nominal.model, q, qd, y_floor=0.05)  # lying: fn0 weighs it off
-        f = ca.Function("dxi", [q, qd], [ca.jacobian(xi, ca.vertcat(q, qd))])
-        out = f.map(len(self.x_ref))(self.x_ref[:, :5].T, self.x_ref[:, 5:].T)
-        return np.asarray(out).reshape(len(self.x_ref), NX)
 
     def params(self) -> dict:
         return {"kind": self.kind, "weights": asdict(self.weights),

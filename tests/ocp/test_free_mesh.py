@@ -80,3 +80,12 @@ def test_trajectory_time_is_the_mesh():
     assert tr["t"][-1] == pytest.approx(F.task.T)
     lo, hi = F.lbx[off:off + F.N], F.ubx[off:off + F.N]
     assert np.allclose(lo, 0.5) and np.allclose(hi, 2.0)
+
+
+def test_free_mesh_trajectory_reads_the_stage_functions_own_outputs():
+    _, F = problems("A")
+    x = np.random.default_rng(4).uniform(0.5, 1.5, F.n_variables)  # h_k around the nominal
+    out = F.stage.map(F.N)(**F.stage_args(x))
+    tr = F.trajectory(x)
+    assert np.array_equal(tr["foot"][:, :2], np.array(out["reaction"]).T)
+    assert np.all(np.diff(tr["t"]) > 0)

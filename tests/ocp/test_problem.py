@@ -105,3 +105,33 @@ def test_goal_box_and_joint_bounds():
     assert np.all(hi[:, -1] - lo[:, -1] <= 2 * tol + 1e-12)
     assert np.all(lo[:, 1:-1] == np.asarray(b.q_min)[:, None])
     assert np.all(hi[:, 1:-1] == np.asarray(b.q_max)[:, None])
+
+
+@pytest.mark.parametrize(("forces", "active_contacts", "dynamic"),
+                         [("A", (1, 4, 5), True), ("E", (1, 2, 3, 4, 5), True),
+                          ("E", (2, 5), False)])
+def test_trajectory_reads_the_stage_functions_own_reaction_and_forces(forces, active_contacts,
+                                                                       dynamic):
+    # trajectory() uses the small read-back Function: bitwise the stage's outputs.
+    P = problem(forces=forces, active_contacts=active_contacts, dynamic=dynamic, N=8,
+                cp=load_contact("relaxed") if forces == "E" else NOMINAL)
+    x = np.random.default_rng(7).uniform(-1, 1, P.n_variables)
+    out = P.stage.map(P.N)(**P.stage_args(x))
+    tr = P.trajectory(x)
+    fc = np.array(out["contact_forces"]).reshape(2, 5, P.N, order="F").transpose(2, 1, 0)
+    assert np.array_equal(tr["fc"], fc)
+    assert np.array_equal(tr["foot"][:, :2], np.array(out["reaction"]).T)
+
+
+def test_numeric_selection_equals_the_jacobian_of_the_stage_inputs():
+    P = problem(forces="A", active_contacts=(1, 4, 5), N=8)
+    x = ca.SX.sym("x", P.n_variables)
+    Z = P.stage_inputs(x)
+    M = ca.Function("M", [x], [ca.jacobian(ca.vec(Z), x)])(np.zeros(P.n_variables))
+    rows, cols = (np.asarray(v) for v in M.sparsity().get_triplet())
+    select, scale = np.full(Z.numel(), -1), np.zeros(Z.numel())
+    select[rows], scale[rows] = cols, np.array(M.nonzeros())
+    got_select, got_scale = P._selection()
+    assert np.array_equal(got_select, select.reshape(Z.shape, order="F"))
+    assert np.array_equal(got_scale, scale.reshape(Z.shape, order="F"))
+    assert (got_select >= 0).sum() > 0 and (got_select < 0).sum() > 0

@@ -31,11 +31,12 @@ def _scatter(n_rows: int, n_cols: int, rows: np.ndarray, cols: np.ndarray,
     Repeated (row, col) pairs are summed.
     """
     key = cols.astype(np.int64) * n_rows + rows.astype(np.int64)
-    uniq, inverse = np.unique(key, return_inverse=True)
-    sp = ca.Sparsity.triplet(n_rows, n_cols, (uniq % n_rows).tolist(), (uniq // n_rows).tolist())
-    A = ca.DM.triplet(inverse.tolist(), list(range(len(rows))), weights.tolist(), len(uniq),
-                      len(rows))
-    return sp, A
+    uniq, inverse = np.unique(key, return_inverse=True)  # sorted keys: column-major order
+    colind = np.searchsorted(uniq // n_rows, np.arange(n_cols + 1))
+    sp = ca.Sparsity(n_rows, n_cols, colind.tolist(), (uniq % n_rows).tolist())
+    # A has one entry a column: (inverse[j], j) = weights[j]
+    A_sp = ca.Sparsity(len(uniq), len(rows), list(range(len(rows) + 1)), inverse.tolist())
+    return sp, ca.DM(A_sp, weights.tolist())
 
 
 class StageDerivatives:

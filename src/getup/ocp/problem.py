@@ -18,7 +18,7 @@ from getup.ocp.assembly import Assembly
 from getup.ocp.jit import compiled_recipe
 from getup.ocp.layout import Block, Layout
 from getup.ocp.scaling import QD_SCALE, U_SCALE
-from getup.ocp.stage import Formulation, stage_function
+from getup.ocp.stage import Formulation, readback_function, stage_function
 
 ROW_BLOCKS = ("defect", "foot", "law", "clear", "margin")
 """The stage's constraint blocks, in their order in g (``margin`` only with margins)."""
@@ -77,11 +77,6 @@ class Problem:
         if self._stage is None:
             self._stage = self._stage_function()
         return self._stage
-
-    @property
-    def mapped(self) -> ca.Function:
-        """The stage function mapped over the N intervals."""
-        return self.stage.map(self.N)
 
     def recipe(self) -> str:
         """Everything the stage graph depends on, as text (a JIT recipe key)."""
@@ -165,22 +160,40 @@ class Problem:
         U = self.nodes(self.layout.split(x))["u"]
         return self.h * self.task.weights.du * ca.sumsqr((U[:, 1:] - U[:, :-1]) / self.h)
 
+    def _extra_hessian(self) -> ca.DM:
+        """The constant Hessian (n, n) of :meth:`_extra_cost`, differentiated with respect to
+        the u block only (the term's only variables)."""
+        b = self.layout.by_name["u"]
+        off, n = self.layout.offsets["u"], self.layout.size
+        xu = ca.SX.sym("xu", b.size)
+        xs = ca.vertcat(ca.SX(off, 1), xu, ca.SX(n - off - b.size, 1))
+        grad = ca.gradient(self._extra_cost(xs), xu)  # ca.hessian's values, in half the time
+        Hu = ca.Function("H", [xu], [ca.jacobian(grad, xu, {"symmetric": True})])(
+            np.zeros(b.size))
+        rows, cols = (np.asarray(v) for v in Hu.sparsity().get_triplet())
+        return ca.DM(ca.Sparsity.triplet(n, n, (rows + off).tolist(), (cols + off).tolist()),
+                     Hu.nonzeros())
+
     def _extra_rows(self, x):
         """Rows of g beyond the stages', or None: (g rows (MX), their constant Jacobian (DM),
         lower and upper bounds)."""
         return None
 
     def _selection(self) -> tuple[np.ndarray, np.ndarray]:
-        """Which entry of x (or -1) and with which scale feeds each stage input, (nz, N)."""
-        x = ca.SX.sym("x", self.layout.size)
-        Z = self.stage_inputs(x)
-        M = ca.Function("M", [x], [ca.jacobian(ca.vec(Z), x)])(np.zeros(self.layout.size))
-        rows, cols = (np.asarray(v) for v in M.sparsity().get_triplet())
-        select = np.full(Z.numel(), -1)
-        scale = np.zeros(Z.numel())
-        select[rows], scale[rows] = cols, np.array(M.nonzeros())
-        shape = Z.shape
-        return select.reshape(shape, order="F"), scale.reshape(shape, order="F")
+        """Which entry of x (or -1) and with which scale feeds each stage input, (nz, N).
+
+        Each stage input is a fixed number or one variable times its scale (affine in x), so
+        three numeric evaluations tell them apart: Z(1) - Z(0) is the scale (0 where fixed),
+        and (Z(i + 1) - Z(0)) / scale - 1 the index i.
+        """
+        n = self.layout.size
+        base = np.array(self.stage_inputs(np.zeros(n)))
+        unit = np.array(self.stage_inputs(np.ones(n))) - base
+        marks = np.array(self.stage_inputs(np.arange(1.0, n + 1.0))) - base
+        free = unit != 0
+        select = np.full(unit.shape, -1)
+        select[free] = np.rint(marks[free] / unit[free]).astype(int) - 1
+        return select, np.where(free, unit, 0.0)
 
     def _build(self) -> None:
         N = self.N
@@ -202,9 +215,7 @@ class Problem:
         H_extra = None
         if self._extra_cost(x) is not None:
             f = f + self._extra_cost(x)
-            xs = ca.SX.sym("x", self.layout.size)
-            H_extra = ca.Function("H", [xs], [ca.hessian(self._extra_cost(xs), xs)[0]])(
-                np.zeros(self.layout.size))
+            H_extra = self._extra_hessian()
         g, jac_rows = ca.vec(c), self._extra_rows(x)
         if jac_rows is not None:
             g = ca.vertcat(g, jac_rows[0])
@@ -279,7 +290,12 @@ class Problem:
         """
         x = np.asarray(x, dtype=float).ravel()
         nd = self.nodes(self.layout.split(x))
-        out = self.mapped(**self.stage_args(x))
+        form = self.form
+        read = readback_function(self.model, None if form.forces == "A" else form.contact,
+                                 form.active_contacts, form.dynamic)
+        args = {k: v for k, v in self.stage_args(x).items() if k in read.name_in()}
+        args.setdefault("h", np.full((1, self.N), self.h))
+        out = read.map(self.N)(**args)
         reaction = np.array(out["reaction"])
         fc = np.array(out["contact_forces"]).reshape(2, NLINK, self.N, order="F")
         fn0 = reaction[1]

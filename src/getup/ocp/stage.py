@@ -13,6 +13,7 @@ intervals. The stage stacks four blocks of rows:
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -131,6 +132,46 @@ def stage_function(model: ModelParams, task: Task, form: Formulation, *,
         outs.append(margin_rows(model, form, reaction, u[0], qb, qdb, fc))
         out_names.append("margin")
     return ca.Function("stage", inputs, outs, names, out_names)
+
+
+@functools.lru_cache(maxsize=32)
+def readback_function(model: ModelParams, contact: ContactParams | None,
+                      active_contacts: tuple[int, ...], dynamic: bool) -> ca.Function:
+    """The stage's ``reaction`` and ``contact_forces`` outputs alone, for reading a solution.
+
+    The same expressions as :func:`stage_function` (so the same values), without the rows
+    and cost, and with h an input: one Function for every grid, mesh, weight and margin set.
+
+    Parameters
+    ----------
+    model : ModelParams
+    contact : ContactParams or None
+        Scheme E's law (the forces are the law's at the midpoint); None for scheme A (the
+        forces are the fc input).
+    active_contacts : tuple of int
+    dynamic : bool
+        Whether the foot's reaction includes the momentum rate (full dynamics).
+
+    Returns
+    -------
+    casadi.Function
+        ``(q0, qd0, q1, qd1, u, [fc], h) -> (reaction (2,) N, contact_forces (2, 5) N)``,
+        inputs as for :func:`stage_function` (fc (2|F|,) only for scheme A) and h (1,) s.
+    """
+    q0, qd0, q1, qd1, u = (ca.SX.sym(n, NLINK) for n in ("q0", "qd0", "q1", "qd1", "u"))
+    qb, qdb = 0.5 * (q0 + q1), 0.5 * (qd0 + qd1)
+    inputs, names = [q0, qd0, q1, qd1, u], ["q0", "qd0", "q1", "qd1", "u"]
+    if contact is None:
+        fc_vars = ca.SX.sym("fc", 2 * len(active_contacts))
+        inputs.append(fc_vars)
+        names.append("fc")
+        fc = force_matrix(fc_vars, active_contacts)
+    else:
+        fc = contact_forces(model, contact, qb, qdb, active_contacts)
+    h = ca.SX.sym("h")
+    reaction = foot_reaction(model, qb, qdb, (qd1 - qd0) / h if dynamic else None, fc)
+    return ca.Function("readback", [*inputs, h], [reaction, fc], [*names, "h"],
+                       ["reaction", "contact_forces"])
 
 
 def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.SX,

@@ -136,7 +136,8 @@ def test_ctrl_c_stops_cleanly(tmp_path):
     stdout = stdout.decode()
     assert proc.returncode == 130, stdout
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["stages"][-1]["status"] == "interrupted"
+    assert summary["stages"][-1]["status"] == "User_Requested_Stop"  # IPOPT's own status
+    assert summary["interrupted"].startswith("at stage 1 (dynamic), inside IPOPT's iterations")
     assert summary["success"] is False
 
 

@@ -76,11 +76,26 @@ def test_small_monte_carlo(small_run):
     for s in on_disk["samples"]:
         assert {"index", "perturbation", "recoverable", "success", "fall", "max_error",
                 "final_error"} <= set(s)
-        assert s["success"] or s["fall"] is not None or s["max_error"] >= 0.3
-    again = montecarlo.draw_samples(3, 1, 0.2, 5.0)
-    assert again == montecarlo.draw_samples(3, 1, 0.2, 5.0)
     assert [s["perturbation"] for s in res["samples"]] == montecarlo.draw_samples(
         3, 1, 0.2, setting_T(small_run))
+    # A sample is reproduced from its record alone: its perturbation and kick.
+    s0 = on_disk["samples"][0]
+    plant = {k: v for k, v in s0["perturbation"].items() if k != "kick"}
+    again, _ = run_loop(load_setting(small_run), "tvlqr", perturbation=plant,
+                        kick=s0["perturbation"]["kick"], record=False)
+    assert again["max_error"] == pytest.approx(s0["max_error"], rel=1e-9)
+    assert again["fall"] == s0["fall"] and again["success"] is s0["success"]
+
+
+def test_monte_carlo_takes_the_sharp_law(small_run, setting):
+    res = montecarlo.run_montecarlo(small_run, "tvlqr", n=1, seed=2, label="sharp", jobs=1,
+                                    contact="sharp")
+    assert res["plant"]["contact_kind"] == "sharp"
+    assert res["plant"]["contact"]["kappa"] == pytest.approx(4 * setting.contact.kappa)
+    with pytest.raises(ValueError, match="contact"):
+        montecarlo.run_montecarlo(small_run, "tvlqr", n=1, contact="soft")
+    with pytest.raises(ValueError, match="seed"):
+        montecarlo.run_montecarlo(small_run, "tvlqr", n=1, seed=-1)
 
 
 def setting_T(run):

@@ -33,7 +33,9 @@ def _check(args: argparse.Namespace) -> None:
     if args.samples is not None and args.samples < 1:
         raise UsageError(f"--samples: {args.samples} must be at least 1")
     if not args.kick >= 0:
-        raise UsageError(f"--kick: {args.kick:g} rad/s must not be negative")
+        raise UsageError(f"--kick: {args.kick:g} rad/s must be a number >= 0")
+    if args.seed < 0:
+        raise UsageError(f"--seed: {args.seed} must be an integer >= 0")
     if args.jobs < 1:
         raise UsageError(f"--jobs: {args.jobs} must be at least 1")
     if args.label is not None and (not args.label or "/" in args.label or args.label in
@@ -53,7 +55,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from getup.sim.montecarlo import run_montecarlo
 
         r = run_montecarlo(args.run, args.controller, n=args.samples, seed=args.seed,
-                           kick=args.kick, label=args.label, dt=args.dt, jobs=args.jobs)
+                           kick=args.kick, label=args.label, dt=args.dt, jobs=args.jobs,
+                           contact=args.contact)
         rec = r["success_rate_recoverable"]
         print(f"{r['done']}/{r['n']} samples, success {r['success_rate']:.3f} (95 % CI "
               f"{r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}); recoverable kicks {r['recoverable']}: "
@@ -104,7 +107,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"plant and control step, s, {DT_RANGE[0]:g} to {DT_RANGE[1]:g} "
                         f"(default {DT:g})")
     p.add_argument("--contact", choices=CONTACTS, default="nominal",
-                   help="the run's contact law, or a sharper one (kappa x4, xdot_hat / 2)")
+                   help="the plant's contact law: the run's, or a sharper one (kappa x4, "
+                        "xdot_hat / 2); with --samples, the law each sample perturbs")
     p.add_argument("--samples", type=int, help="Monte Carlo: the number of perturbed samples")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     p.add_argument("--kick", type=float, default=0.2,

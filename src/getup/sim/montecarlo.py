@@ -19,8 +19,10 @@ be saved by a step or another contact, which the plan does not have.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import multiprocessing as mp
+import numbers
 import signal
 import time
 from pathlib import Path
@@ -33,7 +35,14 @@ from getup.io.sims import write_montecarlo
 from getup.model.kinematics import capture_point
 from getup.sim import DT
 from getup.sim.provenance import provenance
-from getup.sim.simulate import METHOD, SUCCESS_ERROR, TOUCH_FORCE, load_setting, run_loop
+from getup.sim.simulate import (
+    METHOD,
+    SUCCESS_ERROR,
+    TOUCH_FORCE,
+    load_setting,
+    plant_params,
+    run_loop,
+)
 
 REL = 0.10
 MU_RANGE = (0.8, 1.2)
@@ -98,16 +107,17 @@ def _init() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
 
 
-def _one(args: tuple[int, dict, str, dict]) -> dict:
-    index, pert, controller, options = args
+def _one(args: tuple[int, dict, str, str, dict]) -> dict:
+    index, pert, controller, contact, options = args
     setting = _WORKER["setting"]
     plant = {k: v for k, v in pert.items() if k != "kick"}
     try:
-        res, _ = run_loop(setting, controller, perturbation=plant, kick=pert["kick"],
+        res, _ = run_loop(setting, controller, contact, perturbation=plant, kick=pert["kick"],
                           record=False, **options)
     except Exception as exc:
         return {"index": index, "perturbation": pert, "success": False,
-                "fall": {"t": None, "kind": "error", "detail": repr(exc)},
+                "fall": {"t": None, "kind": "diverged",
+                         "detail": f"the simulation raised {exc!r}"},
                 "max_error": None, "final_error": None}
     success = res["fall"] is None and res["max_error"] < SUCCESS_ERROR
     return {"index": index, "perturbation": pert, "success": bool(success), "fall": res["fall"],
@@ -119,7 +129,8 @@ def _one(args: tuple[int, dict, str, dict]) -> dict:
 
 def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, seed: int = 0,
                    kick: float = 0.2, label: str | None = None, dt: float = DT,
-                   method: str = METHOD, jobs: int = 2, **options) -> dict:
+                   method: str = METHOD, jobs: int = 2, contact: str = "nominal",
+                   **options) -> dict:
     """Run n perturbed samples and write ``RUN/sim/mc-<label>/results.json``.
 
     Parameters
@@ -137,6 +148,9 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         Plant step (s) and integrator.
     jobs : int
         Worker processes (1: in this process).
+    contact : {'nominal', 'sharp'}
+        The plant's contact law before each sample's perturbation: the run's, or sharpened
+        (:func:`getup.sim.plant.sharp`); recorded in ``plant``.
     options
         weights= / settings= of the controller.
 
@@ -148,15 +162,18 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     """
     if n < 1:
         raise ValueError(f"samples: {n} must be at least 1")
-    if kick < 0:
-        raise ValueError(f"kick: {kick} rad/s must not be negative")
+    if not kick >= 0:
+        raise ValueError(f"kick: {kick} rad/s must be a number >= 0")
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"seed: {seed!r} must be an integer >= 0")
     t0 = time.perf_counter()
     setting = load_setting(run_path, dt, method)
+    _, law = plant_params(setting, contact)  # refuses an unknown law before any sample
     if controller != "open":  # the gains are the nominal model's: computed once, shared
         run_loop(setting, controller, record=False, **options)
     perts = draw_samples(n, seed, kick, setting.ref.T)
     rec = {i: recoverable(setting, p["kick"]) for i, p in enumerate(perts)}
-    tasks = [(i, p, controller, options) for i, p in enumerate(perts)]
+    tasks = [(i, p, controller, contact, options) for i, p in enumerate(perts)]
     rows, interrupted = [], False
     try:
         _WORKER["setting"] = setting  # forked workers inherit the compiled step
@@ -190,7 +207,8 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         "ci95_recoverable": wilson(ok_rec, len(rec_rows)), "recoverable": len(rec_rows),
         "perturbation_ranges": {"mass_inertia_rel": REL, "mu": list(MU_RANGE),
                                 "kappa_scale": list(KAPPA_RANGE), "kappa_draw": "log-uniform"},
-        "plant": {"integrator": method, "dt": dt},
+        "plant": {"integrator": method, "dt": dt, "contact": dataclasses.asdict(law),
+                  "contact_kind": contact},
         "falls": _fall_counts(rows),
         "samples": rows, "interrupted": interrupted,
         "wall_s": time.perf_counter() - t0, "jobs": jobs, "provenance": provenance(),

@@ -228,8 +228,8 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
     q_ref = q_all[:last + 1]
     err = np.max(np.abs(X[:, :5] - q_ref), axis=1)
     over = np.nonzero(err > 0.1)[0]
-    final_error = float(err[-1]) if fall is None else float("nan")
-    final_rate = float(np.max(np.abs(X[-1, 5:]))) if fall is None else float("nan")
+    final_error = float(err[-1])  # at the last simulated step (a fall ends a closed loop)
+    final_rate = float(np.max(np.abs(X[-1, 5:])))
     max_error = float(np.max(err))
     success = (fall is None and max_error < SUCCESS_ERROR and final_error <= setting.goal_tol
                and final_rate < FINAL_RATE)

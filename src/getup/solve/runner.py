@@ -70,7 +70,7 @@ class StageRecord:
     def summary(self) -> dict:
         """The stage's entry in ``summary.json`` (the format's keys first)."""
         r = self.result
-        return {"name": self.stage.name, "status": "interrupted" if r.interrupted else r.status,
+        return {"name": self.stage.name, "status": r.status,
                 "success": r.success, "iterations": r.iterations,
                 "wall_s": self.build_s + r.build_s + r.solve_s, "objective": r.objective,
                 "N": self.problem.N, "model": self.stage.dynamics, "contact": self.stage.contact,
@@ -128,10 +128,9 @@ class RunOutcome:
 
     @property
     def interrupted(self) -> bool:
-        """Ctrl-C inside IPOPT (a stage's status) or while a later stage was being built
-        (``summary["interrupted"]`` says which; the finished stages are kept)."""
-        return "interrupted" in self.summary or any(
-            s["status"] == "interrupted" for s in self.summary["stages"])
+        """A Ctrl-C stopped the run (``summary["interrupted"]`` says where; the finished
+        stages are kept)."""
+        return "interrupted" in self.summary
 
 
 def _block_times(problem: Problem, t: np.ndarray) -> dict[str, np.ndarray]:
@@ -236,8 +235,9 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         'cached': use what the cache holds (a portfolio's members, whose compiles their
         parent has started).
 
-    A Ctrl-C inside IPOPT ends the run after that iteration (the stage's status is
-    'interrupted'); one anywhere else in a later stage (building or compiling its problem,
+    A Ctrl-C inside IPOPT ends the run after that iteration (the stage's status is IPOPT's
+    ``User_Requested_Stop``, ``summary["interrupted"]`` names the stage and iteration); one
+    anywhere else in a later stage (building or compiling its problem,
     setting up the solver) ends it with the stages already solved, ``summary["interrupted"]``
     saying where. Before the first stage has solved, the KeyboardInterrupt propagates.
     """
@@ -305,7 +305,11 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         if on_stage is not None:
             on_stage(index, record.summary())
         result = record.result
-        if result.interrupted or index == len(plan.stages) - 1:
+        if result.interrupted:
+            stopped = (f"at stage {index + 1} ({stage.name}), inside IPOPT's iterations "
+                       f"(after iteration {result.iterations})")
+            break
+        if index == len(plan.stages) - 1:
             break
         if not result.success:
             if plan.on_failure == "stop":

@@ -27,10 +27,9 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-
-import tomllib
 
 REPO = Path(__file__).resolve().parents[1]
 FIRST = ("model/test_contact.py", "model/test_dynamics.py", "model/test_foot.py",

@@ -78,3 +78,15 @@ def test_a_folder_holding_an_input_is_not_replaced(tmp_path, capsys):
     code, _, err = run_cli(["solve", str(mine), "--N", "30", "--out", str(run), "--force"],
                            capsys)
     assert code == 2 and "an input of this run" in err and mine.exists()
+
+
+def test_a_folder_holding_a_margin_set_or_the_warm_start_is_not_replaced(tmp_path, capsys):
+    run = make_run(tmp_path / "runA")
+    margins = run / "mine.toml"
+    margins.write_text(data_path("margins", "robust.toml").read_text())
+    code, _, err = run_cli(["solve", "T4", "--N", "30", "--margins", str(margins),
+                            "--out", str(run), "--force"], capsys)
+    assert code == 2 and "an input of this run" in err and margins.exists()
+    code, _, err = run_cli(["solve", "T4", "--N", "30", "--warm-start", str(run),
+                            "--out", str(run), "--force"], capsys)
+    assert code == 2 and "an input of this run" in err and (run / "summary.json").exists()

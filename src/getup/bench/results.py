@@ -14,7 +14,7 @@ import statistics
 import subprocess
 import sys
 from collections.abc import Sequence
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -145,7 +145,7 @@ def bench_provenance(config: BenchConfig, executions: Sequence[Execution],
     return {"getup": __version__, "casadi": prov.get("casadi"), "ipopt": prov.get("ipopt"),
             "linear_solver": prov.get("linear_solver"), "python": platform.python_version(),
             "platform": platform.platform(), "cpu": _cpu_model(), "cpu_count": os.cpu_count(),
-            "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "date": datetime.now(UTC).isoformat(timespec="seconds"),
             "command": shlex.join(["getup", *sys.argv[1:]]),
             "tasks": [t.arg for t in config.tasks], "strategies": [c.key for c in config.columns],
             "repeat": config.repeat, "overrides": list(config.overrides), "model": config.model,

@@ -124,7 +124,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
     try:
-        check_destination(folder, force=force, inputs=_input_files(task_arg, stages, model_path))
+        inputs = _input_files(task_arg, stages, model_path, margins, warm_start)
+        check_destination(folder, force=force, inputs=inputs)
     except RunDestinationError as exc:
         raise UsageError(exc.say("--force")) from None
     neighbour = None
@@ -163,12 +164,19 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     return 0 if outcome.success else 1
 
 
-def _input_files(task_arg: str, stages: str, model_path: str | None) -> tuple[Path, ...]:
-    """The files a solve reads: its task, stage plan and model (shipped or the user's)."""
+def _input_files(task_arg: str, stages: str, model_path: str | None, margins: str | None,
+                 warm_start: str | None) -> tuple[Path, ...]:
+    """The files a solve reads: its task, stage plan, model and margin set (shipped or the
+    user's), and the warm-start run's summary (so that its folder is an input too)."""
     from getup.io.task import task_path
 
-    return (task_path(task_arg), plan_path(stages),
-            Path(model_path) if model_path else data_path("model.toml"))
+    files = [task_path(task_arg), plan_path(stages),
+             Path(model_path) if model_path else data_path("model.toml")]
+    if margins is not None and Path(margins).suffix == ".toml":
+        files.append(Path(margins))
+    if warm_start is not None:
+        files.append(Path(warm_start) / "summary.json")
+    return tuple(files)
 
 
 def _save_elsewhere(folder: Path, outcome) -> Path:

@@ -70,7 +70,8 @@ def check_destination(path: str | Path, *, force: bool = False,
     force : bool
         An existing run folder (or empty folder) may be replaced.
     inputs : tuple of str or Path
-        Files the run reads (task, model, stage plan); none may lie inside ``path``.
+        Files the run reads (task, model, stage plan, margin set, a warm start's summary);
+        none may lie inside ``path``.
 
     Returns
     -------

@@ -10,12 +10,11 @@ from __future__ import annotations
 import copy
 import dataclasses
 import re
+import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-import tomllib
 
 from getup.io.names import JOINT_NAMES, NLINK
 from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import platform
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
 import casadi as ca
 import numpy as np
@@ -15,4 +15,4 @@ def provenance() -> dict:
     """Versions and platform for a simulation's or Monte Carlo's JSON."""
     return {"getup": __version__, "casadi": ca.__version__, "numpy": np.__version__,
             "python": platform.python_version(), "platform": platform.platform(),
-            "date": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+            "date": datetime.now(UTC).isoformat(timespec="seconds")}

@@ -12,7 +12,7 @@ import platform
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -189,7 +189,7 @@ def run_provenance(settings: dict) -> dict:
     return {"getup": __version__, "casadi": ca.__version__, "ipopt": ipopt_version(),
             "linear_solver": LINEAR_SOLVER, "solver_options": settings,
             "python": platform.python_version(), "platform": platform.platform(),
-            "date": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+            "date": datetime.now(UTC).isoformat(timespec="seconds")}
 
 
 def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams | None = None,

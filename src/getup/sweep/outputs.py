@@ -18,7 +18,7 @@ import platform
 import shlex
 import sys
 from collections.abc import Sequence
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -87,7 +87,7 @@ def provenance() -> dict[str, Any]:
             "distributed": distributed.__version__, "python": platform.python_version(),
             "platform": platform.platform(), "cpu_count": os.cpu_count(),
             "command": shlex.join(["getup", *sys.argv[1:]]),
-            "date": datetime.now(timezone.utc).isoformat(timespec="seconds")}
+            "date": datetime.now(UTC).isoformat(timespec="seconds")}
 
 
 def sweep_record(spec_table: dict, items: Sequence[Item], rows: dict[str, dict],

@@ -17,7 +17,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -149,7 +149,7 @@ def run_item(item: dict[str, Any], out: str, timeout: float = 900.0, isolation: 
     dict
         The row (:func:`row_of`) plus worker, started, ended.
     """
-    started = datetime.now(timezone.utc).isoformat(timespec="seconds")
+    started = datetime.now(UTC).isoformat(timespec="seconds")
     folder = Path(out) / item["run"]
     log = folder.with_name(folder.name + ".log")
     if (folder / "summary.json").is_file():  # an earlier run of this item: never read it again
@@ -181,5 +181,5 @@ def run_item(item: dict[str, Any], out: str, timeout: float = 900.0, isolation: 
             fh.write(f"[getup sweep] exit code {code}\n")
     row = row_of(item, code, facts, _summary(folder) if code is not None else None, process_s)
     row.update(worker=f"{socket.gethostname()}:{os.getpid()}", started=started,
-               ended=datetime.now(timezone.utc).isoformat(timespec="seconds"))
+               ended=datetime.now(UTC).isoformat(timespec="seconds"))
     return row

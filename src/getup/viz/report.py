@@ -215,7 +215,7 @@ def report_html(runs: Sequence[Run]) -> str:
         raise ValueError("a report needs at least one run")
     title = ("getup report: " + run_title(runs[0]) if len(runs) == 1
              else f"getup report: {len(runs)} runs")
-    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    date = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     parts = [f"<h1>{_esc(title)}</h1>\n",
              f"<p>Written by getup {_esc(__version__)} on {_esc(date)} from "
              + ", ".join(f"<code>{_esc(r.path)}</code>" for r in runs) + ".</p>\n",

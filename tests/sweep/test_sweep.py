@@ -98,9 +98,12 @@ def test_an_unreachable_scheduler_is_one_line_and_exit_2(tiny_spec, tmp_path, ca
     out = tmp_path / "sweep"
     code, _, err = run_cli(["sweep", str(tiny_spec), "--out", str(out), "--scheduler",
                             f"tcp://127.0.0.1:{port}"], capsys)
-    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert code == 2 and len(err.splitlines()) == 1
     assert "--scheduler" in err and "cannot reach" in err
-    assert not (out / "journal.jsonl").exists()
+    assert not out.exists()  # nothing written
+    code, _, err = run_cli(["sweep", str(tiny_spec), "--out", str(out), "--scheduler",
+                            "127.0.0.1"], capsys)
+    assert code == 2 and "--scheduler" in err and "HOST:PORT" in err and not out.exists()
 
 
 def test_a_folder_of_something_else_is_refused(tiny_spec, tmp_path, capsys):

@@ -199,6 +199,7 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     refs = [TaskRef(arg, load_task(arg, list(split.task)).name) for arg in task_args]
     _unique([r.name for r in refs], "tasks")
     _unique([c.slug for c in columns], "strategies")
+    EngineOptions(scheduler=scheduler)  # refuses a malformed address (field 'scheduler')
     return BenchConfig(tuple(refs), tuple(columns), Path(out), jobs or os.cpu_count() or 1,
                        repeat, tuple(overrides), float(timeout), reports, model, scheduler)
 

@@ -64,33 +64,38 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     columns = (TextColumn("{task.fields[label]}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("failed {task.fields[failed]}  running {task.fields[running]}"),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
-    with Progress(*columns, console=console, transient=False) as progress:
-        bar = None
+    progress = Progress(*columns, console=console, transient=False)  # shown once running
+    bar = None
 
-        def on_start(engine, n: int) -> None:
-            nonlocal bar
-            info = engine.info()
-            w = info["workers"]
-            console.print(f"getup sweep {spec.name}: {len(items)} item"
-                          f"{'' if len(items) == 1 else 's'}, {n} to run ({len(items) - n} "
-                          f"already in the journal) on {w} worker{'' if w == 1 else 's'} at "
-                          f"{info['scheduler']} -> {out}", highlight=False, soft_wrap=True)
-            if info.get("dashboard"):
-                console.print(f"Dask dashboard: {info['dashboard']}", highlight=False)
-            bar = progress.add_task("items", total=n, label="items", failed=0, running=0)
+    def on_start(engine, n: int) -> None:
+        nonlocal bar
+        info = engine.info()
+        w = info["workers"]
+        console.print(f"getup sweep {spec.name}: {len(items)} item"
+                      f"{'' if len(items) == 1 else 's'}, {n} to run ({len(items) - n} "
+                      f"already in the journal) on {w} worker{'' if w == 1 else 's'} at "
+                      f"{info['scheduler']} -> {out}", highlight=False, soft_wrap=True)
+        if info.get("dashboard"):
+            console.print(f"Dask dashboard: {info['dashboard']}", highlight=False)
+        progress.start()
+        bar = progress.add_task("items", total=n, label="items", failed=0, running=0)
 
-        def on_row(row: dict) -> None:
-            counts["done"] += 1
-            counts["failed"] += not ok(row)
-            progress.update(bar, advance=1, failed=counts["failed"])
-            progress.console.print(_line(row), highlight=False, soft_wrap=True)
+    def on_row(row: dict) -> None:
+        counts["done"] += 1
+        counts["failed"] += not ok(row)
+        progress.update(bar, advance=1, failed=counts["failed"])
+        progress.console.print(_line(row), highlight=False, soft_wrap=True)
 
-        def on_tick(engine) -> None:
-            progress.update(bar, running=engine.running())
+    def on_tick(engine) -> None:
+        progress.update(bar, running=engine.running())
 
-        t0 = time.perf_counter()
+    t0 = time.perf_counter()
+    try:
         result = run_items(items, out, options, retry_failed=args.retry_failed,
                            on_start=on_start, on_row=on_row, on_tick=on_tick)
+    finally:
+        if bar is not None:
+            progress.stop()
     record = sweep_record(spec.table, items, result.rows, time.perf_counter() - t0,
                           result.engine, result.interrupted)
     record.update(ran=result.ran, resumed=result.resumed)

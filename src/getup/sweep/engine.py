@@ -13,6 +13,7 @@ that dies under an item gets the item rescheduled by Dask, up to
 from __future__ import annotations
 
 import os
+import re
 import secrets
 import time
 from collections.abc import Callable, Sequence
@@ -49,6 +50,16 @@ class EngineOptions:
     isolation: str = "fork"
     check: bool = True
     item_reports: bool = False
+
+    def __post_init__(self) -> None:
+        if self.scheduler is not None and not ADDRESS.fullmatch(self.scheduler):
+            raise ConfigError(f"{self.scheduler!r} is not a scheduler address "
+                              f"[tcp://]HOST:PORT (e.g. tcp://10.0.0.5:8786)",
+                              field="scheduler")
+
+
+ADDRESS = re.compile(r"((tcp|tls|ucx)://)?(\[[0-9a-fA-F:.]+\]|[^\s/:\[\]]+):[0-9]{1,5}")
+"""A Dask scheduler address as ``--scheduler`` takes it."""
 
 
 def _probe(path: str, token: str) -> bool:

@@ -92,6 +92,7 @@ def run_items(items: Sequence[Item], out: Path, options: EngineOptions, *,
         An unreachable scheduler, workers that do not see ``out``.
     """
     t0 = time.perf_counter()
+    created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     journal = Journal(out)
     rows = journal.read() if resume else {}
@@ -103,8 +104,16 @@ def run_items(items: Sequence[Item], out: Path, options: EngineOptions, *,
     if not todo:
         result.wall_s = time.perf_counter() - t0
         return result
-    with Engine(options) as engine:
+    engine = Engine(options)
+    try:
+        engine.__enter__()
         engine.check_folder(out)
+    except BaseException:  # no usable cluster: close what started, leave no empty folder
+        engine.__exit__(None, None, None)
+        if created and not any(out.iterdir()):
+            out.rmdir()
+        raise
+    try:
         result.engine = engine.info()
         if on_start is not None:
             on_start(engine, len(todo))
@@ -118,5 +127,7 @@ def run_items(items: Sequence[Item], out: Path, options: EngineOptions, *,
 
         tick = (lambda: on_tick(engine)) if on_tick is not None else None
         result.interrupted = engine.run([i.record() for i in todo], out, row_done, tick)
+    finally:
+        engine.__exit__(None, None, None)
     result.wall_s = time.perf_counter() - t0
     return result

@@ -1,7 +1,8 @@
 """The architecture, from the code's own imports: dependencies point one way, no cycles.
 
 Every ``import`` and ``from ... import`` of every module under src/getup (at module level
-and inside functions) is read with :mod:`ast`; nothing is imported or executed.
+and inside functions) is read with :mod:`ast`, and so is every string constant that names a
+getup module (what ``importlib.import_module`` would load); nothing is imported or executed.
 """
 
 from __future__ import annotations
@@ -29,6 +30,10 @@ ALLOWED = {
 """Which subpackages each subpackage may import (besides the leaf ``getup._version``).
 Layers: io <- model <- ocp <- solve <- {sim, sweep, bench} <- cli; check and viz read run
 folders (io) and viz draws with the model's kinematics; nothing below cli imports cli."""
+
+BY_NAME = {("getup.sweep.forkserver", "getup.cli"):
+           "the fork server preloads the program its children run (python -m getup)"}
+"""Imports by name that cross the layers on purpose, each with its reason."""
 
 LEAVES = {"getup._version"}
 """Modules any module may import: they import nothing of getup."""
@@ -61,6 +66,8 @@ def _imports(module: str) -> set[str]:
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            names = [node.value] if "." in node.value and node.value in MODULES else []
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:
@@ -94,6 +101,8 @@ def violations(graph: dict[str, set[str]], room: str) -> list[str]:
         if _subpackage(module) != room:
             continue
         for target in sorted(targets - LEAVES):
+            if (module, target) in BY_NAME:
+                continue
             if target == "getup" or _subpackage(target) not in ALLOWED[room]:
                 bad.append(f"{module} imports {target}")
     return bad
@@ -133,7 +142,8 @@ def test_leaves_import_nothing_of_getup():
 
 
 def test_no_import_cycle():
-    cycle = find_cycle(GRAPH)
+    """Among the imports proper (a fork server's preload runs in a process of its own)."""
+    cycle = find_cycle({m: {t for t in ts if (m, t) not in BY_NAME} for m, ts in GRAPH.items()})
     assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
 
 
@@ -143,13 +153,19 @@ def test_the_rules_see_a_wrong_import_and_a_cycle():
     assert violations(fake, "model") == ["getup.model.kinematics imports getup.solve.ipopt"]
     assert violations({**GRAPH, "getup.viz.plots": {"getup.cli"}}, "viz") == [
         "getup.viz.plots imports getup.cli"]
+    assert "getup.cli" in GRAPH["getup.sweep.forkserver"]  # a string constant is an import
+    assert violations({**GRAPH, "getup.sweep.run": {"getup.cli"}}, "sweep") == [
+        "getup.sweep.run imports getup.cli"]
     looped = {"getup.io.task": {"getup.io.runs"}, "getup.io.runs": {"getup.io.task"}}
     assert find_cycle(looped) == ["getup.io.runs", "getup.io.task", "getup.io.runs"]
 
 
 def _calls_nlpsol(module: str) -> bool:
+    """``casadi.nlpsol`` used as an attribute, a name, or imported from casadi."""
     tree = ast.parse(MODULES[module].read_text())
-    return any(isinstance(n, ast.Attribute) and n.attr == "nlpsol" for n in ast.walk(tree))
+    return any((isinstance(n, ast.Attribute) and n.attr == "nlpsol")
+               or (isinstance(n, ast.Name) and n.id == "nlpsol")
+               or (isinstance(n, ast.alias) and n.name == "nlpsol") for n in ast.walk(tree))
 
 
 def test_only_one_module_calls_the_solver():

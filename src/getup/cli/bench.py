@@ -97,7 +97,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a task key in every cell (as getup solve --set)")
     p.add_argument("--timeout", type=float, default=900.0,
-                   help="wall-time limit of one cell's solve, s (default 900)")
+                   help="wall-time limit of one cell (its solve, check and report), s "
+                        "(default 900)")
     p.add_argument("--no-reports", action="store_true",
                    help="do not write each cell's report.html")
     p.add_argument("--model", metavar="TOML",

@@ -176,7 +176,7 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
         Resolution of GIF and MP4 frames (the figure is 8 x 4.5 in).
     frames : Frames, optional
         What to show instead of the run's own frames (a simulation's, with the plan as the
-        ghost: :func:`getup.viz.simulation.simulation_frames`); shown at ``fps``, default
+        ghost: :func:`getup.viz.sim_animation.simulation_frames`); shown at ``fps``, default
         as many a second as make them last their time span.
     labels : (str, str)
         Legend of the body and of the ghost drawn under it (GIF and MP4).

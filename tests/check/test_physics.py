@@ -1,4 +1,5 @@
-"""The checker's own physics: Pinocchio's RNEA, the joint-1 reaction, SPEC's contact law, margins.
+"""The checker's own physics: Pinocchio's RNEA, the joint-1 reaction, the contact law of
+docs/conventions.md, margins.
 
 Everything here is computed against closed forms or finite differences written in the test,
 with the checker's modules only (never the planner's), so a slip in the checker shows.
@@ -26,7 +27,8 @@ RNG = np.random.default_rng(7)
 
 
 def _points(body: Body, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """O0..O5 (6, 2) and COM_1..5 (5, 2) by SPEC's formulas, m (the test's own kinematics)."""
+    """O0..O5 (6, 2) and COM_1..5 (5, 2), m, by the formulas of docs/conventions.md (the
+    test's own kinematics)."""
     theta = np.cumsum(q)
     e = np.stack([np.cos(theta), np.sin(theta)], axis=1)
     O = np.zeros((6, 2))
@@ -132,9 +134,9 @@ def test_the_reaction_is_the_rate_of_momentum_plus_weight_less_contacts():
     assert np.allclose(ev.reaction[0], expected, rtol=1e-5, atol=1e-3)
 
 
-def test_the_contact_law_is_speccs_formula_and_never_overflows():
+def test_the_contact_law_is_the_conventions_formula_and_never_overflows():
     assert normal_force(0.0, NOMINAL) == pytest.approx(NOMINAL.f0)  # log2(2) = 1
-    assert normal_force(0.010, NOMINAL) == pytest.approx(8.9, abs=0.05)  # SPEC: fn(+10 mm)
+    assert normal_force(0.010, NOMINAL) == pytest.approx(8.9, abs=0.05)  # fn(+10 mm), conventions
     assert normal_force(-0.0067, NOMINAL) == pytest.approx(696.0, rel=0.01)  # the weight
     y = np.array([-5.0, -1.0, 1.0, 5.0])
     fn = normal_force(y, NOMINAL)

@@ -1,5 +1,6 @@
-"""Closed loop on a small plan: the QP's rows hold at every step, the sim folder follows SPEC,
-a small Monte Carlo runs end to end; margins leave the paper's problem unchanged."""
+"""Closed loop on a small plan: the QP's rows hold at every step, the sim folder follows
+docs/conventions.md, a small Monte Carlo runs end to end; margins leave the paper's problem
+unchanged."""
 
 import json
 

@@ -12,7 +12,9 @@ from cli_helpers import run_cli
     (["--dt", "-0.005"], "--dt: -0.005 s is outside the allowed range [0.0005, 0.02]"),
     (["--dt", "0.1"], "--dt: 0.1 s is outside the allowed range"),
     (["--samples", "0"], "--samples: 0 must be at least 1"),
-    (["--samples", "3", "--kick", "-1"], "--kick: -1 rad/s must not be negative"),
+    (["--samples", "3", "--kick", "-1"], "--kick: -1 rad/s must be a number >= 0"),
+    (["--samples", "3", "--kick", "nan"], "--kick: nan rad/s must be a number >= 0"),
+    (["--samples", "3", "--seed", "-1"], "--seed: -1 must be an integer >= 0"),
     (["--samples", "3", "--jobs", "0"], "--jobs: 0 must be at least 1"),
     (["--label", "../x"], "--label: '../x' is not a folder name"),
 ])

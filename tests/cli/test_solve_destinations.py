@@ -52,8 +52,9 @@ def test_a_key_given_twice_is_refused(capsys):
 def test_command_line_values_are_blamed_on_the_command_line(capsys):
     code, _, err = run_cli(["solve", "T1", "--N", "-3"], capsys)
     assert code == 2
-    assert err.startswith("getup: error: N: -3 is outside the allowed range [4, 2000] (given "
-                          "on the command line)"), err
+    assert err == "getup: error: --N: -3 is outside the allowed range [4, 2000]\n", err
+    code, _, err = run_cli(["solve", "T1", "--set", "weights.qd=-1"], capsys)
+    assert code == 2 and err.startswith("getup: error: --set weights.qd: -1 is outside"), err
     knee = "bounds.q_max=[2.55, 0.1, 0.35, 0.30, 2.60]"  # the start pose's knee is outside
     code, _, err = run_cli(["solve", "T1", "--set", knee], capsys)
     assert code == 2 and err.startswith("getup: error: T1.toml: q_start[1]:"), err

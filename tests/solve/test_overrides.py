@@ -85,7 +85,7 @@ def test_bench_takes_a_portfolio_column(tmp_path):
 
 
 @pytest.mark.parametrize(("arg", "text"), [
-    ("model.m=[1,2]", "model.m: expected 5 values, got 2 (given on the command line)"),
+    ("model.m=[1,2]", "--set model.m: expected 5 values, got 2\n"),
     ("contact.f0=0", "contact.f0: 0 is outside the allowed range"),
     ("model.nope=3", "--set model.nope: unknown key"),
 ])

@@ -29,8 +29,8 @@ def usage_text(exc: ConfigError) -> str:
     Parameters
     ----------
     exc : ConfigError
-        Its ``field`` is replaced by the flag of :data:`FLAGS`; overrides are said to come
-        from the command line (``--set``, or ``--N`` / ``--T`` for the keys N and T).
+        Its ``field`` is replaced by the flag of :data:`FLAGS`; a key the command line set
+        is named by its flag (``--set KEY``, or ``--N`` / ``--T`` for the keys N and T).
     """
     flag = FLAGS.get(exc.field, exc.field)
     if exc.field == "overrides" and exc.key is not None:
@@ -38,9 +38,12 @@ def usage_text(exc: ConfigError) -> str:
         if exc.message == "given twice" and exc.key in ("N", "T"):
             text += " (--N and --T count as --set N and --set T)"
         return text
+    if exc.direct and exc.overrides:  # a key the command line set: named by its flag
+        key = exc.overrides[0]
+        flag = f"--{key}" if key in ("N", "T") else f"--set {key}"
+        _, sep, rest = exc.message.partition(f"{key}: ")
+        return f"{flag}: {rest if sep else exc.message}"
     text = f"{flag}: {exc.message}" if flag else exc.message
-    if exc.direct:
-        return text + " (given on the command line)"
     if exc.overrides:
         return text + f" (with --set {', '.join(exc.overrides)} from the command line)"
     return text

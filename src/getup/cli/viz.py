@@ -27,10 +27,13 @@ def _read(path: str) -> Run:
         raise UsageError(str(exc)) from None
 
 
-def _cannot_write(path: str | Path, exc: Exception) -> UsageError:
-    """The one-line error for an output file or folder that could not be written."""
+def _cannot_write(path: str | Path, exc: Exception, flag: str = "--out") -> UsageError:
+    """The one-line error, naming ``flag``, for an output that could not be written."""
     reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
-    return UsageError(f"could not write {path}: {reason}")
+    blocker = next((p for p in Path(path).parents if p.exists() and not p.is_dir()), None)
+    if blocker is not None:  # mkdir says "File exists" for a file in the way
+        reason = f"{blocker} is a file, not a folder"
+    return UsageError(f"{flag}: could not write {path}: {reason}")
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
@@ -47,7 +50,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
         try:
             paths.append(write_frame_strip(run, args.strip))
         except OSError as exc:
-            raise _cannot_write(args.strip, exc) from None
+            raise _cannot_write(args.strip, exc, "--strip") from None
     for path in paths:
         print(path)
     return 0

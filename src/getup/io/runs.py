@@ -189,7 +189,8 @@ def read_run(path: str | Path) -> Run:
     """
     path = Path(path)
     if not path.is_dir():
-        raise RunFormatError(f"{path}: not a run folder (no such directory)")
+        why = "a file, not a folder" if path.exists() else "no such directory"
+        raise RunFormatError(f"{path}: not a run folder ({why})")
     spath = path / "summary.json"
     try:
         summary = json.loads(spath.read_text())

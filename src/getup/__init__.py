@@ -14,9 +14,12 @@ The public API, in the order of a session::
     failed = [row for row in getup.check_run(run) if not row.ok]
 
 Other bodies, contact laws and strategies: :func:`load_model`, :func:`load_contact`,
-:func:`load_strategy`; equilibrium poses for another body: :func:`task_poses`. The modules
-behind these names (``getup.io``, ``getup.model``, ``getup.ocp``, ``getup.solve``,
-``getup.check``, ``getup.viz``, ``getup.bench``, ``getup.cli``) are documented in
+:func:`load_strategy`; equilibrium poses for another body: :func:`task_poses`; execution
+margins and re-planning from a neighbouring run: :func:`load_margins` and
+:func:`load_neighbour` (``solve_task(margins=..., neighbour=...)``); executing a plan:
+:func:`simulate` and :func:`run_montecarlo`. The modules behind these names (``getup.io``,
+``getup.model``, ``getup.ocp``, ``getup.solve``, ``getup.check``, ``getup.sim``,
+``getup.viz``, ``getup.sweep``, ``getup.bench``, ``getup.cli``) are documented in
 ``docs/architecture.md``; only the names below are the supported interface. They are
 loaded on first use, so ``import getup`` (and the command line's start-up) stays cheap and
 importing :mod:`getup.check` loads nothing of the planner.
@@ -31,19 +34,26 @@ from getup._version import __version__
 
 if TYPE_CHECKING:
     from getup.check import CheckResult, check_run
+    from getup.io.margins import Margins, load_margins
     from getup.io.records import ConfigError
-    from getup.io.runs import Run, RunFormatError, read_run, write_run
+    from getup.io.runs import Run, RunDestinationError, RunFormatError, read_run, write_run
     from getup.io.task import Task, load_task
     from getup.model.params import ContactParams, ModelParams, load_contact, load_model
+    from getup.sim.montecarlo import run_montecarlo
+    from getup.sim.simulate import simulate
     from getup.solve.plan import Strategy, load_strategy
     from getup.solve.poses import task_poses
     from getup.solve.runner import RunOutcome, solve_task
+    from getup.solve.warm import Neighbour, load_neighbour
 
 _API = {
     "CheckResult": "getup.check", "check_run": "getup.check",
     "ConfigError": "getup.io.records",
     "Run": "getup.io.runs", "RunFormatError": "getup.io.runs", "read_run": "getup.io.runs",
-    "write_run": "getup.io.runs",
+    "write_run": "getup.io.runs", "RunDestinationError": "getup.io.runs",
+    "Margins": "getup.io.margins", "load_margins": "getup.io.margins",
+    "Neighbour": "getup.solve.warm", "load_neighbour": "getup.solve.warm",
+    "simulate": "getup.sim.simulate", "run_montecarlo": "getup.sim.montecarlo",
     "Task": "getup.io.task", "load_task": "getup.io.task",
     "ContactParams": "getup.model.params", "ModelParams": "getup.model.params",
     "load_contact": "getup.model.params", "load_model": "getup.model.params",
@@ -57,8 +67,11 @@ __all__ = [
     "CheckResult",
     "ConfigError",
     "ContactParams",
+    "Margins",
     "ModelParams",
+    "Neighbour",
     "Run",
+    "RunDestinationError",
     "RunFormatError",
     "RunOutcome",
     "Strategy",
@@ -66,10 +79,14 @@ __all__ = [
     "__version__",
     "check_run",
     "load_contact",
+    "load_margins",
     "load_model",
+    "load_neighbour",
     "load_strategy",
     "load_task",
     "read_run",
+    "run_montecarlo",
+    "simulate",
     "solve_task",
     "task_poses",
     "write_run",

@@ -242,6 +242,21 @@ def _from_overrides(exc: ConfigError, path: Path, overrides: list[str]) -> Confi
 def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> Task:
     """Load a shipped task by name (``T1``) or a user's task file by path, with overrides.
 
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped task's name (``T1`` ... ``T4``) or the path of a task ``.toml``
+        (docs/method.md, "Tasks and poses").
+    overrides : list of str, optional
+        ``KEY=VALUE`` strings, as ``getup solve --set`` takes them (``["N=60",
+        "weights.qd=0.15", "q_goal=[0, 0, 0, 0, 0]"]``); the keys are listed by
+        ``getup solve --help``. A key may appear once.
+
+    Returns
+    -------
+    Task
+        The task, validated (SI units: T in s, angles in rad, weights as in the file).
+
     Raises
     ------
     ConfigError

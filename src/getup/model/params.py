@@ -60,7 +60,19 @@ class ModelParams:
 
 @dataclass(frozen=True)
 class ContactParams:
-    """Parameters of the smooth penalty contact law (eqs. 3-4)."""
+    """Parameters of the smooth penalty contact law (eqs. 3-4, docs/conventions.md).
+
+    Attributes
+    ----------
+    kappa : float
+        Stiffness as the gap y -> -inf, N/m.
+    f0 : float
+        Normal force at zero gap, N.
+    xdot_hat : float
+        Reference sliding velocity of the tanh friction, m/s.
+    mu : float
+        Friction coefficient.
+    """
 
     kappa: float = spec(0.0, 1e9, unit="N/m", strict_lo=True, doc="stiffness as y -> -inf")
     f0: float = spec(0.0, 1e6, unit="N", strict_lo=True, doc="normal force at zero gap")
@@ -90,7 +102,25 @@ def contact_set_names(path: str | Path | None = None) -> list[str]:
 
 
 def load_contact(name: str = "nominal", path: str | Path | None = None) -> ContactParams:
-    """Load the contact parameter set ``name`` (``nominal`` or ``relaxed``) from ``path``."""
+    """Load a contact parameter set: kappa (N/m), f0 (N), xdot_hat (m/s), mu.
+
+    Parameters
+    ----------
+    name : str
+        The set's table in the file: ``nominal`` (the final stage's law) or ``relaxed``
+        (the softer law of coarse stages) in the shipped ``contact.toml``.
+    path : str or Path, optional
+        A contact file of the same form (default the shipped one).
+
+    Returns
+    -------
+    ContactParams
+
+    Raises
+    ------
+    ConfigError
+        No such set in the file, a missing or unknown field, a value out of range.
+    """
     path = _contact_file(path)
     table = read_toml(path)
     if name not in table:

@@ -150,7 +150,18 @@ class StagePlan:
 
 @dataclass(frozen=True)
 class Strategy:
-    """Scheme E or A, F or F+C, and a stage plan."""
+    """Scheme E or A, F or F+C, and a stage plan (:func:`load_strategy` validates them).
+
+    Attributes
+    ----------
+    forces : {'A', 'E'}
+        Contact forces as variables with the law as rows, or the law substituted.
+    contacts : {'F+C', 'F', 'auto'}
+        The task's set F with the other points kept clear, all five contacts, or F picked
+        by an all-contacts stage.
+    plan : StagePlan
+        The stages the runner folds over (or a portfolio of plans).
+    """
 
     forces: str
     contacts: str
@@ -225,7 +236,30 @@ def load_plan(name_or_path: str | Path) -> StagePlan:
 
 def load_strategy(forces: str = "A", contacts: str = "F+C",
                   stages: str = DEFAULT_PLAN) -> Strategy:
-    """Validate the three choices and load the stage plan (default getup's 4S-FM)."""
+    """Validate the three choices of a strategy and load its stage plan.
+
+    Parameters
+    ----------
+    forces : {'A', 'E'}
+        Contact forces as variables with the law as rows (A), or the law substituted (E).
+    contacts : {'F+C', 'F', 'auto'}
+        The paper's two contact models, or F picked from an all-contacts stage
+        (:mod:`getup.solve.contacts`).
+    stages : str
+        A shipped plan's name (``1S``, ``2S``, ``3S-E``, ``4S-FM``, ``P-FM`` ...; default
+        getup's 4S-FM) or the path of a stage-plan ``.toml`` (docs/method.md,
+        "Strategies").
+
+    Returns
+    -------
+    Strategy
+
+    Raises
+    ------
+    ConfigError
+        ``field`` 'forces', 'contacts' or 'stages': a value not allowed, an unknown plan, a
+        malformed plan file.
+    """
     if forces not in FORCES:
         raise ConfigError(f"{forces!r} is not one of {', '.join(FORCES)}", field="forces")
     if contacts not in CONTACTS:

@@ -9,7 +9,7 @@ import pytest
 
 from getup.io.sims import SUMMARY_KEYS, read_simulation
 from getup.sim import montecarlo
-from getup.sim.controllers import FootQp
+from getup.sim.foot_qp import FootQp
 from getup.sim.simulate import load_setting, run_loop, simulate
 
 
@@ -122,19 +122,19 @@ def test_bad_inputs(small_run, setting):
 def test_qp_estimates_contact_stiffness(solve_small):
     """On a plant with kappa x 2.5 the qp controller's estimate (from the foot reaction
     alone) comes near 2.5 while T1's knee and hand carry load; off, it stays 1."""
-    from getup.sim import controllers
+    from getup.sim import foot_qp
     from getup.sim.compliance import ComplianceSettings
 
     code, run = solve_small("T1", N=30)
     assert code == 0
     seen = []
-    original = controllers.FootQp.__call__
+    original = foot_qp.FootQp.__call__
 
     def spy(self, k, x, measured):
         seen.append(self.filter.theta)
         return original(self, k, x, measured)
 
-    controllers.FootQp.__call__ = spy
+    foot_qp.FootQp.__call__ = spy
     try:
         st = load_setting(run)
         pert = {"kappa_scale": 2.5}
@@ -144,7 +144,7 @@ def test_qp_estimates_contact_stiffness(solve_small):
         run_loop(st, "qp", perturbation=pert, record=False,
                  compliance=ComplianceSettings(enabled=False))
     finally:
-        controllers.FootQp.__call__ = original
+        foot_qp.FootQp.__call__ = original
     assert 1.6 < on < 3.2
     assert not any(seen)
 

@@ -3,6 +3,5 @@ and a Monte Carlo (docs/simulation.md). Imports io, model and ocp's JIT, never t
 solver."""
 
 DT = 0.0025
-"""Default step of plant and controller, s (400 Hz; docs/simulation.md: at 5 ms the Monte
-Carlo survival of the robust plans was 0.76-0.92, at 2.5 and 2 ms 0.88-0.94). Here, where
+"""Default step of plant and controller, s (400 Hz; why, in docs/simulation.md). Here, where
 importing it loads no CasADi: the CLI's help and a sweep spec's ``[simulate]`` read it."""

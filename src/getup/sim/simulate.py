@@ -20,7 +20,8 @@ from getup.io.runs import read_run
 from getup.io.sims import write_simulation
 from getup.model.params import ContactParams, ModelParams
 from getup.sim import DT, falls
-from getup.sim.controllers import KINDS, make_controller
+from getup.sim.controllers import KINDS, Controller, Tvlqr
+from getup.sim.foot_qp import FootQp
 from getup.sim.plant import (
     Plant,
     StepFunctions,
@@ -119,6 +120,19 @@ def plant_params(setting: Setting, contact: str = "nominal",
     if "kappa_scale" in p:
         cp = dataclasses.replace(cp, kappa=cp.kappa * float(p["kappa_scale"]))
     return model, cp
+
+
+def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.ndarray,
+                    u_max: np.ndarray, **options) -> Controller:
+    """A controller by name (see :data:`KINDS`); ``options`` are weights= / settings=."""
+    if kind == "open":
+        options.pop("cache", None)
+        return Controller(ref, model_plant, times, u_max)
+    if kind == "tvlqr":
+        return Tvlqr(ref, model_plant, times, u_max, **options)
+    if kind == "qp":
+        return FootQp(ref, model_plant, times, u_max, **options)
+    raise ValueError(f"controller: {kind!r} is not one of {', '.join(KINDS)}")
 
 
 def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",

@@ -193,6 +193,7 @@ def _save_elsewhere(folder: Path, outcome) -> Path:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
+    """``getup solve TASK ...``: :func:`run_solve` with --N and --T as overrides."""
     overrides = list(args.set or [])
     if args.N is not None:
         overrides.append(f"N={args.N}")
@@ -205,6 +206,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 
 def cmd_tasks(args: argparse.Namespace) -> int:
+    """``getup tasks``: the shipped tasks, a line each, and the shipped stage plans."""
     for name in task_names():
         task = load_task(name)
         print(f"{name}  {task.description:22s} T={task.T:g} s  N={task.N}  "
@@ -214,6 +216,7 @@ def cmd_tasks(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    """``getup check RUN``: re-derive every row of a run folder; 0 all pass, 1 one fails."""
     from getup.check import check_run
 
     try:

@@ -82,14 +82,17 @@ class FreeMeshProblem(Problem):
 
     @staticmethod
     def recipe_for(model: ModelParams, task: Task, form: Formulation) -> str:
+        """The JIT recipe name: the uniform stage's, plus the torque-rate weight."""
         return f"free {Problem.recipe_for(model, task, form)} du={task.weights.du!r}"
 
     def nodes(self, parts: dict) -> dict:
+        """The uniform stage's node arrays, plus the interval lengths ``h`` (N,), s."""
         out = super().nodes(parts)
         out["h"] = parts["h"]
         return out
 
     def stage_args(self, x) -> dict:
+        """The stage function's named inputs at x, with each interval's own h_k."""
         nd = self.nodes(self.layout.split(x))
         args = super().stage_args(x)
         H, U = nd["h"], nd["u"]
@@ -131,6 +134,7 @@ class FreeMeshProblem(Problem):
         return self.layout.split(x)["h"].ravel()
 
     def trajectory(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        """The uniform stage's trajectory on the free mesh's node times, plus ``h``."""
         out = super().trajectory(x)
         h = self.mesh(x)
         t = np.r_[0.0, np.cumsum(h)]

@@ -101,6 +101,7 @@ class Compiled:
         self.library = library or external.name()
 
     def name(self) -> str:
+        """The compiled Function's name."""
         return self.external.name()
 
     def _args(self, args) -> list:
@@ -114,9 +115,11 @@ class Compiled:
         return self.external.call(self._args(args))
 
     def n_in(self) -> int:
+        """Inputs, without the lifted numbers."""
         return self.external.n_in() - (self.numbers is not None)
 
     def n_out(self) -> int:
+        """Outputs."""
         return self.external.n_out()
 
     def map(self, n: int) -> ca.Function:

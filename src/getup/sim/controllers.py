@@ -119,6 +119,7 @@ class Tvlqr(Controller):
             cache[key] = (self.K, self.P, self.lin_ref)
 
     def params(self) -> dict:
+        """The summary's ``controller`` entry: kind, LQR weights, control period (s)."""
         return {"kind": self.kind, "weights": asdict(self.weights),
                 "period": float(self.nominal.dt)}
 

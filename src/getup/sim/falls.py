@@ -34,7 +34,22 @@ RES_MAX = 1e-6
 
 
 def centre_of_pressure(u1: np.ndarray, ft0: np.ndarray, fn0: np.ndarray, h0: float) -> np.ndarray:
-    """Exact centre of pressure x_p = (u_1 - h0 ft0) / fn0, m (nan where fn0 <= 0)."""
+    """Exact centre of pressure x_p = (u_1 - h0 ft0) / fn0, m (nan where fn0 <= 0).
+
+    Parameters
+    ----------
+    u1 : array_like
+        Ankle torque, N m.
+    ft0, fn0 : array_like
+        Tangential and normal foot reaction, N (same shape as ``u1``).
+    h0 : float
+        Ankle height above the sole, m.
+
+    Returns
+    -------
+    ndarray
+        x_p, m, in the foot frame (positive towards the toe), the shape of ``u1``.
+    """
     u1, ft0, fn0 = (np.asarray(v, dtype=float) for v in (u1, ft0, fn0))
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(fn0 > 0.0, (u1 - h0 * ft0) / fn0, np.nan)
@@ -42,7 +57,25 @@ def centre_of_pressure(u1: np.ndarray, ft0: np.ndarray, fn0: np.ndarray, h0: flo
 
 def violation(ft0: float, fn0: float, xp: float, mu: float, a0f: float, a0b: float
               ) -> tuple[str, str] | None:
-    """The foot condition a single step violates: (kind, detail) or None."""
+    """The foot condition a single step violates: (kind, detail) or None.
+
+    Parameters
+    ----------
+    ft0, fn0 : float
+        Foot reaction, N.
+    xp : float
+        Exact centre of pressure, m (:func:`centre_of_pressure`).
+    mu : float
+        The plant's friction coefficient.
+    a0f, a0b : float
+        Sole length ahead of and behind the ankle, m.
+
+    Returns
+    -------
+    tuple of (str, str) or None
+        ('lift' | 'slip' | 'tip', a readable detail), beyond the tolerances
+        ``RATIO_TOL`` and ``COP_TOL``; None when the step holds.
+    """
     if not fn0 > 0.0:
         return "lift", f"fn0 = {fn0:.1f} N"
     if abs(ft0) > (1.0 + RATIO_TOL) * mu * fn0:

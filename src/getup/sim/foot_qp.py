@@ -152,6 +152,7 @@ class FootQp(Tvlqr):
         self.lin_failures = 0
 
     def params(self) -> dict:
+        """The summary's ``controller`` entry, with the QP's and the estimator's settings."""
         return {**super().params(), "kind": self.kind, "qp": asdict(self.settings),
                 "compliance": asdict(self.compliance)}
 

@@ -33,6 +33,7 @@ def active_contacts_of(task: Task, contacts: str) -> tuple[int, ...]:
 
 
 def problem_class(stage: Stage) -> type[Problem]:
+    """The transcription of a stage: the free mesh's, or the uniform grid's."""
     return FreeMeshProblem if stage.mesh == "free" else Problem
 
 
@@ -40,10 +41,26 @@ def build_problem(model: ModelParams, task: Task, form: Formulation,
                    stage: Stage, jit_mode: bool | str = True) -> tuple[Problem, str]:
     """The stage's Problem, compiled when the stage asks for JIT and a C compiler works.
 
-    ``jit_mode`` 'cached' takes only what the cache holds (a background process compiles
-    the rest, :func:`compile_in_background`). Returns the problem and what happened to
-    JIT: 'off', 'on', 'partial: <compiled functions>' or 'unavailable: <reason>' (then the
-    problem is built without it, and a warning says so on stderr).
+    Parameters
+    ----------
+    model : ModelParams
+    task : Task
+    form : Formulation
+        The stage's transcription choices (scheme, contacts, law, grid).
+    stage : Stage
+        Its entry of the stage plan (``mesh``, ``jit``, ``h_ratio``).
+    jit_mode : {True, False, 'cached'}
+        Compile what is missing (True), never compile (False), or take only what the
+        cache holds while a background process compiles the rest
+        (:func:`compile_in_background`).
+
+    Returns
+    -------
+    problem : Problem
+        The transcription (a FreeMeshProblem for ``mesh = "free"``).
+    jit : str
+        'off', 'on', 'partial: <compiled functions>' or 'unavailable: <reason>' (then the
+        problem is built without it, and a warning says so on stderr).
     """
     def make(jit: bool | str) -> Problem:
         if stage.mesh == "free":

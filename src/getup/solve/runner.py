@@ -124,6 +124,7 @@ class RunOutcome:
 
     @property
     def success(self) -> bool:
+        """The run's ``summary["success"]``."""
         return bool(self.summary["success"])
 
     @property

@@ -133,6 +133,7 @@ class Engine:
 
     @property
     def address(self) -> str:
+        """The scheduler's address (``tcp://HOST:PORT``)."""
         return self.client.scheduler.address
 
     def threads(self) -> int:

@@ -141,6 +141,26 @@ def test_ctrl_c_stops_cleanly(tmp_path):
     assert summary["success"] is False
 
 
+def test_a_sigint_to_a_portfolio_alone_reaches_its_plans(tmp_path):
+    """``kill -INT`` of the parent only (not its process group, as a terminal's Ctrl-C):
+    the plans are passed the signal, stop at the end of their iteration, and the run is
+    written with ``interrupted``."""
+    out = tmp_path / "run"
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    proc = subprocess.Popen([sys.executable, "-m", "getup", "solve", "T1", "--stages", "P-FM",
+                             "--N", "200", "--out", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=env)
+    assert proc.stdout.readline().decode().startswith("getup solve T1")
+    time.sleep(4.0)  # both plans are past their first stage (N = 200 takes ~40 s)
+    proc.send_signal(signal.SIGINT)
+    stdout, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"].startswith("at stage") and summary["success"] is False
+    results = summary["strategy"]["portfolio"]["results"]
+    assert [r["success"] for r in results] == [False, False]
+
+
 def test_warm_started_solution_reconverges_quickly(solve_small):
     from getup.io.task import load_task
     from getup.model.params import load_contact, load_model

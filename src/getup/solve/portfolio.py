@@ -9,7 +9,8 @@ with ``strategy.stages`` the portfolio's name and ``strategy.portfolio`` = {``pl
 ``rule``, ``winner``, ``results``: one entry a plan, {``plan``, ``status``: the final
 stage's IPOPT status, or ``stopped``, ``iterations``, ``wall_s``, ``objective``}}. A
 Ctrl-C reaches every plan (one process group): they stop at the end of their IPOPT
-iteration, and the best of what they return within :data:`GRACE_S` is the run.
+iteration, and the best of what they return within :data:`GRACE_S` is the run (a SIGINT
+sent to this process alone is passed on to the plans after :data:`FORWARD_S`).
 
 With ``rule = "fallback"`` (:func:`run_in_turn`) the plans run one after the other in this
 process, each only if every plan before it failed: the first success wins, and a plan not
@@ -20,7 +21,10 @@ are the winner's.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
+import os
+import signal
 import time
 from multiprocessing.connection import wait
 
@@ -89,13 +93,20 @@ def run_portfolio(task: Task, strategy: Strategy, model: ModelParams, solve, on_
         conns[parent] = (member, proc, time.perf_counter())
     results: dict[str, dict] = {}
     outcomes: dict = {}
-    interrupted = False
+    interrupted = forwarded = False
     try:
         while conns:
+            timeout = None if not interrupted else GRACE_S if forwarded else FORWARD_S
             try:
-                ready = wait(list(conns), timeout=None if not interrupted else GRACE_S)
+                ready = wait(list(conns), timeout=timeout)
             except KeyboardInterrupt:  # the children stop at the end of their iteration
                 interrupted = True
+                continue
+            if not ready and not forwarded:  # a SIGINT to this process alone: pass it on
+                for _, p, _ in conns.values():
+                    with contextlib.suppress(ProcessLookupError):
+                        os.kill(p.pid, signal.SIGINT)
+                forwarded = True
                 continue
             if not ready:
                 break  # the grace period after a Ctrl-C is over
@@ -137,6 +148,10 @@ def run_portfolio(task: Task, strategy: Strategy, model: ModelParams, solve, on_
 
 GRACE_S = 10.0
 """s: how long a Ctrl-C waits for the plans to stop at the end of their iteration."""
+
+FORWARD_S = 1.0
+"""s: after a Ctrl-C, plans that have not answered within this time are sent SIGINT (the
+signal reached this process alone, as ``kill -INT`` or ``timeout -s INT`` send it)."""
 
 
 def _collect(conn, proc, name: str, t0: float, outcomes: dict, results: dict) -> None:

@@ -272,7 +272,19 @@ def _absolute(arg: str) -> str:
 
 
 def cell_item(cell: Cell, config: BenchConfig) -> Item:
-    """The sweep item of a cell: its solve, its folder under DIR, its repeat index."""
+    """The sweep item of a cell: its solve, its folder under DIR, its repeat index.
+
+    Parameters
+    ----------
+    cell : Cell
+    config : BenchConfig
+        Gives the ``--set`` overrides and the ``--model`` file of every solve, and the bench
+        folder DIR the item's folder is relative to.
+
+    Returns
+    -------
+    Item
+    """
     c = cell.column
     return make_item(_absolute(cell.task.arg), f"{c.forces}:{c.contacts}:{_absolute(c.stages)}",
                      list(config.overrides), config.model, repeat=cell.repeat,
@@ -280,7 +292,21 @@ def cell_item(cell: Cell, config: BenchConfig) -> Item:
 
 
 def solve_command(cell: Cell, overrides: Sequence[str], model: str | None = None) -> list[str]:
-    """The ``getup solve`` command line of a cell (as its log shows it)."""
+    """The ``getup solve`` command line of a cell (as its log shows it).
+
+    Parameters
+    ----------
+    cell : Cell
+    overrides : sequence of str
+        ``--set KEY=VALUE`` overrides.
+    model : str or None
+        ``--model`` TOML file; None: the shipped model.
+
+    Returns
+    -------
+    list of str
+        The argument vector, starting with the Python interpreter.
+    """
     c = cell.column
     item = {"task": cell.task.arg, "strategy": f"{c.forces}:{c.contacts}:{c.stages}",
             "set": list(overrides), "model": model}
@@ -288,7 +314,15 @@ def solve_command(cell: Cell, overrides: Sequence[str], model: str | None = None
 
 
 def execution_of(cell: Cell, row: dict[str, Any]) -> Execution:
-    """The :class:`Execution` of a cell from its sweep row (the summary read from its folder)."""
+    """The :class:`Execution` of a cell from its sweep row (the summary read from its folder).
+
+    Parameters
+    ----------
+    cell : Cell
+    row : dict
+        The cell's sweep row (``status``, ``exit_code``, ``process_s``, ``check``,
+        ``checks_failed``, ``check_s``, ``report_s``).
+    """
     code = row.get("exit_code")
     status = row["status"]
     summary = None
@@ -317,6 +351,12 @@ def run_cells(config: BenchConfig, on_done: CellDone | None = None
     Each cell is a sweep item (:func:`cell_item`) run by :func:`getup.sweep.run.run_items`
     without resuming: solved, checked and (with ``config.reports``) reported in its own
     child process; every row is also appended to ``DIR/journal.jsonl``.
+
+    Parameters
+    ----------
+    config : BenchConfig
+    on_done : CellDone, optional
+        Called after each finished cell, in the main thread.
 
     Returns
     -------

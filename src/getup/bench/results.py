@@ -139,6 +139,14 @@ def bench_provenance(config: BenchConfig, executions: Sequence[Execution],
 
     ``git`` is the source tree's state when the bench started (``git_start``, else now),
     ``git_end`` its state at the end: they differ if the code changed during the bench.
+
+    Parameters
+    ----------
+    config : BenchConfig
+    executions : sequence of Execution
+        The versions are taken from the first one with a summary.
+    git_start : str, optional
+        :func:`git_state` at the start of the bench.
     """
     prov = next((e.summary.get("provenance", {}) for e in executions if e.summary), {})
     end = git_state()
@@ -161,7 +169,21 @@ def total_wall(cell: dict) -> float | None:
 def two_stage_reductions(cells: Sequence[dict],
                          claims: Claims | None = None) -> list[dict[str, Any]]:
     """Per task with both claim columns (bench.toml's ``[claims]``, A:F+C:1S and A:F+C:2S):
-    1 - t(2S) / t(1S), ours and the paper's."""
+    1 - t(2S) / t(1S), ours and the paper's.
+
+    Parameters
+    ----------
+    cells : sequence of dict
+        Results cells (:func:`cell_record`).
+    claims : Claims, optional
+        The claim columns; default bench.toml's.
+
+    Returns
+    -------
+    list of dict
+        One entry a task: ``task``, ``one_stage_s``, ``two_stage_s`` (median total wall, s),
+        ``reduction``, ``paper_reduction`` (None where a time is missing) and ``both_solved``.
+    """
     claims = claims or load_bench_data().claims
     by = {(c["task"], c["column"]): c for c in cells}
     out = []
@@ -187,6 +209,20 @@ def paper_exclusions(task_args: Sequence[str], overrides: Sequence[str],
     The paper's problem is a shipped task (T1-T4, named, not a .toml path) of the shipped
     model with no ``--set`` override; another N or T, other weights, a user's task file or
     another body make the paper's numbers not comparable.
+
+    Parameters
+    ----------
+    task_args : sequence of str
+        Tasks as given (shipped names or .toml paths).
+    overrides : sequence of str
+        ``--set KEY=VALUE`` overrides.
+    model : str or None
+        ``--model`` TOML file; None: the shipped model.
+
+    Returns
+    -------
+    list of str
+        The reasons, e.g. ``"--set N=50"`` or ``"task my.toml"``.
     """
     shipped = task_names()
     return ([f"--set {o}" for o in overrides]
@@ -195,7 +231,14 @@ def paper_exclusions(task_args: Sequence[str], overrides: Sequence[str],
 
 
 def paper_problem(config: BenchConfig, task: TaskRef) -> bool:
-    """Whether a cell of ``task`` solves the paper's problem (:func:`paper_exclusions`)."""
+    """Whether a cell of ``task`` solves the paper's problem (:func:`paper_exclusions`).
+
+    Parameters
+    ----------
+    config : BenchConfig
+        Its ``overrides`` and ``model`` count.
+    task : TaskRef
+    """
     return not paper_exclusions([task.arg], config.overrides, config.model)
 
 
@@ -204,6 +247,18 @@ def bench_results(config: BenchConfig, executions: Sequence[Execution], wall_s: 
     """The ``getup.bench/1`` results: one cell per (task, column), repeats folded in.
 
     ``wall_s`` is the whole bench's wall time, s; ``git_start`` see :func:`bench_provenance`.
+
+    Parameters
+    ----------
+    config : BenchConfig
+    executions : sequence of Execution
+        Every finished cell run, any order.
+    wall_s : float
+        Wall time of the whole bench, s.
+    interrupted : bool
+        Ctrl-C stopped the bench.
+    git_start : str, optional
+        :func:`git_state` at the start of the bench.
     """
     data = load_bench_data()
     groups: dict[tuple[str, str], list[Execution]] = {}

@@ -239,7 +239,15 @@ def csv_row(cell: dict) -> dict[str, Any]:
 
 
 def write_outputs(results: dict, out: Path) -> list[Path]:
-    """Write ``results.json``, ``table.csv`` and ``table.md`` into ``out``; returns the paths."""
+    """Write ``results.json``, ``table.csv`` and ``table.md`` into ``out``; returns the paths.
+
+    Parameters
+    ----------
+    results : dict
+        The ``getup.bench/1`` results (:func:`getup.bench.results.bench_results`).
+    out : Path
+        The bench folder DIR, made if missing.
+    """
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "results.json", out / "table.csv", out / "table.md"]
     tmp = paths[0].with_suffix(".json.tmp")

@@ -41,7 +41,17 @@ class Midpoints:
 
     @classmethod
     def of(cls, q: np.ndarray, qd: np.ndarray, h: float) -> Midpoints:
-        """From the node arrays q, qd (N+1, 5) and the interval h (s)."""
+        """From the node arrays q, qd (N+1, 5) and the interval h (s).
+
+        Parameters
+        ----------
+        q : ndarray, shape (N+1, 5)
+            Joint angles at the nodes, rad.
+        qd : ndarray, shape (N+1, 5)
+            Joint rates at the nodes, rad/s.
+        h : float
+            Interval length, s.
+        """
         qb, qdb = 0.5 * (q[1:] + q[:-1]), 0.5 * (qd[1:] + qd[:-1])
         return cls(q=qb, qd=qdb, qdd=(qd[1:] - qd[:-1]) / h, kin=q[1:] - q[:-1] - h * qdb)
 

@@ -136,6 +136,17 @@ def number(where: str, value: Any, lo: float | None = None, hi: float | None = N
     """A finite number in [lo, hi] (or (lo, hi] with ``strict_lo``), else :class:`SummaryError`.
 
     ``where`` names the field in the message (e.g. ``"model.h0"``).
+
+    Parameters
+    ----------
+    where : str
+        The field, for the message.
+    value : Any
+        The value read from summary.json; a bool is refused.
+    lo, hi : float, optional
+        Bounds; None: unbounded on that side.
+    strict_lo : bool
+        Exclude ``lo`` itself.
     """
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise SummaryError(f"summary.json: {where}: expected a number, got {value!r}")
@@ -153,7 +164,21 @@ def number(where: str, value: Any, lo: float | None = None, hi: float | None = N
 
 def numbers(where: str, value: Any, length: int, lo: float | None = None,
             hi: float | None = None, strict_lo: bool = False) -> tuple[float, ...]:
-    """A list of ``length`` numbers, each as :func:`number`."""
+    """A list of ``length`` numbers, each as :func:`number`.
+
+    Parameters
+    ----------
+    where : str
+        The field, for the message (entry i is named ``where[i]``).
+    value : Any
+        The value read from summary.json: a list or tuple.
+    length : int
+        The required number of entries.
+    lo, hi : float, optional
+        Bounds of every entry; None: unbounded on that side.
+    strict_lo : bool
+        Exclude ``lo`` itself.
+    """
     if not isinstance(value, (list, tuple)) or len(value) != length:
         raise SummaryError(f"summary.json: {where}: expected a list of {length} numbers, "
                            f"got {value!r}")

@@ -91,6 +91,31 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     ``warm_start`` is a run folder: only the plan's final stage is solved, started primal and
     dual from it (:mod:`getup.solve.warm`).
 
+    Parameters
+    ----------
+    task_arg : str
+        A shipped task's name or a task ``.toml`` path.
+    forces : {'A', 'E'}
+        The force scheme (:func:`getup.solve.plan.load_strategy`).
+    contacts : {'F+C', 'F', 'auto'}
+        The contact model.
+    stages : str, optional
+        Stage plan name or ``.toml`` path; None: the margin set's, else getup's default plan.
+    overrides : list of str, optional
+        ``--set KEY=VALUE`` overrides (task, ``model.*`` and ``contact.*`` keys).
+    out : str, optional
+        The run folder; None: ``runs/<task>-<forces>-<contacts>-<plan>``, '+' left out.
+    force : bool
+        Replace an existing run folder.
+    quiet : bool
+        No progress display on stderr.
+    model_path : str, optional
+        A model TOML; None: the shipped Table I model.
+    margins : str, optional
+        A margin set, shipped name or TOML path; None: the paper's problem.
+    warm_start : str, optional
+        A run folder to re-plan from.
+
     Raises
     ------
     ConfigError, UsageError

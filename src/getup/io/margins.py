@@ -66,6 +66,13 @@ class Margins:
 def load_margins(name_or_path: str | Path, task: str) -> Margins:
     """The margins of ``task`` in the margin set ``name_or_path`` (shipped name or TOML path).
 
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped margin set's name or the path of a margin-set ``.toml``.
+    task : str
+        The task's name; the set's ``[tasks.<task>]`` table, if any, overrides its top level.
+
     Raises
     ------
     ConfigError

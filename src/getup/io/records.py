@@ -67,6 +67,31 @@ def spec(lo: float | None = None, hi: float | None = None, *, unit: str = "", do
     the field a table of scalar options, stored as a tuple of (key, value) pairs; ``key`` is
     the field's name in the file when it differs from the attribute's.
     Extra keyword arguments (``default`` ...) go to :func:`dataclasses.field`.
+
+    Parameters
+    ----------
+    lo, hi : float, optional
+        Bounds of the value; None: unbounded on that side.
+    unit : str
+        Unit shown in range messages, e.g. ``"N"``.
+    doc : str
+        A description of the field, kept in its metadata.
+    strict_lo : bool
+        Exclude ``lo`` itself.
+    length : int, optional
+        The required length of a tuple field.
+    choices : tuple of str, optional
+        The allowed values of a string field.
+    options : bool
+        The field is a table of scalar options.
+    key : str, optional
+        The field's name in the file; None: the attribute's name.
+    **kwargs
+        Passed to :func:`dataclasses.field`.
+
+    Returns
+    -------
+    dataclasses.Field
     """
     meta = {"lo": lo, "hi": hi, "unit": unit, "doc": doc, "strict_lo": strict_lo,
             "length": length, "choices": choices, "options": options, "key": key}
@@ -225,6 +250,17 @@ def data_path(*parts: str) -> Path:
 
 def shipped_or_path(name_or_path: str | Path, folder: str, what: str, field: str) -> Path:
     """A shipped data file ``getup/data/<folder>/<name>.toml`` by name, or a user's .toml path.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped file's name (no suffix) or a path ending in ``.toml`` (returned unchecked).
+    folder : str
+        The data folder under ``getup/data``, e.g. ``"tasks"``.
+    what : str
+        What the file is, for the message (e.g. ``"unknown task"``).
+    field : str
+        The ``field`` of the ConfigError.
 
     Raises
     ------

@@ -87,6 +87,20 @@ def write_montecarlo(folder: str | Path, results: dict,
 
     ``samples`` optionally maps a sample folder name to its (summary, arrays), written as
     ``samples/<name>/`` simulation folders.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The Monte-Carlo folder, ``RUN/sim/mc-<label>``.
+    results : dict
+        The ``getup.mc/1`` results (docs/conventions.md); ``format`` is set here.
+    samples : dict, optional
+        Sample folder name -> (summary, arrays), as :func:`write_simulation` takes them.
+
+    Returns
+    -------
+    Path
+        The folder written.
     """
     results = {**results, "format": MC_FORMAT}
     missing = [k for k in MC_KEYS if k not in results]

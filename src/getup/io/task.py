@@ -171,6 +171,18 @@ def parse_override(text: str) -> tuple[str, Any]:
 def parse_overrides(texts: Sequence[str], keys: Sequence[str]) -> list[tuple[str, Any]]:
     """:func:`parse_override` of each text, each key one of ``keys`` and given once.
 
+    Parameters
+    ----------
+    texts : sequence of str
+        ``key=value`` strings.
+    keys : sequence of str
+        The accepted keys.
+
+    Returns
+    -------
+    list of (str, Any)
+        (key, value) pairs in the order given.
+
     Raises
     ------
     ConfigError
@@ -192,6 +204,13 @@ def parse_overrides(texts: Sequence[str], keys: Sequence[str]) -> list[tuple[str
 
 def apply_overrides(table: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """A copy of the task table with dotted ``key=value`` overrides applied.
+
+    Parameters
+    ----------
+    table : dict
+        A task table as read from TOML; it is not modified.
+    overrides : list of str
+        ``key=value`` strings with dotted keys (``weights.qd=0.1``).
 
     Raises
     ------
@@ -279,7 +298,15 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
 
 
 def write_poses(path: str | Path, q_start, q_goal) -> None:
-    """Rewrite the ``q_start = [...]`` and ``q_goal = [...]`` lines of a task file in place."""
+    """Rewrite the ``q_start = [...]`` and ``q_goal = [...]`` lines of a task file in place.
+
+    Parameters
+    ----------
+    path : str or Path
+        The task ``.toml`` file.
+    q_start, q_goal : sequence of float, length 5
+        Joint angles, rad (written with 6 decimals).
+    """
     path = Path(path)
     text = path.read_text()
     for key, q in (("q_start", q_start), ("q_goal", q_goal)):

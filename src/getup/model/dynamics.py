@@ -232,6 +232,16 @@ def terms_function(model: ModelParams, form: str = "compressed") -> ca.Function:
 
     Inputs q (5, 1) rad, qd (5, 1) rad/s; outputs B (5, 5) kg m^2, C (5, 5) kg m^2/s,
     G (5, 1) N m. Raises ValueError for any other ``form``.
+
+    Parameters
+    ----------
+    model : ModelParams
+    form : {'compressed', 'reference'}
+        The construction of B, C, G.
+
+    Returns
+    -------
+    casadi.Function
     """
     builders = {"compressed": compressed_terms, "reference": reference_terms}
     if form not in builders:

@@ -39,6 +39,17 @@ def free_stage_function(model: ModelParams, task: Task, form: Formulation) -> ca
     qd0, q1, qd1, u, [fc], h), then u_next (5,) N m and h_next (1,) s of the next interval
     and w_pair (1,), the weight (1 or 0) of the torque-rate term between the two. Outputs:
     those of the uniform stage, the cost with the torque-rate term added.
+
+    Parameters
+    ----------
+    model : ModelParams
+    task : Task
+        Its horizon T, s (h = T / ``form.N``), and cost weights (``du`` here).
+    form : Formulation
+
+    Returns
+    -------
+    casadi.Function
     """
     base = stage_function(model, task, form, free_h=True)
     names = base.name_in()
@@ -82,7 +93,18 @@ class FreeMeshProblem(Problem):
 
     @staticmethod
     def recipe_for(model: ModelParams, task: Task, form: Formulation) -> str:
-        """The JIT recipe name: the uniform stage's, plus the torque-rate weight."""
+        """The JIT recipe name: the uniform stage's, plus the torque-rate weight.
+
+        Parameters
+        ----------
+        model : ModelParams
+        task : Task
+        form : Formulation
+
+        Returns
+        -------
+        str
+        """
         return f"free {Problem.recipe_for(model, task, form)} du={task.weights.du!r}"
 
     def nodes(self, parts: dict) -> dict:
@@ -145,6 +167,23 @@ class FreeMeshProblem(Problem):
     def pack(self, q: np.ndarray, qd: np.ndarray, u: np.ndarray,
              fc: np.ndarray | None = None, t: np.ndarray | None = None) -> np.ndarray:
         """Flat x from a trajectory on this mesh; ``t`` (N+1,) gives the h_k (default
-        uniform)."""
+        uniform).
+
+        Parameters
+        ----------
+        q, qd : ndarray, shape (N+1, 5)
+            Joint angles (rad) and rates (rad/s) at the nodes.
+        u : ndarray, shape (N, 5)
+            Torques of the intervals, N m.
+        fc : ndarray, shape (N, 5, 2), optional
+            [ft, fn] at O1..O5, N (scheme A; only the columns of F are used).
+        t : ndarray, shape (N+1,), optional
+            Node times, s; None: the uniform grid.
+
+        Returns
+        -------
+        ndarray
+            The decision vector x.
+        """
         h = np.full(self.N, self.task.T / self.N) if t is None else np.diff(np.asarray(t))
         return self.layout.join({**self._pack_values(q, qd, u, fc), "h": h[None, :]})

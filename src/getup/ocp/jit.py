@@ -242,7 +242,22 @@ def source_digest() -> str:
 
 
 def recipe_path(recipe: str, reverse: bool = False, flags: tuple[str, ...] = FLAGS) -> Path:
-    """The recipe file of ``recipe`` (see :func:`compiled_recipe`), existing or not."""
+    """The recipe file of ``recipe`` (see :func:`compiled_recipe`), existing or not.
+
+    Parameters
+    ----------
+    recipe : str
+        The recipe text.
+    reverse : bool
+        The recipe's Function is compiled with its reverse derivative.
+    flags : tuple of str
+        Compiler flags; part of the key.
+
+    Returns
+    -------
+    Path
+        ``<cache>/<sha256>.npz``.
+    """
     command = " ".join([Path(find_compiler() or "cc").name, *flags])
     key = hashlib.sha256(f"{source_digest()}\n{command}\n{reverse}\n{recipe}".encode())
     return cache_dir() / f"{key.hexdigest()}.npz"

@@ -84,7 +84,18 @@ class Problem:
 
     @staticmethod
     def recipe_for(model: ModelParams, task: Task, form: Formulation) -> str:
-        """:meth:`recipe` of the problem these would build."""
+        """:meth:`recipe` of the problem these would build.
+
+        Parameters
+        ----------
+        model : ModelParams
+        task : Task
+        form : Formulation
+
+        Returns
+        -------
+        str
+        """
         h = task.T / form.N
         return (f"stage {model!r} {task.weights!r} {form.contact!r} h={h!r} "
                 f"forces={form.forces} F={form.active_contacts} dynamic={form.dynamic} "
@@ -92,7 +103,16 @@ class Problem:
 
     @classmethod
     def is_cached(cls, model: ModelParams, task: Task, form: Formulation, **kw) -> bool:
-        """Whether the JIT cache holds every compiled function of this problem."""
+        """Whether the JIT cache holds every compiled function of this problem.
+
+        Parameters
+        ----------
+        model : ModelParams
+        task : Task
+        form : Formulation
+        **kw
+            Further arguments of :meth:`recipe_for`.
+        """
         from getup.ocp.jit import recipe_path
 
         r = cls.recipe_for(model, task, form, **kw)
@@ -310,6 +330,20 @@ class Problem:
         """Flat x from a physical trajectory on this grid: q, qd (N+1, 5), u (N, 5), fc (N, 5, 2).
 
         Fixed entries (q_0, qd_0, qd_(N-1), qd_N, u_0) are dropped; they are not variables.
+
+        Parameters
+        ----------
+        q, qd : ndarray, shape (N+1, 5)
+            Joint angles (rad) and rates (rad/s) at the nodes.
+        u : ndarray, shape (N, 5)
+            Torques of the intervals, N m.
+        fc : ndarray, shape (N, 5, 2), optional
+            [ft, fn] at O1..O5, N; scheme A only (the columns of F are used), None for scheme E.
+
+        Returns
+        -------
+        ndarray
+            The decision vector x, scaled as the layout's blocks.
         """
         return self.layout.join(self._pack_values(q, qd, u, fc))
 

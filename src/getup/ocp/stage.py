@@ -73,7 +73,20 @@ class Formulation:
 
 
 def force_matrix(fc_vars: ca.SX, active_contacts: tuple[int, ...]) -> ca.SX:
-    """(2, 5) matrix of [ft; fn] at O1..O5 from the force variables of F stacked (2|F|,)."""
+    """(2, 5) matrix of [ft; fn] at O1..O5 from the force variables of F stacked (2|F|,).
+
+    Parameters
+    ----------
+    fc_vars : CasADi (2|F|,)
+        [ft, fn] of each point of F in turn, N.
+    active_contacts : tuple of int
+        The set F (1-based contact points), in the order of ``fc_vars``.
+
+    Returns
+    -------
+    CasADi (2, 5)
+        Zero columns outside F.
+    """
     cols = []
     for i in range(1, NLINK + 1):
         if i in active_contacts:
@@ -94,6 +107,19 @@ def stage_function(model: ModelParams, task: Task, form: Formulation, *,
     nominal T / N, not by h), cost (1,) the interval's share of the objective without the
     torque-rate term (w_du couples two intervals and is added by the problem), reaction (2,)
     (ft0, fn0) in N, and contact_forces (2, 5) at O1..O5 in N.
+
+    Parameters
+    ----------
+    model : ModelParams
+    task : Task
+        Its horizon T, s (h = T / ``form.N``), and cost weights.
+    form : Formulation
+    free_h : bool
+        The interval length h is an input (free mesh) instead of T / N.
+
+    Returns
+    -------
+    casadi.Function
     """
     h = h_row = task.T / form.N
     w = task.weights
@@ -183,6 +209,25 @@ def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.S
     outside F (m); ydot_i + v (1 + y_i / y_band) for the points in F (m/s), when
     approach_speed v > 0; mu (s fn_i + (1 - s) floor) -+ ft_i for the points of F
     (M g / FOOT_UNITS), when s = contact_friction < 1.
+
+    Parameters
+    ----------
+    model : ModelParams
+    form : Formulation
+        Its ``margins`` (not None), contact law and set F.
+    reaction : CasADi (2,)
+        Foot reaction (ft0, fn0), N.
+    u1 : CasADi scalar
+        Ankle torque, N m.
+    qb, qdb : CasADi (5,)
+        Midpoint joint angles (rad) and rates (rad/s).
+    fc : CasADi (2, 5)
+        [ft; fn] at O1..O5, N.
+
+    Returns
+    -------
+    CasADi column
+        The rows, >= 0.
     """
     mg = form.margins
     ft0, fn0 = reaction[0], reaction[1]
@@ -207,5 +252,16 @@ def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.S
 
 def static_torques(model: ModelParams, cp: ContactParams, active_contacts: tuple[int, ...],
                    q: np.ndarray) -> np.ndarray:
-    """Torques (5,) N m that hold pose q still: u = G(q) - sum J^T fc(q, 0)."""
+    """Torques (5,) N m that hold pose q still: u = G(q) - sum J^T fc(q, 0).
+
+    Parameters
+    ----------
+    model : ModelParams
+    cp : ContactParams
+        The contact law whose forces help hold the pose.
+    active_contacts : tuple of int
+        The set F.
+    q : ndarray, shape (5,)
+        Joint angles, rad.
+    """
     return balance(model, cp, active_contacts, q).u

@@ -125,7 +125,15 @@ class StiffnessFilter:
 
     def update(self, innovation: float, sensitivity: float) -> None:
         """One measurement: ``innovation`` = fn0 - fn0_pred(theta) (N, b not subtracted),
-        ``sensitivity`` = d fn0_pred / d theta (N); then the random-walk prediction."""
+        ``sensitivity`` = d fn0_pred / d theta (N); then the random-walk prediction.
+
+        Parameters
+        ----------
+        innovation : float
+            Measured minus predicted foot reaction component, N (b not subtracted).
+        sensitivity : float
+            Derivative of the predicted component with respect to theta, N.
+        """
         h = np.array([sensitivity, 1.0])
         nu = innovation - self.m[1]
         S = h @ self.P @ h + self.s.noise ** 2
@@ -139,7 +147,19 @@ class StiffnessFilter:
 
 def shift_function(model: ModelParams, cp: ContactParams) -> ca.Function:
     """``shift(q, qd) -> (y (5), Jy (5, 5), ydot (5), fn (5))``: heights, their Jacobian
-    d y / d q, vertical rates (m, m/rad, m/s) and nominal normal forces (N) of O1..O5."""
+    d y / d q, vertical rates (m, m/rad, m/s) and nominal normal forces (N) of O1..O5.
+
+    Parameters
+    ----------
+    model : ModelParams
+        The nominal body.
+    cp : ContactParams
+        The nominal contact law, for fn.
+
+    Returns
+    -------
+    casadi.Function
+    """
     q, qd = ca.SX.sym("q", NLINK), ca.SX.sym("qd", NLINK)
     y = joint_positions(model, q)[1, 1:].T
     ydot = contact_velocities(model, q, qd)[1, :].T

@@ -32,7 +32,19 @@ KINDS = ("open", "tvlqr", "qp")
 
 def capture_rows(model, x: np.ndarray) -> np.ndarray:
     """d xi / dx (M, 10) at the states x (M, 10), xi = x_com + v_com,x / sqrt(g / y_com)
-    (y_com floored at 5 cm: lying, the foot carries little and the weight fades it)."""
+    (y_com floored at 5 cm: lying, the foot carries little and the weight fades it).
+
+    Parameters
+    ----------
+    model : ModelParams
+    x : ndarray, shape (M, 10)
+        States [q (rad), qd (rad/s)].
+
+    Returns
+    -------
+    ndarray, shape (M, 10)
+        Row k: d xi / dx at x[k], m/rad and m s/rad.
+    """
     q, qd = ca.SX.sym("q", 5), ca.SX.sym("qd", 5)
     xi = capture_point(model, q, qd, y_floor=0.05)
     f = ca.Function("dxi", [q, qd], [ca.jacobian(xi, ca.vertcat(q, qd))])
@@ -124,7 +136,20 @@ class Tvlqr(Controller):
                 "period": float(self.nominal.dt)}
 
     def lqr(self, k: int, x: np.ndarray) -> np.ndarray:
-        """The unclipped LQR torque of step k."""
+        """The unclipped LQR torque of step k.
+
+        Parameters
+        ----------
+        k : int
+            Step index.
+        x : ndarray, shape (10,)
+            State [q (rad), qd (rad/s)].
+
+        Returns
+        -------
+        ndarray, shape (5,)
+            u_ff,k - K_k (x - x_ref,k), N m.
+        """
         return self.u_ff[k] - self.K[k] @ (x - self.x_ref[k])
 
     def __call__(self, k, x, measured):

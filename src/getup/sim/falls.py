@@ -112,7 +112,22 @@ class FootMonitor:
         self.detail = ""
 
     def update(self, t: float, ft0: float, fn0: float, xp: float) -> dict | None:
-        """Feed the step starting at time t; returns the fall {t, kind, detail} once it happens."""
+        """Feed the step starting at time t; returns the fall {t, kind, detail} once it happens.
+
+        Parameters
+        ----------
+        t : float
+            Start time of the step, s.
+        ft0, fn0 : float
+            Foot reaction on the step, N.
+        xp : float
+            Exact centre of pressure, m.
+
+        Returns
+        -------
+        dict or None
+            The fall once a violation of one kind has lasted the dwell time; else None.
+        """
         v = violation(ft0, fn0, xp, self.mu, self.a0f, self.a0b)
         if v is None:
             self.kind, self.count = None, 0
@@ -151,7 +166,21 @@ def detect(t: np.ndarray, foot: np.ndarray, mu: float, a0f: float, a0b: float,
 
 
 def diverged(x: np.ndarray, residual: float) -> str | None:
-    """Why the state x (10,) after a step counts as diverged, or None."""
+    """Why the state x (10,) after a step counts as diverged, or None.
+
+    Parameters
+    ----------
+    x : ndarray, shape (10,)
+        State [q (rad), qd (rad/s)].
+    residual : float
+        Newton residual of the step, N m.
+
+    Returns
+    -------
+    str or None
+        The reason: a non-finite state, a residual above :data:`RES_MAX` or a joint rate
+        above :data:`RATE_MAX`.
+    """
     if not np.all(np.isfinite(x)) or not np.isfinite(residual):
         return "non-finite state"
     if residual > RES_MAX:

@@ -158,7 +158,15 @@ class FootQp(Tvlqr):
 
     def p_hat(self, theta: float, theta_mu: float = 0.0) -> np.ndarray:
         """The nominal parameter vector (14,) with kappa scaled by e^theta, mu by
-        e^theta_mu."""
+        e^theta_mu.
+
+        Parameters
+        ----------
+        theta : float
+            Log of the stiffness scale.
+        theta_mu : float
+            Log of the friction scale.
+        """
         p = self._p_nom.copy()
         p[10] *= np.exp(theta)
         p[13] *= np.exp(theta_mu)
@@ -171,6 +179,21 @@ class FootQp(Tvlqr):
         The reaction is r(u) = r_bar + Fu (u - u_bar); rows: fn0 >= fn_min;
         phi mu fn0 -+ ft0 >= 0; (a0f - d) fn0 + h0 ft0 - u_1 >= 0; (a0b - d) fn0 - h0 ft0
         + u_1 >= 0.
+
+        Parameters
+        ----------
+        r_bar : ndarray, shape (2,)
+            Predicted foot reaction (ft0, fn0) at ``u_bar``, N.
+        Fu : ndarray, shape (2, 5)
+            d (ft0, fn0) / d u, N / (N m).
+        u_bar : ndarray, shape (5,)
+            The torque of the linearisation, N m.
+
+        Returns
+        -------
+        G : ndarray, shape (5, 5)
+        lb : ndarray, shape (5,)
+            N for the fn0 and friction rows, N m for the centre-of-pressure rows.
         """
         s = self.settings
         fm = s.friction * self.mu
@@ -192,6 +215,25 @@ class FootQp(Tvlqr):
         relative to u_ff) on the reference's own linearisation (A, B, Fx, Fu, the reaction r
         and the drift d of the reference under the step); the reaction r + Fx e + Fu v (plus
         the measured bias) and u_1 = u_ff,1 + v_1 are affine in du.
+
+        Parameters
+        ----------
+        k : int
+            Step index.
+        x : ndarray, shape (10,)
+            State at step k; the prediction starts from ``st``, the step from it.
+        st : StepResult
+            This step from x with ``u_lqr`` on the controller's model.
+        B : ndarray, shape (10, 5)
+            d x1 / d u of this step.
+        u_lqr : ndarray, shape (5,)
+            The clipped LQR torque, N m.
+
+        Returns
+        -------
+        G : ndarray, shape (5 H, 5)
+        lb : ndarray, shape (5 H,)
+            H = ``settings.preview``.
         """
         s, L, M = self.settings, self.lin_ref, len(self.times)
         fm = s.friction * self.mu

@@ -50,7 +50,25 @@ KAPPA_RANGE = (0.5, 4.0)
 
 
 def draw_samples(n: int, seed: int, kick: float, T: float) -> list[dict]:
-    """The n perturbations (plant and kick) of a seed, as JSON-friendly dicts."""
+    """The n perturbations (plant and kick) of a seed, as JSON-friendly dicts.
+
+    Parameters
+    ----------
+    n : int
+        Number of samples.
+    seed : int
+        Seed of :func:`numpy.random.default_rng`.
+    kick : float
+        Norm of each joint-rate kick, rad/s.
+    T : float
+        The plan's horizon, s; the kick times are uniform in [0, T].
+
+    Returns
+    -------
+    list of dict
+        Each with ``m_scale``, ``I_scale`` (5 factors), ``mu``, ``kappa_scale`` and ``kick``
+        {``t`` s, ``dqd`` (5,) rad/s}.
+    """
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
@@ -67,7 +85,17 @@ def draw_samples(n: int, seed: int, kick: float, T: float) -> list[dict]:
 
 
 def wilson(k: int, n: int, z: float = 1.959964) -> list[float]:
-    """Wilson score 95 % interval [low, high] of k successes in n trials."""
+    """Wilson score 95 % interval [low, high] of k successes in n trials.
+
+    Parameters
+    ----------
+    k : int
+        Successes.
+    n : int
+        Trials; 0 gives [0, 1].
+    z : float
+        Standard normal quantile of the level (1.96: 95 %).
+    """
     if n == 0:
         return [0.0, 1.0]
     p = k / n
@@ -82,7 +110,21 @@ def _capture_function(model) -> ca.Function:
 
 
 def recoverable(setting, kick: dict) -> tuple[bool, str]:
-    """Whether a kick is recoverable in principle with a flat foot (module docstring)."""
+    """Whether a kick is recoverable in principle with a flat foot (module docstring).
+
+    Parameters
+    ----------
+    setting : Setting
+        The run's reference, nominal body and planned contact forces.
+    kick : dict
+        {``t`` s, ``dqd`` (5,) rad/s}, as :func:`draw_samples` makes it.
+
+    Returns
+    -------
+    recoverable : bool
+    reason : str
+        What decided it, for the results.
+    """
     ref, model = setting.ref, setting.model
     t = float(kick["t"])
     k = int(ref.interval(np.array([t]))[0])

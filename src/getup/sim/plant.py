@@ -42,7 +42,15 @@ TABLEAUX = {
 
 
 def param_vector(model: ModelParams, cp: ContactParams) -> np.ndarray:
-    """The plant's parameter vector p (14,): m, I, kappa, f0, xdot_hat, mu (SI units)."""
+    """The plant's parameter vector p (14,): m, I, kappa, f0, xdot_hat, mu (SI units).
+
+    Parameters
+    ----------
+    model : ModelParams
+        Gives m (kg) and I (kg m^2) of the five links.
+    cp : ContactParams
+        Gives kappa (N/m), f0 (N), xdot_hat (m/s) and mu.
+    """
     return np.array([*model.m, *model.I, cp.kappa, cp.f0, cp.xdot_hat, cp.mu], dtype=float)
 
 
@@ -255,6 +263,21 @@ class Plant:
         ``p`` (14,) replaces the plant's parameters (a perturbed body). Should Newton not
         converge (residual above 1e-6 N m, e.g. at a hard impact), the step is retried as
         2, 4, ... 16 sub-steps with the same torque; ``substeps`` counts such steps.
+
+        Parameters
+        ----------
+        x0 : ndarray, shape (10,)
+            State [q (rad), qd (rad/s)].
+        u : ndarray, shape (5,)
+            Joint torques, N m.
+        z0 : ndarray, shape (5 s,)
+            Guess of the stage accelerations, rad/s^2 (the last step's ``z``).
+        p : ndarray, shape (14,), optional
+            Parameter vector (:func:`param_vector`); None: the plant's own.
+
+        Returns
+        -------
+        StepResult
         """
         pv = self.params(p)
         for n in (1, 2, 4, 8, 16):
@@ -277,6 +300,17 @@ class Plant:
                   p: np.ndarray | None = None) -> tuple[StepResult, np.ndarray, np.ndarray,
                                                         np.ndarray, np.ndarray]:
         """One step and its Jacobians, by the implicit-function theorem (see StepFunctions).
+
+        Parameters
+        ----------
+        x0 : ndarray, shape (10,)
+            State [q (rad), qd (rad/s)].
+        u : ndarray, shape (5,)
+            Joint torques, N m.
+        z0 : ndarray, shape (5 s,)
+            Guess of the stage accelerations, rad/s^2.
+        p : ndarray, shape (14,), optional
+            Parameter vector (:func:`param_vector`); None: the plant's own.
 
         Returns
         -------

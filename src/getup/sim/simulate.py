@@ -82,7 +82,23 @@ class Setting:
 
 def load_setting(run_path: str | Path, dt: float = DT, method: str = METHOD,
                  functions: StepFunctions | None = None) -> Setting:
-    """Read the run folder and build (or reuse) the compiled step."""
+    """Read the run folder and build (or reuse) the compiled step.
+
+    Parameters
+    ----------
+    run_path : str or Path
+        The run folder.
+    dt : float
+        Step of the plant and the controllers, s.
+    method : {'euler', 'radau2'}
+        Integrator.
+    functions : StepFunctions, optional
+        Already built step functions of the run's body, step and method.
+
+    Returns
+    -------
+    Setting
+    """
     run = read_run(run_path)
     s = run.summary
     model = ModelParams(**{k: tuple(v) if isinstance(v, list) else v
@@ -104,6 +120,19 @@ def plant_params(setting: Setting, contact: str = "nominal",
 
     ``perturbation`` keys (all optional): ``m_scale``, ``I_scale`` (5 factors each),
     ``mu`` (absolute), ``kappa_scale``.
+
+    Parameters
+    ----------
+    setting : Setting
+    contact : {'nominal', 'sharp'}
+        The run's law, or :func:`getup.sim.plant.sharp` of it.
+    perturbation : dict, optional
+        None: no perturbation.
+
+    Returns
+    -------
+    model : ModelParams
+    cp : ContactParams
     """
     model, cp = setting.model, setting.contact
     if contact == "sharp":
@@ -124,7 +153,26 @@ def plant_params(setting: Setting, contact: str = "nominal",
 
 def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.ndarray,
                     u_max: np.ndarray, **options) -> Controller:
-    """A controller by name (see :data:`KINDS`); ``options`` are weights= / settings=."""
+    """A controller by name (see :data:`KINDS`); ``options`` are weights= / settings=.
+
+    Parameters
+    ----------
+    kind : {'open', 'tvlqr', 'qp'}
+    ref : Reference
+        The plan on the controller's time axis.
+    model_plant : Plant
+        The controller's nominal model.
+    times : ndarray, shape (M,)
+        Start time of each step, s.
+    u_max : ndarray, shape (5,)
+        Torque limits, N m.
+    **options
+        Keyword arguments of the controller's class (``cache`` is dropped for ``open``).
+
+    Returns
+    -------
+    Controller
+    """
     if kind == "open":
         options.pop("cache", None)
         return Controller(ref, model_plant, times, u_max)

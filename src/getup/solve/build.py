@@ -27,7 +27,20 @@ from getup.solve.plan import Stage, Strategy
 
 def active_contacts_of(task: Task, contacts: str) -> tuple[int, ...]:
     """The contact points with a contact force: all five (F) or the task's set (F+C, and
-    for ``auto`` before its detection stage has run)."""
+    for ``auto`` before its detection stage has run).
+
+    Parameters
+    ----------
+    task : Task
+        Its ``active_contacts``.
+    contacts : {'F', 'F+C', 'auto'}
+        The strategy's contact model.
+
+    Returns
+    -------
+    tuple of int
+        Sorted 1-based contact points.
+    """
     return tuple(range(1, NLINK + 1)) if contacts == "F" else tuple(sorted(task.active_contacts))
 
 
@@ -93,6 +106,25 @@ def stage_forms(task: Task, model: ModelParams, strategy: Strategy,
 
     ``active_contacts`` default the strategy's set F; ``laws`` (one a stage) default the sets
     of ``contact.toml`` the stages name; ``margins`` go to the dynamic stages.
+
+    Parameters
+    ----------
+    task : Task
+        Its start pose, N and (with F+C) set F.
+    model : ModelParams
+    strategy : Strategy
+        The forces scheme, contact model and stage plan.
+    active_contacts : tuple of int, optional
+        The set F.
+    laws : sequence of ContactParams, optional
+        The contact law of each stage; the last one sets the fixed torques u0.
+    margins : Margins, optional
+        The margin set; None: the paper's problem.
+
+    Returns
+    -------
+    list of (Stage, Formulation)
+        In the plan's order.
     """
     stages = strategy.plan.stages
     if active_contacts is None:
@@ -106,7 +138,19 @@ def stage_forms(task: Task, model: ModelParams, strategy: Strategy,
 
 
 def final_first(stages: list[tuple[Stage, Formulation]], members: list[Strategy]) -> list:
-    """The members' final stages first, then the rest, in order."""
+    """The members' final stages first, then the rest, in order.
+
+    Parameters
+    ----------
+    stages : list of (Stage, Formulation)
+        The stages of every member, as :func:`stage_forms` gives them.
+    members : list of Strategy
+        The plans of a portfolio.
+
+    Returns
+    -------
+    list of (Stage, Formulation)
+    """
     finals = {id(m.plan.stages[-1]) for m in members}
     return ([sf for sf in stages if id(sf[0]) in finals]
             + [sf for sf in stages if id(sf[0]) not in finals])
@@ -119,6 +163,13 @@ def compile_in_background(task: Task, model: ModelParams,
     Returns the JIT mode of the run: True when nothing is missing (or no compiler, or
     background compiling is off: :data:`BACKGROUND_ENV`), else 'cached': each stage then runs
     with what the cache holds when it is built, bitwise the same results either way.
+
+    Parameters
+    ----------
+    task : Task
+    model : ModelParams
+    stages : list of (Stage, Formulation)
+        In the order to compile; stages without ``jit`` are skipped.
     """
     wanted = [(s, f) for s, f in stages if s.jit]
     if not wanted or os.environ.get(BACKGROUND_ENV, "1") == "0" or find_compiler() is None:

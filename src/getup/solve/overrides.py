@@ -108,6 +108,16 @@ def _replaced(cls: type, record: Any, values: Sequence[tuple[str, Any]], prefix:
 def apply_model(model: ModelParams, values: Sequence[tuple[str, Any]]) -> ModelParams:
     """``model`` with some fields replaced (``[("m", [...]), ("h0", 0.09)]``), validated.
 
+    Parameters
+    ----------
+    model : ModelParams
+    values : sequence of (str, Any)
+        Field name (without ``model.``) and value.
+
+    Returns
+    -------
+    ModelParams
+
     Raises
     ------
     ConfigError
@@ -118,6 +128,16 @@ def apply_model(model: ModelParams, values: Sequence[tuple[str, Any]]) -> ModelP
 
 def apply_contact(law: ContactParams, values: Sequence[tuple[str, Any]]) -> ContactParams:
     """``law`` with some of kappa (N/m), f0 (N), xdot_hat (m/s), mu (-) replaced, validated.
+
+    Parameters
+    ----------
+    law : ContactParams
+    values : sequence of (str, Any)
+        Field name (without ``contact.``) and value.
+
+    Returns
+    -------
+    ContactParams
 
     Raises
     ------
@@ -132,6 +152,13 @@ def stage_laws(plan: StagePlan, values: Sequence[tuple[str, Any]] = ()) -> list[
 
     kappa, f0 and xdot_hat go to the stages whose contact set is the final stage's; mu
     (:data:`PLAN_WIDE_CONTACT_FIELDS`) to every stage.
+
+    Parameters
+    ----------
+    plan : StagePlan
+        A plan with stages (not a portfolio).
+    values : sequence of (str, Any)
+        ``contact.*`` overrides: field name (without ``contact.``) and value.
 
     Returns
     -------
@@ -154,6 +181,18 @@ def plan_laws(plan: StagePlan, values: Sequence[tuple[str, Any]] = ()) -> list[C
     (``solve_task(contact_overrides=...)``); the first member's laws are those a caller
     checks the overrides with and computes the poses for (the shipped portfolios' members
     all end with the ``nominal`` set, so their final laws agree).
+
+    Parameters
+    ----------
+    plan : StagePlan
+        A plan with stages or a portfolio.
+    values : sequence of (str, Any)
+        ``contact.*`` overrides: field name (without ``contact.``) and value.
+
+    Returns
+    -------
+    list of ContactParams
+        One a stage of the plan (a portfolio: of its first member).
     """
     if not plan.portfolio:
         return stage_laws(plan, values)

@@ -116,6 +116,13 @@ class RunOutcome:
 
         Returns the folder written, ``..`` and links resolved; raises
         :class:`getup.io.runs.RunDestinationError` for a place that may not be written.
+
+        Parameters
+        ----------
+        path : str or Path
+            The run folder.
+        force : bool
+            Replace an existing run folder.
         """
         logs = {f"ipopt-stage{i + 1}.log": log for i, log in enumerate(self.logs)}
         arrays = {"multipliers.npz": self.multipliers} if self.multipliers else None

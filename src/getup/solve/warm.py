@@ -49,7 +49,21 @@ are refused."""
 
 
 def multipliers_of(problem: Problem, lam_x: np.ndarray, lam_g: np.ndarray) -> dict:
-    """The arrays of ``multipliers.npz`` for a solved problem (see module docstring)."""
+    """The arrays of ``multipliers.npz`` for a solved problem (see module docstring).
+
+    Parameters
+    ----------
+    problem : Problem
+        The solved final stage.
+    lam_x : ndarray, shape (n_variables,)
+        IPOPT's bound multipliers, scaled as the solver saw them.
+    lam_g : ndarray, shape (n_constraints,)
+        IPOPT's constraint multipliers, scaled likewise.
+
+    Returns
+    -------
+    dict of str to ndarray
+    """
     out = {f"lam_{k}": v for k, v in problem.layout.split(lam_x, physical=False).items()}
     n = problem.N * problem.nc
     rows = [name for name, r in problem.g_blocks.items() for _ in range(r)]
@@ -91,6 +105,19 @@ class Neighbour:
 def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str,
                    active_contacts: tuple[int, ...]) -> Neighbour:
     """Read run ``path`` as a warm start for ``task``; refuse what cannot be carried over.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run folder to start from.
+    task : Task
+        The task to solve.
+    model : ModelParams
+        The body to solve with.
+    forces : {'A', 'E'}
+        The force scheme of the re-plan; one other than the run's drops the multipliers.
+    active_contacts : tuple of int
+        The set F of the re-plan; it must be the run's.
 
     Raises
     ------
@@ -150,6 +177,12 @@ def _model_dict(model: ModelParams) -> dict:
 def start_from(nb: Neighbour, problem: Problem) -> tuple[dict, np.ndarray | None,
                                                          np.ndarray | None]:
     """The neighbour's trajectory and multipliers on ``problem``'s grid.
+
+    Parameters
+    ----------
+    nb : Neighbour
+    problem : Problem
+        The final stage to start.
 
     Returns
     -------

@@ -19,7 +19,22 @@ from typing import Any
 
 def solve_args(item: dict[str, Any], folder: str | Path,
                extra: list[str] | None = None) -> list[str]:
-    """The ``getup solve`` arguments of an item (after ``getup``), writing to ``folder``."""
+    """The ``getup solve`` arguments of an item (after ``getup``), writing to ``folder``.
+
+    Parameters
+    ----------
+    item : dict
+        An item record (:meth:`getup.sweep.items.Item.record`): ``task``, ``strategy``,
+        ``set`` and ``model``.
+    folder : str or Path
+        The run folder (``--out``).
+    extra : list of str, optional
+        Further ``--set`` overrides, after the item's own.
+
+    Returns
+    -------
+    list of str
+    """
     forces, contacts, stages = item["strategy"].split(":", 2)
     args = ["solve", item["task"], "--forces", forces, "--contacts", contacts, "--stages",
             stages, "--out", str(folder), "--force", "--quiet"]

@@ -182,6 +182,17 @@ class Engine:
             on_tick: Callable[[], None] | None = None) -> bool:
         """Run the items; ``on_row(row)`` in this thread as each one finishes.
 
+        Parameters
+        ----------
+        items : sequence of dict
+            Item records (:meth:`getup.sweep.items.Item.record`).
+        out : Path
+            The sweep folder.
+        on_row : callable
+            ``on_row(row)`` with each finished item's row.
+        on_tick : callable, optional
+            ``on_tick()`` about once a second.
+
         Returns
         -------
         bool

@@ -147,6 +147,13 @@ class ForkServer:
 
         A negative status is the signal that ended the child. At the timeout the child's
         process group is killed.
+
+        Parameters
+        ----------
+        request : dict
+            The child's request (item, folder, check, report, facts and log paths), sent as JSON.
+        timeout : float
+            Wall-time limit of the child, s.
         """
         if self.proc is None or self.proc.poll() is not None:
             self._start()

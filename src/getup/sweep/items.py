@@ -132,7 +132,29 @@ class Item:
 
 def make_item(task: str, strategy: str, overrides: list[str], model: str | None = None, *,
               params: tuple = (), repeat: int = 1, folder: str = "") -> Item:
-    """An item with the digests of its files; poses recomputed when the physics changes."""
+    """An item with the digests of its files; poses recomputed when the physics changes.
+
+    Parameters
+    ----------
+    task : str
+        Shipped task name or .toml path.
+    strategy : str
+        ``FORCES:CONTACTS:STAGES``.
+    overrides : list of str
+        ``key=value`` overrides (task, model.*, contact.*).
+    model : str or None
+        Body model file; None: the shipped one.
+    params : tuple of (str, value)
+        The varied parameters as the results row shows them.
+    repeat : int
+        Repeat index, 1-based.
+    folder : str
+        Run folder relative to the sweep folder; '': named from the item.
+
+    Returns
+    -------
+    Item
+    """
     stages = strategy.split(":", 2)[2]
     files = (task_path(task), *plan_files(stages),
              Path(model) if model else data_path("model.toml"))
@@ -192,7 +214,22 @@ def _plan(strategy: str, digests: tuple[str, ...]):
 
 
 def own_value(key: str, task: Any, model: ModelParams, law: ContactParams) -> Any:
-    """The item's value of an override key: of its task, body or final-stage law."""
+    """The item's value of an override key: of its task, body or final-stage law.
+
+    Parameters
+    ----------
+    key : str
+        An override key: a task key (dotted), ``model.<field>`` or ``contact.<field>``.
+    task : Task
+    model : ModelParams
+    law : ContactParams
+        The final stage's contact law.
+
+    Returns
+    -------
+    Any
+        The value, a tuple as a list.
+    """
     if key.startswith(MODEL_PREFIX):
         value = getattr(model, key.removeprefix(MODEL_PREFIX))
     elif key.startswith(CONTACT_PREFIX):
@@ -223,6 +260,12 @@ def _blame(spec: SweepSpec, exc: ConfigError, keys: list[str]) -> ConfigError:
 
 def expand(spec: SweepSpec, check: bool = True) -> list[Item]:
     """Every item of the spec: grid points (cartesian, in the spec's order) x samples.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    check : bool
+        Load every item as ``getup solve`` would (:func:`check_item`).
 
     Raises
     ------

@@ -54,7 +54,19 @@ def _cell(value: Any) -> str:
 
 
 def result_rows(items: Sequence[Item], rows: dict[str, dict]) -> list[dict[str, Any]]:
-    """One record a finished item, in the items' order: its row and its parameters."""
+    """One record a finished item, in the items' order: its row and its parameters.
+
+    Parameters
+    ----------
+    items : sequence of Item
+    rows : dict
+        Item key -> row.
+
+    Returns
+    -------
+    list of dict
+        Each row with the item's ``params``, ``task`` and ``strategy`` added.
+    """
     out = []
     for item in items:
         row = rows.get(item.key)
@@ -65,7 +77,21 @@ def result_rows(items: Sequence[Item], rows: dict[str, dict]) -> list[dict[str, 
 
 
 def write_results_csv(path: Path, items: Sequence[Item], rows: dict[str, dict]) -> Path:
-    """``results.csv``: one line a finished item (columns: module docstring)."""
+    """``results.csv``: one line a finished item (columns: module docstring).
+
+    Parameters
+    ----------
+    path : Path
+        The file to write.
+    items : sequence of Item
+    rows : dict
+        Item key -> row.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     params = [c for c in param_columns(items) if c not in FIRST]
     columns = [*FIRST, *params, *[c for c in LAST if c not in params]]
     buf = io.StringIO()
@@ -93,7 +119,23 @@ def provenance() -> dict[str, Any]:
 def sweep_record(spec_table: dict, items: Sequence[Item], rows: dict[str, dict],
                  wall_s: float, engine: dict[str, Any], interrupted: bool) -> dict[str, Any]:
     """``sweep.json``: format, spec, n, done (finished rows), failed (rows not solved and
-    checked), wall_s, engine, provenance; plus ok, interrupted and the status counts."""
+    checked), wall_s, engine, provenance; plus ok, interrupted and the status counts.
+
+    Parameters
+    ----------
+    spec_table : dict
+        The spec as parsed from TOML.
+    items : sequence of Item
+        Every item of the sweep.
+    rows : dict
+        Item key -> row, of the finished items.
+    wall_s : float
+        Wall time of the sweep, s.
+    engine : dict
+        :meth:`getup.sweep.engine.Engine.info`.
+    interrupted : bool
+        Ctrl-C stopped the sweep.
+    """
     mine = [rows[i.key] for i in items if i.key in rows]
     statuses: dict[str, int] = {}
     for row in mine:
@@ -105,6 +147,19 @@ def sweep_record(spec_table: dict, items: Sequence[Item], rows: dict[str, dict],
 
 
 def write_sweep_json(path: Path, record: dict[str, Any]) -> Path:
-    """Write ``sweep.json`` atomically."""
+    """Write ``sweep.json`` atomically.
+
+    Parameters
+    ----------
+    path : Path
+        The file to write.
+    record : dict
+        :func:`sweep_record`.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     _write_atomic(path, json.dumps(record, indent=2, default=str) + "\n")
     return path

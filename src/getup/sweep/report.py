@@ -36,7 +36,21 @@ def _level(value: Any) -> Any:
 
 
 def levels(records: Sequence[dict], column: str) -> list[tuple[str, list[dict]]]:
-    """The records grouped by their value of ``column`` (bins when there are many)."""
+    """The records grouped by their value of ``column`` (bins when there are many).
+
+    Parameters
+    ----------
+    records : sequence of dict
+        Results records (:func:`getup.sweep.outputs.result_rows`); those without ``column``
+        are left out.
+    column : str
+        A parameter column.
+
+    Returns
+    -------
+    list of (str, list of dict)
+        Label of each value or bin, and its records.
+    """
     values = [(_level(r.get(column)), r) for r in records if column in r]
     distinct = sorted({v for v, _ in values}, key=lambda v: (str(type(v)), v))
     numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in distinct)
@@ -66,7 +80,20 @@ def _colour(rate: float) -> str:
 
 
 def rate_table(records: Sequence[dict], column: str) -> str:
-    """Success rate per value of one parameter."""
+    """Success rate per value of one parameter.
+
+    Parameters
+    ----------
+    records : sequence of dict
+        Results records.
+    column : str
+        The parameter column.
+
+    Returns
+    -------
+    str
+        An HTML table.
+    """
     lines = [f"<h3>{_esc(column)}</h3><table><tr><th>value</th><th>items</th><th>ok</th>"
              f"<th>rate</th></tr>"]
     for label, rows in levels(records, column):
@@ -78,7 +105,20 @@ def rate_table(records: Sequence[dict], column: str) -> str:
 
 
 def heatmap(records: Sequence[dict], a: str, b: str) -> str:
-    """Success rate over two parameters, one cell a pair of values."""
+    """Success rate over two parameters, one cell a pair of values.
+
+    Parameters
+    ----------
+    records : sequence of dict
+        Results records.
+    a, b : str
+        The parameter columns of the rows and of the columns.
+
+    Returns
+    -------
+    str
+        An HTML table.
+    """
     la, lb = levels(records, a), levels(records, b)
     keys_b = [label for label, _ in lb]
     out = [f"<h3>{_esc(a)} x {_esc(b)}</h3><table><tr><th>{_esc(a)} \\ {_esc(b)}</th>"]
@@ -123,12 +163,33 @@ def histograms(records: Sequence[dict]) -> str:
 
 
 def worst(records: Sequence[dict], k: int) -> list[dict]:
-    """The ``k`` worst items: not ok first, then the slowest."""
+    """The ``k`` worst items: not ok first, then the slowest.
+
+    Parameters
+    ----------
+    records : sequence of dict
+        Results records.
+    k : int
+        How many.
+    """
     return sorted(records, key=lambda r: (ok(r), -(r.get("wall_s") or 0.0)))[:k]
 
 
 def write_item_reports(out: Path, records: Sequence[dict]) -> dict[str, str]:
-    """Write ``report.html`` of each record's run folder that can be read; key -> path."""
+    """Write ``report.html`` of each record's run folder that can be read; key -> path.
+
+    Parameters
+    ----------
+    out : Path
+        The sweep folder.
+    records : sequence of dict
+        Results records; ``run`` is relative to ``out``. An existing report is kept.
+
+    Returns
+    -------
+    dict of str to str
+        Item key -> the report's path relative to ``out``.
+    """
     from getup.io.runs import RunFormatError, read_run
     from getup.viz.report import write_report
 
@@ -147,7 +208,27 @@ def write_item_reports(out: Path, records: Sequence[dict]) -> dict[str, str]:
 
 def report_html(title: str, record: dict, records: Sequence[dict], params: Sequence[str],
                 worst_rows: Sequence[dict], links: dict[str, str]) -> str:
-    """The page (see the module docstring)."""
+    """The page (see the module docstring).
+
+    Parameters
+    ----------
+    title : str
+    record : dict
+        The ``sweep.json`` record (``n``, ``wall_s``, ``engine``, ``statuses``).
+    records : sequence of dict
+        Results records of the finished items.
+    params : sequence of str
+        The parameter columns.
+    worst_rows : sequence of dict
+        The records of the worst-items table.
+    links : dict of str to str
+        Item key -> report path, relative to the sweep folder.
+
+    Returns
+    -------
+    str
+        The HTML text.
+    """
     n_ok = sum(ok(r) for r in records)
     parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{_esc(title)}</title>"
              "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;"
@@ -185,7 +266,27 @@ def report_html(title: str, record: dict, records: Sequence[dict], params: Seque
 
 def write_sweep_report(out: Path, title: str, record: dict, records: Sequence[dict],
                        params: Sequence[str], k: int = 5) -> Path:
-    """Write ``out/report.html`` and the reports of the ``k`` worst items."""
+    """Write ``out/report.html`` and the reports of the ``k`` worst items.
+
+    Parameters
+    ----------
+    out : Path
+        The sweep folder.
+    title : str
+    record : dict
+        The ``sweep.json`` record.
+    records : sequence of dict
+        Results records of the finished items.
+    params : sequence of str
+        The parameter columns.
+    k : int
+        How many worst items get a report.
+
+    Returns
+    -------
+    Path
+        ``out/report.html``.
+    """
     bad = worst(records, k)
     links = write_item_reports(out, bad)
     path = out / "report.html"

@@ -65,7 +65,16 @@ def check_out(out: Path) -> None:
 
 
 def pending(items: Sequence[Item], rows: dict[str, dict], retry_failed: bool) -> list[Item]:
-    """The items to run: those without a row, and with ``retry_failed`` those not ok."""
+    """The items to run: those without a row, and with ``retry_failed`` those not ok.
+
+    Parameters
+    ----------
+    items : sequence of Item
+    rows : dict
+        Item key -> row, from the journal.
+    retry_failed : bool
+        Run again the items whose row is not :func:`~getup.sweep.journal.ok`.
+    """
     return [i for i in items
             if i.key not in rows or (retry_failed and not ok(rows[i.key]))]
 

@@ -58,7 +58,15 @@ class Distribution:
     args: tuple
 
     def sample(self, rng: np.random.Generator, base: Any) -> Any:
-        """A value for an item whose own value of the key is ``base`` (number or list)."""
+        """A value for an item whose own value of the key is ``base`` (number or list).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The draws' generator (:func:`sample_rng`); None will do for ``'factor'``.
+        base : number or list of numbers
+            The item's own value of the key.
+        """
         if self.kind == "choice":
             return self.args[int(rng.integers(len(self.args)))]
         if self.kind == "scale":
@@ -81,7 +89,13 @@ class Distribution:
 
 
 def scaled(base: Any, factor: float) -> Any:
-    """``base`` (a number or a list of numbers) times ``factor``; an int stays an int."""
+    """``base`` (a number or a list of numbers) times ``factor``; an int stays an int.
+
+    Parameters
+    ----------
+    base : number or list of numbers
+    factor : float
+    """
     if isinstance(base, list | tuple):
         return [float(b * factor) for b in base]
     if isinstance(base, int) and not isinstance(base, bool):
@@ -91,6 +105,13 @@ def scaled(base: Any, factor: float) -> Any:
 
 def parse_distribution(field: str, value: Any) -> Distribution:
     """Read a ``[monte_carlo]`` entry (``{ rel = 0.1 }``, ``{ uniform = [lo, hi] }`` ...).
+
+    Parameters
+    ----------
+    field : str
+        The spec field, for the error.
+    value : Any
+        The entry as read from TOML.
 
     Raises
     ------
@@ -125,7 +146,17 @@ def parse_distribution(field: str, value: Any) -> Distribution:
 
 def sample_rng(seed: int, sample: int, key: str) -> np.random.Generator:
     """The generator of one (sample, key): the same draws for every grid point, and
-    adding samples or keys leaves the others' draws as they were."""
+    adding samples or keys leaves the others' draws as they were.
+
+    Parameters
+    ----------
+    seed : int
+        The spec's seed.
+    sample : int
+        Monte-Carlo sample index.
+    key : str
+        The override key drawn.
+    """
     return np.random.default_rng([seed, sample, zlib.crc32(key.encode())])
 
 
@@ -135,7 +166,21 @@ def relative(dist: Distribution) -> bool:
 
 
 def check_list_key(field: str, dist: Distribution, base: Any) -> None:
-    """Absolute distributions give one number: refuse them for a list-valued key."""
+    """Absolute distributions give one number: refuse them for a list-valued key.
+
+    Parameters
+    ----------
+    field : str
+        The spec field, for the error.
+    dist : Distribution
+    base : Any
+        The item's own value of the key.
+
+    Raises
+    ------
+    ConfigError
+        ``uniform`` or ``loguniform`` for a list-valued key.
+    """
     if isinstance(base, Sequence) and not isinstance(base, str) and dist.kind in (
             "uniform", "loguniform"):
         raise ConfigError(f"{dist.kind} gives one number but the key holds a list of "

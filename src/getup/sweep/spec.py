@@ -163,7 +163,22 @@ def sweep_names() -> list[str]:
 def flatten(table: dict[str, Any], keys: list[str], prefix: str = "") -> dict[str, Any]:
     """Dotted keys of nested tables (``weights.qd = 1`` unquoted is ``{weights: {qd: 1}}``):
     a table is a level only where a known key (of ``keys``) goes on below it, else a value
-    (a distribution, a scale)."""
+    (a distribution, a scale).
+
+    Parameters
+    ----------
+    table : dict
+        A TOML table.
+    keys : list of str
+        The known dotted keys.
+    prefix : str
+        The dotted path of ``table`` itself (ends with ``.``, or '').
+
+    Returns
+    -------
+    dict
+        Dotted key -> value.
+    """
     out: dict[str, Any] = {}
     for key, value in table.items():
         level = f"{prefix}{key}."
@@ -266,6 +281,13 @@ def _simulate(table: Any, where: str) -> Simulate | None:
 
 def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     """Check a parsed spec table and build the :class:`SweepSpec`.
+
+    Parameters
+    ----------
+    table : dict
+        The spec as parsed from TOML.
+    path : Path, optional
+        The spec file: names the fields in messages, and relative paths start at its folder.
 
     Raises
     ------

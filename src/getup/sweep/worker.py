@@ -54,7 +54,17 @@ def _spawn(request: dict[str, Any], timeout: float) -> tuple[int | None, float]:
 
 
 def item_status(code: int | None, summary: dict | None, facts: dict[str, Any]) -> str:
-    """The row's status: IPOPT's of the last stage, or what ended the item otherwise."""
+    """The row's status: IPOPT's of the last stage, or what ended the item otherwise.
+
+    Parameters
+    ----------
+    code : int or None
+        The child's exit status (negative: the signal); None after a timeout.
+    summary : dict or None
+        The run folder's summary.json, None if it could not be read.
+    facts : dict
+        What the child reported (``pose_error`` ...).
+    """
     if code is None:
         return "timeout"
     if code < 0:
@@ -80,7 +90,21 @@ def _summary(folder: Path) -> dict | None:
 
 def row_of(item: dict[str, Any], code: int | None, facts: dict[str, Any], summary: dict | None,
            process_s: float) -> dict[str, Any]:
-    """The results row of a finished item (the columns of docs/conventions.md first)."""
+    """The results row of a finished item (the columns of docs/conventions.md first).
+
+    Parameters
+    ----------
+    item : dict
+        The item record.
+    code : int or None
+        The child's exit status (negative: the signal); None after a timeout.
+    facts : dict
+        What the child reported.
+    summary : dict or None
+        The run folder's summary.json.
+    process_s : float
+        Wall time of the child, s.
+    """
     success = bool(summary and summary.get("success")) and code is not None
     checked = facts.get("check_passed")
     stages = (summary or {}).get("stages", [])

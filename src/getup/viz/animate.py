@@ -73,7 +73,16 @@ class TimedPillowWriter(AbstractMovieWriter):
     """
 
     def setup(self, fig, outfile, dpi=None) -> None:
-        """Start a GIF of ``fig`` at ``outfile``."""
+        """Start a GIF of ``fig`` at ``outfile``.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure
+        outfile : str or Path
+            The GIF file.
+        dpi : float, optional
+            Resolution; None: the figure's.
+        """
         super().setup(fig, outfile, dpi=dpi)
         self.images: list[Image.Image] = []
 

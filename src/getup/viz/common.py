@@ -90,6 +90,12 @@ def run_title(run: Run) -> str:
 def contact_on(run: Run, fraction: float = CONTACT_ON_FRACTION) -> np.ndarray:
     """Which contacts are on over each interval.
 
+    Parameters
+    ----------
+    run : Run
+    fraction : float
+        Threshold as a fraction of the body weight M g.
+
     Returns
     -------
     ndarray of bool, shape (N, 5)
@@ -168,6 +174,16 @@ def frames_of(run: Run, fps: float | None = None) -> Frames:
     forward kinematics (:func:`getup.model.kinematics.positions_array`), forces
     interpolated linearly.
     Either way, shown at ``n / T`` frames per second the playback lasts T.
+
+    Parameters
+    ----------
+    run : Run
+    fps : float, optional
+        Frames a second; None: the trajectory's nodes.
+
+    Returns
+    -------
+    Frames
     """
     traj = run.traj
     fc, foot = node_average(traj["fc"]), node_average(traj["foot"])
@@ -185,13 +201,31 @@ def frames_of(run: Run, fps: float | None = None) -> Frames:
 
 
 def default_fps(run: Run, n_frames: int) -> float:
-    """Frame rate that makes ``n_frames`` frames last T = ``summary["T"]`` s."""
+    """Frame rate that makes ``n_frames`` frames last T = ``summary["T"]`` s.
+
+    Parameters
+    ----------
+    run : Run
+    n_frames : int
+        Number of frames.
+
+    Returns
+    -------
+    float
+        Frames a second; 10 when T is not positive and finite.
+    """
     T = float(run.summary.get("T", run.traj["t"][-1] - run.traj["t"][0]))
     return n_frames / T if T > 0 and math.isfinite(T) else 10.0
 
 
 def force_arrows(run: Run, frames: Frames) -> np.ndarray:
     """Force arrows of every frame, in m.
+
+    Parameters
+    ----------
+    run : Run
+        Gives the body weight and the set F.
+    frames : Frames
 
     Returns
     -------
@@ -216,7 +250,17 @@ def force_arrows(run: Run, frames: Frames) -> np.ndarray:
 
 def scene_limits(run: Run, frames: Frames, arrows: np.ndarray | None = None,
                  margin: float = 0.15) -> tuple[float, float, float, float]:
-    """``(xmin, xmax, ymin, ymax)`` in m enclosing every frame, the foot and the arrows."""
+    """``(xmin, xmax, ymin, ymax)`` in m enclosing every frame, the foot and the arrows.
+
+    Parameters
+    ----------
+    run : Run
+    frames : Frames
+    arrows : ndarray, shape (n, 6, 4), optional
+        :func:`force_arrows`; NaN rows are ignored.
+    margin : float
+        Space added on every side, m.
+    """
     a0f, a0b, _ = foot_geometry(run)
     pts = [frames.P.reshape(-1, 2), np.array([[-a0b, 0.0], [a0f, 0.0]])]
     if frames.warm is not None:
@@ -232,6 +276,13 @@ def scene_limits(run: Run, frames: Frames, arrows: np.ndarray | None = None,
 
 
 def foot_outline(run: Run, dx: float = 0.0) -> np.ndarray:
-    """The fixed foot as a closed polygon heel - toe - ankle, shape (3, 2), m."""
+    """The fixed foot as a closed polygon heel - toe - ankle, shape (3, 2), m.
+
+    Parameters
+    ----------
+    run : Run
+    dx : float
+        Horizontal offset, m.
+    """
     a0f, a0b, h0 = foot_geometry(run)
     return np.array([[dx - a0b, 0.0], [dx + a0f, 0.0], [dx, h0]])

@@ -123,7 +123,21 @@ def player_html(datasets: list[dict]) -> str:
 
 
 def standalone_html(title: str, body: str, css: str = "") -> str:
-    """A complete HTML page around ``body`` (already HTML) with the player's CSS."""
+    """A complete HTML page around ``body`` (already HTML) with the player's CSS.
+
+    Parameters
+    ----------
+    title : str
+        The page title (escaped here).
+    body : str
+        The page body, HTML.
+    css : str
+        Further CSS.
+
+    Returns
+    -------
+    str
+    """
     return (
         '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         f"<title>{html.escape(title)}</title>\n"

@@ -49,6 +49,17 @@ def frame_indices(N: int, n_frames: int = 10) -> list[int]:
     """Every k-th node 0, k, 2k, ... plus the last one, about ``n_frames`` in all.
 
     ``k = ceil(N / (n_frames - 1))``; the list always starts at 0 and ends at N.
+
+    Parameters
+    ----------
+    N : int
+        Number of intervals (nodes 0..N).
+    n_frames : int
+        About how many frames.
+
+    Returns
+    -------
+    list of int
     """
     k = max(1, math.ceil(N / max(1, n_frames - 1)))
     idx = list(range(0, N + 1, k))
@@ -88,7 +99,18 @@ def draw_stick(ax: Axes, P: np.ndarray, dx: float = 0.0, *, color: str = FINAL_C
 
 
 def draw_ground_and_foot(ax: Axes, run: Run, dx: float, x_lo: float, x_hi: float) -> None:
-    """Ground y = 0 from ``dx + x_lo`` to ``dx + x_hi`` (m) and the fixed foot at ``dx``."""
+    """Ground y = 0 from ``dx + x_lo`` to ``dx + x_hi`` (m) and the fixed foot at ``dx``.
+
+    Parameters
+    ----------
+    ax : Axes
+    run : Run
+        Gives the foot's geometry.
+    dx : float
+        Horizontal offset of the frame, m.
+    x_lo, x_hi : float
+        Extent of the ground line relative to ``dx``, m.
+    """
     ax.plot([dx + x_lo, dx + x_hi], [0.0, 0.0], color="0.35", lw=1.2, zorder=1)
     ax.fill_between([dx + x_lo, dx + x_hi], [0.0, 0.0], [-0.03, -0.03], color="0.85",
                     zorder=0, lw=0)
@@ -102,6 +124,16 @@ def frame_strip(run: Run, n_frames: int = 10) -> Figure:
     The final solution is light blue, the warm start (``run.warm``, if any) red underneath;
     frame j is shifted by ``j * step`` in x with its own ground line and foot, and labelled
     with its time in s.
+
+    Parameters
+    ----------
+    run : Run
+    n_frames : int
+        About how many frames (:func:`frame_indices`).
+
+    Returns
+    -------
+    Figure
     """
     P, t = run.traj["P"], run.traj["t"]
     warm = None if run.warm is None else run.warm["P"]
@@ -331,7 +363,20 @@ def write_figures(run: Run, out_dir: str | Path) -> list[Path]:
 
 
 def write_frame_strip(run: Run, path: str | Path, n_frames: int = 10) -> Path:
-    """Write only the frame strip (e.g. ``docs/T1_frames.png`` for the README)."""
+    """Write only the frame strip (e.g. ``docs/T1_frames.png`` for the README).
+
+    Parameters
+    ----------
+    run : Run
+    path : str or Path
+        The image file; its format follows the suffix.
+    n_frames : int
+        About how many frames (:func:`frame_indices`).
+
+    Returns
+    -------
+    Path
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig = frame_strip(run, n_frames)

@@ -80,7 +80,14 @@ def _stage_sum(stages: list[dict], key: str, total: Any, digits: int) -> str:
 
 def provenance_value(run: Run, name: str) -> str:
     """A version from ``summary["provenance"]``: key ``name``, ``name_version`` or
-    ``versions[name]``; a dash if absent."""
+    ``versions[name]``; a dash if absent.
+
+    Parameters
+    ----------
+    run : Run
+    name : str
+        The package, e.g. ``"casadi"``.
+    """
     prov = run.summary.get("provenance", {})
     for value in (prov.get(name), prov.get(f"{name}_version"),
                   (prov.get("versions") or {}).get(name)):
@@ -186,7 +193,19 @@ def comparison_table(runs: Sequence[Run]) -> str:
 
 
 def figure_images(run: Run, index: int) -> str:
-    """The figures of :func:`getup.viz.plots.make_figures` as inline base64 PNG ``<img>``."""
+    """The figures of :func:`getup.viz.plots.make_figures` as inline base64 PNG ``<img>``.
+
+    Parameters
+    ----------
+    run : Run
+    index : int
+        The run's position in the report, part of each image's ``id``.
+
+    Returns
+    -------
+    str
+        HTML, one ``<img>`` a line.
+    """
     parts = []
     for name, fig in make_figures(run).items():
         buf = io.BytesIO()

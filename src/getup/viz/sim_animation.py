@@ -76,6 +76,22 @@ def write_simulation_animation(folder: str | Path, out_path: str | Path | None =
 
     ``fmt`` is 'gif', 'mp4' or 'html' (see :func:`getup.viz.animate.write_animation`); the
     animation plays in simulated time.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The simulation folder ``RUN/sim/<label>``.
+    out_path : str or Path, optional
+        The file to write; None: ``animation.<fmt>`` in ``folder``.
+    fmt : {'gif', 'mp4', 'html'}
+        The format.
+    fps : float
+        Frames a second of simulated time.
+
+    Returns
+    -------
+    Path
+        The file written.
     """
     run, frames = simulation_frames(folder, fps)
     out = Path(folder) / f"animation.{fmt}" if out_path is None else Path(out_path)

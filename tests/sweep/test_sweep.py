@@ -147,3 +147,31 @@ def test_a_fallback_items_row_says_what_each_plan_gave():
                             "4S-FM: not run")
     assert row["success"] and row["status"] == "Solve_Succeeded" and row["iterations"] == 900
     assert plans_text({"strategy": {"stages": "2S"}}) == "" and plans_text(None) == ""
+
+
+def test_a_second_ctrl_c_during_the_hand_over_is_ignored(tmp_path, spec_of, monkeypatch):
+    """``timeout -s INT`` signals the process and then its group: the second SIGINT comes
+    while the client cancels the rest; it must not cut the hand-over short."""
+    import os
+    import signal
+    import time
+
+    from distributed import Client
+
+    spec = load_spec(spec_of([0.7, 0.8]))
+    items = expand(spec)
+    cancel = Client.cancel
+
+    def cancel_under_a_second_sigint(self, *args, **kwargs):
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.2)  # the handler runs here, between bytecodes
+        return cancel(self, *args, **kwargs)
+
+    monkeypatch.setattr(Client, "cancel", cancel_under_a_second_sigint)
+
+    def ctrl_c(row):
+        raise KeyboardInterrupt
+
+    result = run_items(items, tmp_path / "sweep", EngineOptions(workers=1), on_row=ctrl_c)
+    assert result.interrupted and result.ran == 1
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored

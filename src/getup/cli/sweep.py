@@ -110,8 +110,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         print(path)
     console.print(f"{record['ok']} of {record['done']} finished items solved and passed the "
                   f"check ({record['n']} in the sweep; {result.ran} run now, {result.resumed} "
-                  f"from the journal) in {record['wall_s']:.1f} s", highlight=False,
-                  soft_wrap=True)
+                  f"from the journal) in {record['wall_s']:.1f} s"
+                  + ("; interrupted: the same command resumes it" if result.interrupted else ""),
+                  highlight=False, soft_wrap=True)
     return 130 if result.interrupted else 0
 
 

@@ -12,9 +12,13 @@ that dies under an item gets the item rescheduled by Dask, up to
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import os
 import re
 import secrets
+import signal
+import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -62,6 +66,19 @@ ADDRESS = re.compile(r"((tcp|tls|ucx)://)?(\[[0-9a-fA-F:.]+\]|[^\s/:\[\]]+):[0-9
 """A Dask scheduler address as ``--scheduler`` takes it."""
 
 
+@contextlib.contextmanager
+def _sigint_ignored():
+    """SIGINT ignored while the block runs (in the main thread; elsewhere a no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _probe(path: str, token: str) -> bool:
     """On a worker: whether it sees the sweep folder (its token file) at ``path``."""
     try:
@@ -97,6 +114,7 @@ class Engine:
         self.cluster = None
         self.client = None
         self.start_s = 0.0
+        self._sigint = None
 
     def __enter__(self) -> Engine:
         from distributed import Client, LocalCluster
@@ -108,8 +126,10 @@ class Engine:
             if n < 1:
                 raise ConfigError(f"must be at least 1, got {n}", field="workers")
             try:
-                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                            dashboard_address=":0")  # a free port: no clash
+                with _sigint_ignored():  # the workers inherit it: a Ctrl-C is the client's
+                    self.cluster = LocalCluster(n_workers=n, threads_per_worker=1,
+                                                processes=True, dashboard_address=":0",
+                                                silence_logs=logging.ERROR)
             except (RuntimeError, OSError) as exc:  # a worker that cannot import getup ...
                 raise ConfigError(f"the embedded LocalCluster of {n} workers did not start "
                                   f"({exc}); is getup importable in a fresh python?",
@@ -126,10 +146,15 @@ class Engine:
         return self
 
     def __exit__(self, *exc: Any) -> None:
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        try:
+            if self.client is not None:
+                self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
+        finally:
+            if self._sigint is not None:  # ignored since a Ctrl-C (see :meth:`run`)
+                signal.signal(signal.SIGINT, self._sigint)
+                self._sigint = None
 
     @property
     def address(self) -> str:
@@ -221,6 +246,10 @@ class Engine:
                 if on_tick is not None:
                     on_tick()
         except KeyboardInterrupt:
+            # A second Ctrl-C (or the group-wide copy `timeout -s INT` sends) must not cut
+            # the hand-over short: SIGINT is ignored until the engine has shut down.
+            if threading.current_thread() is threading.main_thread():
+                self._sigint = signal.signal(signal.SIGINT, signal.SIG_IGN)
             for fut in [f for f in pending if f.done()]:
                 on_row(self._row(fut, futures[fut], KilledWorker, FutureCancelledError))
             self.client.cancel(list(pending))

@@ -345,3 +345,32 @@ def test_a_margin_set_may_name_the_plan_and_stages_wins(tmp_path, capsys):
                             str(tmp_path / "other")], capsys)
     assert code == 2 and "--margins" in err and "stages: unknown stage plan '9S'" in err
     assert not (tmp_path / "other").exists()
+
+
+def test_poses_take_the_law_a_solve_was_warned_about(tmp_path, capsys):
+    """A stiffer law breaks T1's shipped start pose: the solve's warning names the exact
+    ``getup poses`` command (with the same --set), and that command's poses balance."""
+    from getup.io.records import data_path
+    from getup.io.task import load_task
+    from getup.model.balance import unbalanced
+    from getup.model.params import load_contact, load_model
+    from getup.solve.overrides import apply_contact
+
+    code, _, err = run_cli(["solve", "T1", "--set", "contact.kappa=3e5", "--N", "30",
+                            "--stages", "1S", "--out", str(tmp_path / "k1")], capsys)
+    assert "q_start is not a static equilibrium of this body and contact law" in err
+    assert "getup poses mine.toml --set contact.kappa=3e5 --write" in err
+    mine = tmp_path / "mine.toml"
+    mine.write_text(data_path("tasks", "T1.toml").read_text().replace('name = "T1"',
+                                                                       'name = "mine"'))
+    code, out, err = run_cli(["poses", str(mine), "--set", "contact.kappa=3e5", "--write"],
+                             capsys)
+    assert code == 0 and f"wrote the start and goal poses into {mine}" in out, err
+    law = apply_contact(load_contact("nominal"), [("kappa", 3e5)])
+    task = load_task(str(mine))
+    assert unbalanced(load_model(), law, task.active_contacts, task.q_start,
+                      task.bounds.u_max) is None
+    code, _, err = run_cli(["poses", "T1", "--set", "N=30"], capsys)
+    assert code == 2 and "--set N: getup poses takes model.* and contact.* keys only" in err
+    code, _, err = run_cli(["poses", "T1", "--set", "contact.kappa=3e5", "--write"], capsys)
+    assert code == 2 and "copy it to a .toml of yours" in err

@@ -44,10 +44,11 @@ def _stage_line(index: int, s: dict) -> str:
 
 
 def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str | None,
-                           law=None) -> None:
+                           law=None, sets: tuple[str, ...] = ()) -> None:
     """Say on stderr when a pose of the task does not balance this body under the final
     stage's contact law ``law`` (default the plan's; the solve is then likely infeasible
-    from its first interval), and how to fix it."""
+    from its first interval), and the ``getup poses`` command that fixes it (with the
+    ``model.*`` and ``contact.*`` overrides ``sets`` of this solve)."""
     from getup.model.balance import unbalanced
     from getup.model.params import load_contact
     from getup.solve.runner import active_contacts_of
@@ -57,16 +58,20 @@ def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str
     for key in ("q_start", "q_goal"):
         why = unbalanced(model, law, active_contacts, getattr(task, key), task.bounds.u_max)
         if why:
-            print(f"getup: warning: {key} is not a static equilibrium of this body: {why}; "
-                  f"{_poses_recipe(task_arg, model_path)}", file=sys.stderr)
+            what = "body and contact law" if sets or model_path else "the task's contact law"
+            print(f"getup: warning: {key} is not a static equilibrium of this {what}: {why}; "
+                  f"{_poses_recipe(task_arg, model_path, sets)}", file=sys.stderr)
 
 
-def _poses_recipe(task_arg: str, model_path: str | None) -> str:
-    """How to recompute a task's poses for this body, as a user would type it."""
+def _poses_recipe(task_arg: str, model_path: str | None, sets: tuple[str, ...] = ()) -> str:
+    """How to recompute a task's poses for this body and law, as a user would type it."""
+    import shlex
+
     from getup.io.task import is_shipped_task, task_path
 
     path = task_path(task_arg)
     model = f" --model {model_path}" if model_path else ""
+    model += "".join(f" --set {shlex.quote(s)}" for s in sets)
     if is_shipped_task(path):  # a shipped task: copy it
         return (f"copy {path} to a file of yours (say mine.toml), change its `name`, then run "
                 f"`getup poses mine.toml{model} --write`")
@@ -160,7 +165,9 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
 
         neighbour = load_neighbour(warm_start, task, model, forces,
                                    active_contacts_of(task, contacts))
-    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, laws[-1])
+    body_sets = tuple(o for o in overrides or [] if o.split("=")[0].strip().startswith(
+        ("model.", "contact.")))
+    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, laws[-1], body_sets)
     console = Console(stderr=True, quiet=quiet)
     print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
           f"N={task.N}, T={task.T:g} s", flush=True)
@@ -269,15 +276,21 @@ def cmd_poses(args: argparse.Namespace) -> int:
     from getup.io.task import is_shipped_task, task_path, write_poses
     from getup.model.balance import balance
     from getup.model.params import load_contact, load_model
+    from getup.solve.overrides import apply_contact, apply_model, split_overrides
     from getup.solve.poses import task_poses
 
-    model, cp = load_model(args.model), load_contact("nominal")
+    split = split_overrides(args.set or [])
+    if split.task:
+        raise UsageError(f"--set {split.task[0].split('=')[0].strip()}: getup poses takes "
+                         f"model.* and contact.* keys only")
+    model = apply_model(load_model(args.model), split.model)
+    cp = apply_contact(load_contact("nominal"), split.contact)
     paths = {name: task_path(name) for name in args.tasks or task_names()}
     shipped = [name for name, path in paths.items() if is_shipped_task(path)]
-    if args.write and args.model and shipped:
-        raise UsageError(f"--write with --model would rewrite the shipped task {shipped[0]} "
-                         f"with another body's poses: copy it to a .toml of yours, change its "
-                         f"`name`, and give that file's path")
+    if args.write and (args.model or args.set) and shipped:
+        raise UsageError(f"--write with --model or --set would rewrite the shipped task "
+                         f"{shipped[0]} with another body's or law's poses: copy it to a .toml "
+                         f"of yours, change its `name`, and give that file's path")
     writes = []
     for name, path in paths.items():
         task = load_task(path)
@@ -294,6 +307,7 @@ def cmd_poses(args: argparse.Namespace) -> int:
     if args.write:
         for path, start, goal in writes:
             write_poses(path, start, goal)
+            print(f"wrote the start and goal poses into {path}")
     return 0
 
 
@@ -356,4 +370,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="task names or paths to task .toml files (default all shipped tasks)")
     p.add_argument("--write", action="store_true", help="write the poses into the task files")
     p.add_argument("--model", metavar="TOML", help=MODEL_HELP)
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="a body field (model.*) or a field of the nominal contact law "
+                        "(contact.*) changed, as getup solve --set takes it (repeatable)")
     p.set_defaults(handler=cmd_poses)

@@ -47,10 +47,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
                          repeat=args.repeat, overrides=args.set or [], timeout=args.timeout,
                          reports=not args.no_reports, model=args.model,
                          scheduler=args.scheduler)
-    n = len(config.tasks) * len(config.columns) * config.repeat
+    k = len(config.tasks) * len(config.columns)
+    n = k * config.repeat
     console = Console(stderr=True)
-    console.print(f"getup bench: {n} cells ({', '.join(t.name for t in config.tasks)} x "
-                  f"{', '.join(c.key for c in config.columns)}, repeat {config.repeat}), "
+    each = f", {config.repeat} runs each" if config.repeat > 1 else ""
+    console.print(f"getup bench: {k} cell{'' if k == 1 else 's'} "
+                  f"({', '.join(t.name for t in config.tasks)} x "
+                  f"{', '.join(c.key for c in config.columns)}){each}, "
                   f"{config.jobs} at a time -> {config.out}", highlight=False, soft_wrap=True)
     git_start = git_state()
     t0 = time.perf_counter()
@@ -68,7 +71,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for path in write_outputs(results, config.out):
         print(path)
     solved = sum(c["success"] for c in results["cells"])
-    console.print(f"{solved} of {len(results['cells'])} cells solved in "
+    k = len(results["cells"])
+    runs = f" ({k} x {config.repeat} runs)" if config.repeat > 1 else ""
+    console.print(f"{solved} of {k} cell{'' if k == 1 else 's'}{runs} solved in "
                   f"{results['wall_s']:.1f} s", highlight=False)
     return 130 if interrupted else 0
 

@@ -77,8 +77,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     what = "no fall" if fall is None else f"fall ({fall['kind']}) at {fall['t']:.3f} s"
     div = s["divergence_t"]
     print(f"{s['controller']['kind']}: {'success' if s['success'] else 'FAILED'}, {what}, "
-          f"max error {s['max_error']:.4f} rad, divergence "
-          f"{'none' if div is None else f'{div:.3f} s'}, {s['wall_s']:.2f} s "
+          f"max error {s['max_error']:.4f} rad, error > 0.1 rad "
+          f"{'never' if div is None else f'from {div:.3f} s'}, {s['wall_s']:.2f} s "
           f"-> {Path(args.run) / 'sim' / label}")
     if args.figures:
         from getup.viz.simulation import simulation_figures

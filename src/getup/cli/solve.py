@@ -169,8 +169,9 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
         ("model.", "contact.")))
     _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, laws[-1], body_sets)
     console = Console(stderr=True, quiet=quiet)
-    print(f"getup solve {task.name} ({task.description}) with {strategy.label()}, "
-          f"N={task.N}, T={task.T:g} s", flush=True)
+    with_margins = f", margins {margin_set.name}" if margin_set is not None else ""
+    print(f"getup solve {task.name} ({task.description}) with {strategy.label()}"
+          f"{with_margins}, N={task.N}, T={task.T:g} s", flush=True)
     if neighbour is not None:
         print(f"final stage only, warm-started from {neighbour.path}"
               + (f" (looser: {'; '.join(neighbour.looser)})" if neighbour.looser else ""),

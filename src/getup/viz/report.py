@@ -100,7 +100,8 @@ def _success_cell(value: Any) -> str:
     return f'<td class="{"ok" if value else "fail"}">{_fmt(bool(value))}</td>'
 
 
-SUMMARY_COLUMNS = ("run", "task", "forces", "contacts", "stages", "F", "status", "success",
+SUMMARY_COLUMNS = ("run", "task", "forces", "contacts", "stages", "F", "margins", "status",
+                   "success",
                    "iterations", "wall s", "objective", "T s", "N", "getup", "casadi", "ipopt",
                    "linear solver")
 
@@ -113,6 +114,12 @@ def _statuses(s: dict, stages: list) -> str:
     return " / ".join(parts) or MISSING
 
 
+def _margins(s: dict) -> str:
+    """The margin set a run was planned with, or 'none' (the paper's problem)."""
+    margins = s.get("margins")
+    return str(margins.get("name", "?")) if isinstance(margins, dict) else "none"
+
+
 def summary_row(run: Run) -> str:
     """One ``<tr>`` of the summary table (the columns of :data:`SUMMARY_COLUMNS`)."""
     s = run.summary
@@ -121,7 +128,7 @@ def summary_row(run: Run) -> str:
     F = ", ".join(f"{i} {CONTACT_NAMES[i]}" for i in active_contacts(run)) or MISSING
     cells = [_esc(run.path.name), _esc(s.get("task")), _esc(strat.get("forces")),
              _esc(strat.get("contacts")), _esc(strat.get("stages")), _esc(F),
-             _esc(_statuses(s, stages))]
+             _esc(_margins(s)), _esc(_statuses(s, stages))]
     last = stages[-1] if stages else {}
     row = "".join(f"<td>{c}</td>" for c in cells) + _success_cell(s.get("success"))
     row += (f'<td class="num">{_esc(_stage_sum(stages, "iterations", s.get("iterations"), 6))}'
@@ -153,6 +160,7 @@ def run_metrics(run: Run) -> dict[str, str]:
         "task": str(s.get("task")),
         "strategy": ", ".join(str(s.get("strategy", {}).get(k)) for k in
                               ("forces", "contacts", "stages")),
+        "margins": _margins(s),
         "success": _fmt(bool(s.get("success"))),
         "status (last stage)": (str(stages[-1].get("status")) if stages else MISSING)
         + (f"; interrupted {s['interrupted']}" if s.get("interrupted") else ""),

@@ -184,7 +184,7 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     if not timeout > 0:
         raise ConfigError(f"must be positive, got {timeout:g}", field="timeout")
     if model is not None:
-        load_model(model)  # a bad file fails here, before any cell runs
+        load_model(model, field="model")  # a bad file fails here, before any cell runs
         model = str(Path(model).resolve())  # results.json names the file unambiguously
     task_args = _split(tasks) if tasks is not None else task_names()
     columns = [parse_column(c) for c in (_split(strategies) if strategies is not None

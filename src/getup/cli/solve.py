@@ -133,7 +133,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     from getup.solve.runner import solve_task
 
     split = split_overrides(overrides or [])
-    model = apply_model(load_model(model_path), split.model)
+    model = apply_model(load_model(model_path, field="model"), split.model)
     task = load_task(task_arg, list(split.task))
     margin_set = None
     if margins is not None:
@@ -284,7 +284,7 @@ def cmd_poses(args: argparse.Namespace) -> int:
     if split.task:
         raise UsageError(f"--set {split.task[0].split('=')[0].strip()}: getup poses takes "
                          f"model.* and contact.* keys only")
-    model = apply_model(load_model(args.model), split.model)
+    model = apply_model(load_model(args.model, field="model"), split.model)
     cp = apply_contact(load_contact("nominal"), split.contact)
     paths = {name: task_path(name) for name in args.tasks or task_names()}
     shipped = [name for name, path in paths.items() if is_shipped_task(path)]

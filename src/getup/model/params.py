@@ -80,16 +80,29 @@ class ContactParams:
     mu: float = spec(0.0, 10.0, doc="friction coefficient")
 
 
-def load_model(path: str | Path | None = None) -> ModelParams:
+def load_model(path: str | Path | None = None, *, field: str | None = None) -> ModelParams:
     """Load :class:`ModelParams` from ``path`` (default: the shipped ``model.toml``).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A body file of the form of the shipped one (docs/conventions.md).
+    field : str, optional
+        The caller's argument that named ``path`` (``model``): errors carry it as their
+        ``field``, so that a front end names its own flag.
 
     Raises
     ------
     ConfigError
-        Malformed TOML, a missing or unknown field, or a value out of range.
+        Missing file, malformed TOML, a missing or unknown field, or a value out of range.
     """
     path = data_path("model.toml") if path is None else Path(path)
-    return build(ModelParams, read_toml(path), prefix=f"{path.name}: ")
+    try:
+        return build(ModelParams, read_toml(path), prefix=f"{path.name}: ")
+    except ConfigError as exc:
+        if field is None or exc.field is not None:
+            raise
+        raise ConfigError(str(exc), field=field) from None
 
 
 def _contact_file(path: str | Path | None) -> Path:

@@ -89,9 +89,15 @@ def build_problem(model: ModelParams, task: Task, form: Formulation,
             return problem, "on"
         return problem, f"partial: {', '.join(done) or 'none'} compiled (background compile)"
     except RuntimeError as exc:
-        print(f"getup: warning: JIT unavailable ({exc}); stage {stage.name} runs without it",
-              file=sys.stderr)
+        if str(exc) not in _WARNED:  # once a process: every stage would say the same
+            _WARNED.add(str(exc))
+            print(f"getup: warning: JIT unavailable ({exc}); stages run without it "
+                  f"(slower, the same iterates)", file=sys.stderr)
         return make(False), f"unavailable: {exc}"
+
+
+_WARNED: set[str] = set()
+"""The JIT failures already reported in this process."""
 
 
 BACKGROUND_ENV = "GETUP_JIT_BACKGROUND"

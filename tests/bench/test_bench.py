@@ -186,7 +186,8 @@ def test_a_cell_report_is_written_and_linked(tmp_path):
     (["--set", "nope=1"], "--set nope"),
     (["--repeat", "0"], "--repeat"),
     (["--jobs", "0"], "--jobs"),
-    (["--model", "no/such/model.toml"], "model.toml"),
+    (["--model", "no/such/model.toml"], "--model: no/such/model.toml"),
+    (["--scheduler", "localhost"], "--scheduler: 'localhost' is not"),
 ])
 def test_bad_input_exits_2_before_any_solve(tmp_path, capsys, args, field):
     out = tmp_path / "bench"
@@ -196,6 +197,16 @@ def test_bad_input_exits_2_before_any_solve(tmp_path, capsys, args, field):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and field in err
     assert not out.exists()
+
+
+def test_a_folder_of_something_else_is_not_a_bench_folder(tmp_path, capsys):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "thesis.tex").write_text("keep")
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["bench", "--tasks", "T4", "--out", str(mine)])
+    assert exc.value.code == 2 and "--out:" in capsys.readouterr().err
+    assert sorted(p.name for p in mine.iterdir()) == ["thesis.tex"]
 
 
 def test_default_columns_and_the_papers_table_ii():

@@ -54,7 +54,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     console.print(f"getup bench: {k} cell{'' if k == 1 else 's'} "
                   f"({', '.join(t.name for t in config.tasks)} x "
                   f"{', '.join(c.key for c in config.columns)}){each}, "
-                  f"{config.jobs} at a time -> {config.out}", highlight=False, soft_wrap=True)
+                  f"{config.jobs} at a time -> {config.out}"
+                  + (" (replacing its bench)" if (config.out / "results.json").exists() else ""),
+                  highlight=False, soft_wrap=True)
     git_start = git_state()
     t0 = time.perf_counter()
     columns = (TextColumn("cells"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())

@@ -36,6 +36,7 @@ run: $(STAMP)
 	@echo "figures:         $(OUT)/T1/figures/"
 	@echo "animations:      $(OUT)/T1/animation.gif, $(OUT)/T1/animation.mp4"
 	@echo "report:          file://$(CURDIR)/$(OUT)/T1/report.html (open in any browser)"
+	@echo "commands:        $(BIN)/getup --help (or . $(BIN)/activate, then getup --help)"
 
 ## test: install the test extras and run the fast suite, then ruff
 test: $(TSTAMP)

@@ -59,6 +59,7 @@ def test_tasks_lists_the_four_tasks(capsys):
     assert code == 0
     for name, text in (("T1", "prone to standing"), ("T4", "standing to supine")):
         assert name in out and text in out
+    assert "  2S     The paper's two-stage strategy" in out  # each plan with its summary
 
 
 def test_existing_folder_is_kept_without_force(solve_small, capsys):

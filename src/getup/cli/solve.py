@@ -19,6 +19,7 @@ from getup.solve.plan import (
     CONTACTS,
     DEFAULT_PLAN,
     FORCES,
+    load_plan,
     load_strategy,
     plan_names,
     plan_path,
@@ -244,7 +245,11 @@ def cmd_tasks(args: argparse.Namespace) -> int:
         task = load_task(name)
         print(f"{name}  {task.description:22s} T={task.T:g} s  N={task.N}  "
               f"F={set(task.active_contacts)}  {data_path('tasks', name + '.toml')}")
-    print(f"stage plans: {', '.join(plan_names())}")
+    print("stage plans:")
+    for name in plan_names():
+        text = " ".join(load_plan(name).description.split()).removeprefix("Ours: ")
+        first = text.split(". ")[0].rstrip(".")
+        print(f"  {name:6s} {first if len(first) <= 84 else first[:81] + '...'}")
     return 0
 
 

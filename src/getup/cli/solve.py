@@ -342,7 +342,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--forces", choices=FORCES, default="A",
                    help="E: contact forces inside Q; A: forces as variables (default A)")
     p.add_argument("--contacts", choices=CONTACTS, default="F+C",
-                   help="F: all five contacts; F+C: the task's set F, others y >= 0 (default F+C)")
+                   help="F: all five contacts; F+C: the task's set F, others y >= 0 (default "
+                        "F+C); auto: F+C with F picked from the supports of a cheap "
+                        "all-contacts stage (recorded in summary.json)")
     p.add_argument("--stages",
                    help=f"stage plan: {', '.join(plan_names())} or a .toml path "
                         f"(default {DEFAULT_PLAN}, or the plan a --margins set names; the "

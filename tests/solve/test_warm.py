@@ -66,3 +66,27 @@ def test_auto_contacts_are_recorded_in_the_summary():
     s = out.summary
     assert s["strategy"]["contacts"] == "F+C"
     assert s["strategy"]["auto_contacts"]["picked"] == [2, 5] == s["active_contacts"]
+
+
+def test_a_neighbour_loaded_for_another_problem_or_a_portfolio_is_refused(solve_small):
+    """solve_task checks the neighbour against its own task, forces and set F, not only
+    what load_neighbour was given; and refuses what a portfolio cannot honour."""
+    _, run = solve_small("T1", N=30)
+    model = load_model()
+    task = load_task("T1", ["N=30"])
+    nb = load_neighbour(run, load_task("T1", ["N=30", "T=4.5"]), model, "A", (1, 4, 5))
+    with pytest.raises(ConfigError, match=r"loaded for T 4\.5, this solve has 5\.0") as exc:
+        getup.solve_task(task, neighbour=nb)
+    assert exc.value.field == "neighbour"
+    nb = load_neighbour(run, task, model, "E", (1, 4, 5))
+    with pytest.raises(ConfigError, match="loaded for forces E"):
+        getup.solve_task(task, neighbour=nb)  # the default strategy is A
+    nb = load_neighbour(run, task, model, "A", (5, 4, 1))  # the same set, in another order
+    with pytest.raises(ConfigError, match="a portfolio") as exc:
+        getup.solve_task(task, getup.load_strategy(stages="P-FM"), neighbour=nb)
+    assert exc.value.field == "neighbour"
+    law = getup.load_contact("nominal")
+    with pytest.raises(ConfigError, match="not both"):
+        getup.solve_task(task, contacts=[law] * 4, contact_overrides={"mu": 0.8})
+    with pytest.raises(ConfigError, match="1 laws for the 2 stages of 2S"):
+        getup.solve_task(task, getup.load_strategy(stages="2S"), contacts=[law])

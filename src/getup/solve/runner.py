@@ -10,7 +10,7 @@ import dataclasses
 import functools
 import platform
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -20,15 +20,13 @@ import casadi as ca
 import numpy as np
 
 from getup._version import __version__
-from getup.io.grid import interpolate, resample
 from getup.io.margins import Margins
-from getup.io.records import as_dict
+from getup.io.records import ConfigError, as_dict
 from getup.io.runs import write_run
 from getup.io.task import Task
 from getup.model.kinematics import positions_array
 from getup.model.params import ContactParams, ModelParams, load_model
 from getup.ocp.free_mesh import FreeMeshProblem
-from getup.ocp.guess import linear_guess, static_consistent
 from getup.ocp.problem import Problem
 from getup.ocp.stage import Formulation
 from getup.solve.build import active_contacts_of, compile_in_background, final_first, stage_forms
@@ -44,6 +42,7 @@ from getup.solve.ipopt import (
 )
 from getup.solve.overrides import stage_laws
 from getup.solve.plan import Stage, Strategy, load_strategy
+from getup.solve.start import start_point, warm_multipliers
 from getup.solve.warm import MU_INIT as WARM_MU_INIT
 from getup.solve.warm import Neighbour, multipliers_of, start_from
 
@@ -56,7 +55,8 @@ class StageRecord:
     """One solved stage: its problem, solver result, physical trajectory and start point.
 
     ``start`` is the physical trajectory IPOPT was started from on this stage's grid: the
-    initial guess, or the previous stage's solution interpolated (see :func:`_start_point`).
+    initial guess, or the previous stage's solution interpolated
+    (:func:`getup.solve.start.start_point`).
     """
 
     stage: Stage
@@ -141,57 +141,6 @@ class RunOutcome:
         return "interrupted" in self.summary
 
 
-def _block_times(problem: Problem, t: np.ndarray) -> dict[str, np.ndarray]:
-    """The time of each column of each layout block, s, for node times t (N+1,)."""
-    N = problem.N
-    mid = 0.5 * (t[1:] + t[:-1])
-    return {"q": t[1:], "qd": t[1:N - 1], "u": mid[1:], "fc": mid, "h": mid}
-
-
-def _warm_multipliers(prev: StageRecord, problem: Problem,
-                      t_new: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Multipliers of ``prev`` mapped onto ``problem`` (same block structure, other grid).
-
-    Each block of the bound multipliers and the stage rows' multipliers are interpolated in
-    time (the previous stage's t, which a free mesh warps; the new grid's ``t_new``). The
-    objective is a time integral, so multipliers scale with h: they are multiplied by
-    N_prev / N. Rows beyond the stages' (a free mesh's sum row) start at zero.
-    """
-    ratio = prev.problem.N / problem.N
-    t_old = np.asarray(prev.traj["t"])
-    old_times, new_times = _block_times(prev.problem, t_old), _block_times(problem, t_new)
-    lam_x = {}
-    split = prev.problem.layout.split(prev.result.lam_x, physical=False)
-    for b in problem.layout.blocks:
-        if b.name in split and b.name != "h":
-            lam_x[b.name] = resample(new_times[b.name], old_times[b.name], split[b.name].T).T
-        else:
-            lam_x[b.name] = np.zeros((b.rows, b.cols))
-    x = problem.layout.join(lam_x, physical=False) * ratio
-    n_old = prev.problem.N * prev.problem.nc
-    lam_g = np.zeros(problem.lbg.size)
-    if prev.problem.nc == problem.nc:
-        old = prev.result.lam_g[:n_old].reshape(prev.problem.N, prev.problem.nc)
-        mid_old, mid_new = 0.5 * (t_old[1:] + t_old[:-1]), 0.5 * (t_new[1:] + t_new[:-1])
-        lam_g[:problem.N * problem.nc] = resample(mid_new, mid_old, old).ravel()
-    return x, lam_g * ratio
-
-
-def _start_point(task: Task, model: ModelParams, stage: Stage, problem: Problem,
-                 prev: StageRecord | None) -> dict[str, np.ndarray]:
-    """The physical start trajectory of a stage: the initial guess if ``prev`` is None."""
-    if prev is None:
-        guess = linear_guess(task, problem.N)
-        if stage.guess == "static":
-            form = problem.form
-            guess = static_consistent(guess, model, form.contact, form.active_contacts)
-    else:
-        guess = interpolate(prev.traj, problem.N, task.T)
-        if stage.warm_rates == "differentiated" and prev.stage.dynamics == "static":
-            guess["qd"] = np.gradient(guess["q"], guess["t"], axis=0)
-    return guess
-
-
 def run_provenance(settings: dict) -> dict:
     """Versions, solver and platform for ``summary.json``."""
     return {"getup": __version__, "casadi": ca.__version__, "ipopt": ipopt_version(),
@@ -222,9 +171,10 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         :func:`getup.solve.overrides.stage_laws`); default the sets of ``contact.toml`` the
         plan's stages name. Stages the task's grid leaves out (``only_below_final``) are
         dropped with their laws.
-    contact_overrides : sequence of (str, value), optional
-        ``contact.*`` overrides (field, value) instead of ``contacts``: each plan's stage laws
-        are :func:`getup.solve.overrides.stage_laws` of them, a portfolio's member by member.
+    contact_overrides : mapping or sequence of (str, value), optional
+        Contact-law fields changed (``{"mu": 0.8}``, ``"contact.mu"`` also taken), instead
+        of ``contacts``: each plan's stage laws are
+        :func:`getup.solve.overrides.stage_laws` of them, a portfolio's member by member.
     progress : callable, optional
         Live IPOPT iterations, see :data:`StageProgress`.
     on_stage : callable, optional
@@ -233,15 +183,26 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         Execution margins (:mod:`getup.io.margins`) of the dynamic stages (a pseudo-static
         stage under the relaxed law cannot hold them: its own equilibrium of the start pose
         has the centre of pressure off the sole); None: the paper's problem. Recorded as
-        ``summary["margins"]``.
+        ``summary["margins"]``. A margin set's ``N`` and ``stages`` are the grid and plan
+        it was tuned with; the task and strategy given here decide them (``getup solve
+        --margins`` applies them: ``load_task(name, [f"N={m.N}"])``,
+        ``load_strategy(stages=m.stages)``).
     neighbour : Neighbour, optional
         Solve only the plan's final stage, started primal and dual from this run
-        (:mod:`getup.solve.warm`); recorded as ``strategy.warm_start``.
+        (:func:`getup.solve.warm.load_neighbour`, loaded for this task, body, forces and set
+        F; another is refused); recorded as ``strategy.warm_start``. Not with a portfolio.
     jit_mode : {None, True, 'cached'}
-        None: compile what the JIT cache misses in the background
-        (:func:`getup.solve.build.compile_in_background`); True: compile before each stage;
-        'cached': use what the cache holds (a portfolio's members, whose compiles their
-        parent has started).
+        None: compile what the JIT cache misses in a detached background process (it may
+        outlive this call by some seconds; ``GETUP_JIT_BACKGROUND=0`` compiles in the
+        foreground instead, :func:`getup.solve.build.compile_in_background`); True: compile
+        before each stage; 'cached': use what the cache holds (a portfolio's members, whose
+        compiles their parent has started).
+
+    Raises
+    ------
+    ConfigError
+        ``field`` 'contacts' or 'neighbour': both laws and overrides, laws not one a stage,
+        a neighbour loaded for another problem, either with a portfolio; a bad override.
 
     A Ctrl-C inside IPOPT ends the run after that iteration (the stage's status is IPOPT's
     ``User_Requested_Stop``, ``summary["interrupted"]`` names the stage and iteration); one
@@ -251,6 +212,10 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     """
     strategy = load_strategy() if strategy is None else strategy
     model = load_model() if model is None else model
+    if isinstance(contact_overrides, Mapping):
+        contact_overrides = tuple(contact_overrides.items())
+    contact_overrides = tuple((k.removeprefix("contact."), v) for k, v in contact_overrides)
+    _check_arguments(strategy, contacts, contact_overrides, neighbour)
     if not strategy.plan.portfolio:  # the stages this grid runs (StagePlan.kept_stages)
         kept = strategy.plan.kept_stages(task.N)
         strategy = dataclasses.replace(strategy, plan=strategy.plan.for_grid(task.N))
@@ -282,6 +247,12 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         active_contacts, auto, _ = detect_contacts(task, model, _solve_stage)
     else:
         active_contacts = active_contacts_of(task, strategy.contacts)
+    if neighbour is not None:
+        why = neighbour.mismatch(task, model, strategy.forces, tuple(active_contacts))
+        if why:
+            raise ConfigError(f"{neighbour.path}: {why}; load the neighbour for this problem "
+                              f"(load_neighbour with this task, body, forces and set F)",
+                              field="neighbour")
     plan = strategy.plan
     records: list[StageRecord] = []
     fallback: list[str] = []
@@ -335,6 +306,21 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     return out
 
 
+def _check_arguments(strategy: Strategy, contacts, contact_overrides, neighbour) -> None:
+    """Refuse combinations :func:`solve_task` cannot honour (field of the argument)."""
+    if contacts is not None and contact_overrides:
+        raise ConfigError("give contacts or contact_overrides, not both", field="contacts")
+    if strategy.plan.portfolio:
+        for name, value in (("contacts", contacts), ("neighbour", neighbour)):
+            if value is not None:
+                raise ConfigError(f"a portfolio ({strategy.plan.name}) runs whole plans: "
+                                  f"{name} applies to one plan's stages; give a plan",
+                                  field=name)
+    elif contacts is not None and len(contacts) != len(strategy.plan.stages):
+        raise ConfigError(f"{len(contacts)} laws for the {len(strategy.plan.stages)} stages "
+                          f"of {strategy.plan.name}", field="contacts")
+
+
 def _solve_stage(task: Task, model: ModelParams, stage: Stage, form: Formulation,
                  prev: StageRecord | None, progress: Progress,
                  jit_mode: bool | str = True) -> StageRecord:
@@ -346,14 +332,16 @@ def _solve_stage(task: Task, model: ModelParams, stage: Stage, form: Formulation
         x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
         return _solve_from(problem, stage, jit, start, x0, lam_x0, lam_g0, progress,
                            time.perf_counter() - t0, extra=(("mu_init", WARM_MU_INIT),))
-    start = _start_point(task, model, stage, problem, prev)
+    start = start_point(task, model, stage, problem,
+                        None if prev is None else (prev.traj, prev.stage.dynamics))
     if isinstance(problem, FreeMeshProblem):
         x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"], t=start["t"])
     else:
         x0 = problem.pack(start["q"], start["qd"], start["u"], start["fc"])
     lam_x0 = lam_g0 = None
     if prev is not None and stage.warm_start == "primal-dual":
-        lam_x0, lam_g0 = _warm_multipliers(prev, problem, start["t"])
+        lam_x0, lam_g0 = warm_multipliers(prev.problem, prev.traj["t"], prev.result.lam_x,
+                                          prev.result.lam_g, problem, start["t"])
     return _solve_from(problem, stage, jit, start, x0, lam_x0, lam_g0, progress,
                        time.perf_counter() - t0)
 

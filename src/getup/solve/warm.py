@@ -88,6 +88,10 @@ class Neighbour:
         ``multipliers.npz``, None if the run has none (then a primal start).
     looser : list of str
         What differs from the task and is carried over only approximately.
+    checked : tuple
+        What :func:`load_neighbour` checked the run against: (task name, T, N, q_start,
+        q_goal, forces, set F, body); :func:`getup.solve.runner.solve_task` refuses a
+        neighbour loaded for another problem (:meth:`mismatch`).
     """
 
     path: Path
@@ -95,6 +99,32 @@ class Neighbour:
     traj: dict[str, np.ndarray]
     multipliers: dict[str, np.ndarray] | None
     looser: list[str] = field(default_factory=list)
+    checked: tuple = ()
+
+    def mismatch(self, task: Task, model: ModelParams, forces: str,
+                 active_contacts: tuple[int, ...]) -> str | None:
+        """What differs between the problem this neighbour was loaded for and this one.
+
+        Parameters
+        ----------
+        task, model, forces, active_contacts
+            The problem about to be solved (as :func:`load_neighbour` takes them).
+
+        Returns
+        -------
+        str or None
+            The first difference, said for a message; None when it is the same problem.
+        """
+        if not self.checked:
+            return None
+        now = _problem_key(task, model, forces, active_contacts)
+        names = ("task", "T", "N", "q_start", "q_goal", "forces", "contact set F", "body")
+        for name, was, is_ in zip(names, self.checked, now):
+            if was != is_ and name in ("q_start", "q_goal", "body"):
+                return f"it was loaded for another {name} than this solve's"
+            if was != is_:
+                return f"it was loaded for {name} {was}, this solve has {is_}"
+        return None
 
     def record(self) -> dict:
         """The ``strategy.warm_start`` entry of summary.json."""
@@ -136,7 +166,9 @@ def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str
                           f"the task's {np.round(task.q_start, 4).tolist()}; a warm start "
                           f"needs the same start pose (within {START_LOOSE} rad)",
                           field="warm_start")
-    if tuple(s["active_contacts"]) != tuple(active_contacts):
+    if forces not in ("A", "E"):
+        raise ConfigError(f"forces: {forces!r} is not one of A, E")
+    if tuple(sorted(s["active_contacts"])) != tuple(sorted(active_contacts)):
         raise ConfigError(f"{run.path}: its contact set F = {s['active_contacts']} is not "
                           f"{list(active_contacts)}; a warm start needs the same set",
                           field="warm_start")
@@ -165,7 +197,16 @@ def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str
             looser.append(f"{key} {s[key]} -> {getattr(task, key)}: interpolated in t / T")
     if s["model"] != _model_dict(model):
         looser.append("another body")
-    return Neighbour(run.path, s, run.traj, mult, looser)
+    return Neighbour(run.path, s, run.traj, mult, looser,
+                     _problem_key(task, model, forces, active_contacts))
+
+
+def _problem_key(task: Task, model: ModelParams, forces: str,
+                 active_contacts: tuple[int, ...]) -> tuple:
+    """What a neighbour is checked against (see :attr:`Neighbour.checked`)."""
+    return (task.name, float(task.T), int(task.N), tuple(np.round(task.q_start, 9)),
+            tuple(np.round(task.q_goal, 9)), forces, tuple(sorted(active_contacts)),
+            tuple(sorted(_model_dict(model).items(), key=lambda kv: kv[0])))
 
 
 def _model_dict(model: ModelParams) -> dict:

@@ -137,3 +137,30 @@ def test_an_unwritable_place_is_refused(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "mkdtemp", refuse)
     with pytest.raises(RunDestinationError, match="cannot write in"):
         check_destination(tmp_path / "new")
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"N": "30"}, "N: '30' is not a positive integer"),
+    ({"N": 30.0}, "N: 30.0 is not a positive integer"),
+    ({"format": "other/9"}, "only getup.run/1 is written"),
+])
+def test_write_run_writes_only_what_read_run_reads(tmp_path, change, message):
+    from getup.io.runs import RunFormatError
+
+    got = read_run(make_run(tmp_path / "run"))
+    with pytest.raises(RunFormatError, match=message):
+        write_run(tmp_path / "new", {**got.summary, **change}, got.traj, got.warm)
+    assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize("name", ["../escaped.txt", "logs/a.log", "trajectory.npz", ".."])
+def test_write_run_keeps_extra_files_inside_the_folder_and_apart(tmp_path, name):
+    from getup.io.runs import RunFormatError
+
+    got = read_run(make_run(tmp_path / "run"))
+    with pytest.raises(RunFormatError, match="not a file name of its own"):
+        write_run(tmp_path / "new", got.summary, got.traj, got.warm, texts={name: "x"})
+    assert not (tmp_path / "new").exists() and not (tmp_path / "escaped.txt").exists()
+    warm = {k: v for k, v in got.warm.items() if k != "P"}
+    with pytest.raises(RunFormatError, match="'P' is missing"):
+        write_run(tmp_path / "new", got.summary, got.traj, warm)

@@ -8,6 +8,7 @@ which refuses unknown formats and wrong shapes with a :class:`RunFormatError`.
 from __future__ import annotations
 
 import json
+import numbers
 import os
 import shutil
 import tempfile
@@ -215,6 +216,23 @@ def read_run(path: str | Path) -> Run:
     return Run(path=path, summary=summary, traj=traj, warm=warm)
 
 
+OWN_FILES = ("summary.json", "trajectory.npz", "warmstart.npz")
+"""The run folder's own files, which ``texts`` and ``arrays`` of :func:`write_run` may not
+name."""
+
+
+def _as_arrays(what: str, data: dict, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """The ``keys`` of ``data`` as float arrays (those present; :func:`_check_arrays` names
+    a missing one); RunFormatError for a non-numeric one."""
+    out = {}
+    for k in (k for k in keys if k in data):
+        try:
+            out[k] = np.asarray(data[k], dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise RunFormatError(f"{what} {k}: not numeric ({exc})") from None
+    return out
+
+
 def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndarray],
               warm: dict[str, np.ndarray] | None = None, *, force: bool = False,
               texts: dict[str, str] | None = None,
@@ -260,15 +278,22 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
         non-finite values (nothing is written).
     """
     path = Path(path)
-    summary = {"format": FORMAT, **summary}
+    if summary.get("format", FORMAT) != FORMAT:
+        raise RunFormatError(f"summary format {summary['format']!r}: only {FORMAT} is written")
+    summary = {**summary, "format": FORMAT}
     missing = [k for k in SUMMARY_KEYS if k not in summary]
     if missing:
         raise RunFormatError(f"summary is missing keys {', '.join(missing)}")
-    N = int(summary["N"])
-    traj = {k: np.asarray(v, dtype=float) for k, v in traj.items()}
+    N = summary["N"]
+    if isinstance(N, bool) or not isinstance(N, numbers.Integral) or N < 1:
+        raise RunFormatError(f"summary N: {N!r} is not a positive integer")
+    for name in [*(texts or {}), *(arrays or {})]:
+        if Path(name).name != name or name in ("", ".", "..") or name in OWN_FILES:
+            raise RunFormatError(f"{name!r}: not a file name of its own in a run folder")
+    traj = _as_arrays("trajectory", traj, TRAJECTORY_KEYS)
     _check_arrays("trajectory", traj, TRAJECTORY_KEYS, N)
     if warm is not None:
-        warm = {k: np.asarray(warm[k], dtype=float) for k in WARMSTART_KEYS}
+        warm = _as_arrays("warmstart", warm, WARMSTART_KEYS)
         _check_arrays("warmstart", warm, WARMSTART_KEYS, N)
     path = check_destination(path, force=force)
 

@@ -155,3 +155,25 @@ def test_the_qp_solver_prints_nothing(setting, capfd):
     run_loop(setting, "qp")
     out, _err = capfd.readouterr()
     assert "qpOASES" not in out
+
+
+@pytest.mark.parametrize(("perturbation", "kick", "text"), [
+    ({"mass_scale": [2.0] * 5}, None, "perturbation.mass_scale: unknown"),
+    ({"m_scale": [1.1, 1.1]}, None, "perturbation.m_scale: .* five positive factors"),
+    ({"mu": -1.0}, None, "perturbation.mu: -1.0 is not a positive number"),
+    (None, {"t": 1.0, "dqd": [1.0]}, "five finite rates"),
+    (None, {"t": 1.0}, "kick: .* is not"),
+])
+def test_a_bad_perturbation_or_kick_is_refused_before_any_step(setting, perturbation, kick,
+                                                               text):
+    with pytest.raises(ValueError, match=text):
+        run_loop(setting, "open", perturbation=perturbation, kick=kick, record=False)
+
+
+def test_a_label_stays_inside_the_sim_folder(small_run, setting):
+    for bad in ("../../escape", "a/b", ".."):
+        with pytest.raises(ValueError, match="is not a folder name"):
+            simulate(small_run, "open", setting=setting, label=bad)
+        with pytest.raises(ValueError, match="is not a folder name"):
+            montecarlo.run_montecarlo(small_run, "open", n=1, label=bad)
+    assert not (small_run.parent / "escape").exists()

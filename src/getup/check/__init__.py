@@ -45,6 +45,8 @@ def _horizon(value) -> float:
 
 def _dynamic(stages) -> bool:
     """True when the final stage modelled the full dynamics, False when pseudo-static."""
+    if stages is not None and not isinstance(stages, list):
+        raise SummaryError(f"summary.json: stages: expected a list, got {stages!r}")
     last = (stages or [{}])[-1]
     model = last.get("model", "dynamic") if isinstance(last, dict) else None
     if model not in ("dynamic", "static"):

@@ -46,6 +46,18 @@ def dumps(obj: Any) -> str:
     return json.dumps(clean(json.loads(json.dumps(obj, default=json_default))), indent=2)
 
 
+def check_label(label: str | None) -> None:
+    """Refuse a label that is not one folder name under ``RUN/sim`` (ValueError).
+
+    Parameters
+    ----------
+    label : str or None
+        The simulation's folder name (None: the controller's name).
+    """
+    if label is not None and (not label or Path(label).name != label or label in (".", "..")):
+        raise ValueError(f"label: {label!r} is not a folder name")
+
+
 def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.ndarray]) -> Path:
     """Write ``simulation.npz`` and ``summary.json`` into ``folder``, atomically.
 

@@ -31,7 +31,7 @@ import casadi as ca
 import numpy as np
 
 from getup.io.names import NLINK
-from getup.io.sims import write_montecarlo
+from getup.io.sims import check_label, write_montecarlo
 from getup.model.kinematics import capture_point
 from getup.sim import DT
 from getup.sim.provenance import provenance
@@ -202,8 +202,9 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         The results.json contents. A Ctrl-C ends the run early; the samples done are kept
         and ``interrupted`` is true.
     """
-    if n < 1:
-        raise ValueError(f"samples: {n} must be at least 1")
+    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
+        raise ValueError(f"samples: {n!r} must be an integer >= 1")
+    check_label(label)
     if not kick >= 0:
         raise ValueError(f"kick: {kick} rad/s must be a number >= 0")
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:

@@ -16,19 +16,19 @@ from pathlib import Path
 
 import numpy as np
 
-from getup.io.runs import read_run
-from getup.io.sims import write_simulation
+from getup.io.runs import RunFormatError, read_run
+from getup.io.sims import check_label, write_simulation
 from getup.model.params import ContactParams, ModelParams
 from getup.sim import DT, falls
 from getup.sim.controllers import KINDS, Controller, Tvlqr
 from getup.sim.foot_qp import FootQp
+from getup.sim.perturb import check_kick, perturbed
 from getup.sim.plant import (
     Plant,
     StepFunctions,
     build_functions,
     param_vector,
     rest_function,
-    sharp,
 )
 from getup.sim.provenance import provenance
 from getup.sim.reference import Reference, from_trajectory
@@ -101,6 +101,11 @@ def load_setting(run_path: str | Path, dt: float = DT, method: str = METHOD,
     """
     run = read_run(run_path)
     s = run.summary
+    for key in ("bounds", "goal_tol"):  # getup's own keys, beyond the run-folder format
+        if key not in s or (key == "bounds" and "u_max" not in (s[key] or {})):
+            raise RunFormatError(f"{run.path}: summary.json has no {key}"
+                                 f"{'.u_max' if key == 'bounds' else ''}, which a simulation "
+                                 f"needs (a run written by getup has it)")
     model = ModelParams(**{k: tuple(v) if isinstance(v, list) else v
                            for k, v in s["model"].items()})
     contact = ContactParams(**s["contact"])
@@ -119,7 +124,7 @@ def plant_params(setting: Setting, contact: str = "nominal",
     """The plant's body and law: the run's, sharpened and/or perturbed.
 
     ``perturbation`` keys (all optional): ``m_scale``, ``I_scale`` (5 factors each),
-    ``mu`` (absolute), ``kappa_scale``.
+    ``mu`` (absolute), ``kappa_scale`` (:func:`getup.sim.perturb.perturbed`).
 
     Parameters
     ----------
@@ -134,21 +139,7 @@ def plant_params(setting: Setting, contact: str = "nominal",
     model : ModelParams
     cp : ContactParams
     """
-    model, cp = setting.model, setting.contact
-    if contact == "sharp":
-        cp = sharp(cp)
-    elif contact != "nominal":
-        raise ValueError(f"contact: {contact!r} is not 'nominal' or 'sharp'")
-    p = perturbation or {}
-    if "m_scale" in p or "I_scale" in p:
-        m = tuple(float(v) * s for v, s in zip(model.m, p.get("m_scale", [1.0] * 5)))
-        inertia = tuple(float(v) * s for v, s in zip(model.I, p.get("I_scale", [1.0] * 5)))
-        model = dataclasses.replace(model, m=m, I=inertia)
-    if "mu" in p:
-        cp = dataclasses.replace(cp, mu=float(p["mu"]))
-    if "kappa_scale" in p:
-        cp = dataclasses.replace(cp, kappa=cp.kappa * float(p["kappa_scale"]))
-    return model, cp
+    return perturbed(setting.model, setting.contact, contact, perturbation)
 
 
 def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.ndarray,
@@ -251,6 +242,7 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
     fall, measured = None, None
     if stop_on_fall is None:
         stop_on_fall = controller != "open"
+    check_kick(kick)
     kick_k = None if kick is None else int(np.ceil(kick["t"] / dt - 1e-9))
     touch_limit = TOUCH_FORCE * model_p.weight
     outside = [i for i in range(1, 6) if i not in setting.active]
@@ -357,6 +349,7 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
     setting : Setting, optional
         Reuse a loaded run and compiled step.
     """
+    check_label(label)
     t0 = time.perf_counter()
     setting = setting or load_setting(run_path, dt, method)
     result, arrays = run_loop(setting, controller, contact, perturbation, kick, **options)

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from getup.io.records import ConfigError, as_dict, build, read_toml, shipped_or_path, spec
+from getup.io.task import Task
 
 
 @dataclass(frozen=True)
@@ -63,15 +64,23 @@ class Margins:
         return {k: v for k, v in as_dict(self).items() if k != "stages"}
 
 
-def load_margins(name_or_path: str | Path, task: str) -> Margins:
+def load_margins(name_or_path: str | Path, task: str | Task) -> Margins:
     """The margins of ``task`` in the margin set ``name_or_path`` (shipped name or TOML path).
 
     Parameters
     ----------
     name_or_path : str or Path
         A shipped margin set's name or the path of a margin-set ``.toml``.
-    task : str
-        The task's name; the set's ``[tasks.<task>]`` table, if any, overrides its top level.
+    task : str or Task
+        The task (or its name); the set's ``[tasks.<name>]`` table, if any, overrides its
+        top level.
+
+    Returns
+    -------
+    Margins
+        Its ``N`` and ``stages`` are the grid and plan the set was tuned with, which
+        ``getup solve --margins`` applies (``solve_task`` takes them from its task and
+        strategy).
 
     Raises
     ------
@@ -79,11 +88,15 @@ def load_margins(name_or_path: str | Path, task: str) -> Margins:
         Unknown set (``field`` 'margins'), malformed file, unknown field or a value out of
         range.
     """
+    name = task.name if isinstance(task, Task) else task
+    if not isinstance(name, str):
+        raise ConfigError(f"expected a task or its name, got {task!r}", field="task")
     path = shipped_or_path(name_or_path, "margins", "unknown margin set", "margins")
     table = read_toml(path)
     per_task = table.pop("tasks", {})
-    if not isinstance(per_task, dict):
+    if not isinstance(per_task, dict) or not all(isinstance(v, dict)
+                                                 for v in per_task.values()):
         raise ConfigError(f"{path.name}: tasks: expected a table of task tables")
-    merged = {**table, **per_task.get(task, {})}
+    merged = {**table, **per_task.get(name, {})}
     merged.setdefault("name", path.stem)
     return build(Margins, merged, prefix=f"{path.name}: ")

@@ -164,3 +164,12 @@ def test_write_run_keeps_extra_files_inside_the_folder_and_apart(tmp_path, name)
     warm = {k: v for k, v in got.warm.items() if k != "P"}
     with pytest.raises(RunFormatError, match="'P' is missing"):
         write_run(tmp_path / "new", got.summary, got.traj, warm)
+
+
+def test_a_value_where_a_table_belongs_is_a_config_error(tmp_path):
+    from getup.model.params import load_contact
+
+    bad = tmp_path / "contact.toml"
+    bad.write_text("nominal = 3\n")
+    with pytest.raises(ConfigError, match="nominal: expected a table, got 3"):
+        load_contact("nominal", bad)

@@ -191,6 +191,9 @@ def build(cls: type[T], table: Mapping[str, Any], prefix: str = "") -> T:
     ConfigError
         Naming the field (``prefix + name``) and what is wrong with it.
     """
+    if not isinstance(table, Mapping):
+        where = prefix.rstrip(". ") or cls.__name__
+        raise ConfigError(f"{where}: expected a table, got {table!r}")
     hints = get_type_hints(cls)
     fields = {file_key(f): f for f in dataclasses.fields(cls) if f.init}
     unknown = sorted(set(table) - set(fields))

@@ -17,7 +17,8 @@ Other bodies, contact laws and strategies: :func:`load_model`, :func:`load_conta
 :func:`load_strategy`; equilibrium poses for another body: :func:`task_poses`; execution
 margins and re-planning from a neighbouring run: :func:`load_margins` and
 :func:`load_neighbour` (``solve_task(margins=..., neighbour=...)``); executing a plan:
-:func:`simulate` and :func:`run_montecarlo`. The modules behind these names (``getup.io``,
+:func:`simulate` and :func:`run_montecarlo`; a body or law changed field by field, validated:
+:func:`apply_model`, :func:`apply_contact`. The modules behind these names (``getup.io``,
 ``getup.model``, ``getup.ocp``, ``getup.solve``, ``getup.check``, ``getup.sim``,
 ``getup.viz``, ``getup.sweep``, ``getup.bench``, ``getup.cli``) are documented in
 ``docs/architecture.md``; only the names below are the supported interface. They are
@@ -34,6 +35,7 @@ from getup._version import __version__
 
 if TYPE_CHECKING:
     from getup.check import CheckResult, check_run
+    from getup.check.summary import SummaryError
     from getup.io.margins import Margins, load_margins
     from getup.io.records import ConfigError
     from getup.io.runs import Run, RunDestinationError, RunFormatError, read_run, write_run
@@ -41,6 +43,7 @@ if TYPE_CHECKING:
     from getup.model.params import ContactParams, ModelParams, load_contact, load_model
     from getup.sim.montecarlo import run_montecarlo
     from getup.sim.simulate import simulate
+    from getup.solve.overrides import apply_contact, apply_model
     from getup.solve.plan import Strategy, load_strategy
     from getup.solve.poses import task_poses
     from getup.solve.runner import RunOutcome, solve_task
@@ -54,6 +57,8 @@ _API = {
     "Margins": "getup.io.margins", "load_margins": "getup.io.margins",
     "Neighbour": "getup.solve.warm", "load_neighbour": "getup.solve.warm",
     "simulate": "getup.sim.simulate", "run_montecarlo": "getup.sim.montecarlo",
+    "apply_model": "getup.solve.overrides", "apply_contact": "getup.solve.overrides",
+    "SummaryError": "getup.check.summary",
     "Task": "getup.io.task", "load_task": "getup.io.task",
     "ContactParams": "getup.model.params", "ModelParams": "getup.model.params",
     "load_contact": "getup.model.params", "load_model": "getup.model.params",
@@ -75,8 +80,11 @@ __all__ = [
     "RunFormatError",
     "RunOutcome",
     "Strategy",
+    "SummaryError",
     "Task",
     "__version__",
+    "apply_contact",
+    "apply_model",
     "check_run",
     "load_contact",
     "load_margins",

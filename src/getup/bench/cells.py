@@ -30,7 +30,8 @@ from getup.solve.plan import CONTACTS, FORCES, load_plan, plan_names
 from getup.sweep.child import solve_args
 from getup.sweep.engine import EngineOptions
 from getup.sweep.items import Item, make_item
-from getup.sweep.run import run_items
+from getup.sweep.journal import JOURNAL
+from getup.sweep.run import check_out, run_items
 
 
 @dataclass(frozen=True)
@@ -160,24 +161,6 @@ def _unique(items: Sequence[Any], field: str) -> None:
         seen.add(item)
 
 
-def _check_out(out: Path) -> None:
-    """Refuse a bench folder that is a file, or a non-empty folder of something else (a
-    bench folder is replaced: its results and the cells of this bench; other cells stay).
-
-    Raises
-    ------
-    ConfigError
-        ``field="out"``.
-    """
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"{out} is a file, not a bench folder", field="out")
-    if out.is_dir() and any(out.iterdir()) and not any(
-            (out / name).exists() for name in ("results.json", "journal.jsonl", "cells")):
-        raise ConfigError(f"{out} is a folder of something else (no results.json or cells/); "
-                          f"give a new or empty folder, or a bench folder to replace",
-                          field="out")
-
-
 def make_config(tasks: str | None = None, strategies: str | None = None, *, out: str | Path,
                 jobs: int | None = None, repeat: int = 1, overrides: Sequence[str] = (),
                 timeout: float = 900.0, reports: bool = True,
@@ -201,7 +184,9 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
         raise ConfigError(f"must be at least 1, got {repeat}", field="repeat")
     if not timeout > 0:
         raise ConfigError(f"must be positive, got {timeout:g}", field="timeout")
-    _check_out(Path(out))
+    # a bench folder is replaced: its results and this bench's cells (others stay)
+    check_out(Path(out), "bench", ("results.json", JOURNAL, "cells"), "results.json or cells/",
+              "replace")
     if model is not None:
         load_model(model, field="model")  # a bad file fails here, before any cell runs
         model = str(Path(model).resolve())  # results.json names the file unambiguously

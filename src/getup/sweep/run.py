@@ -47,8 +47,21 @@ class SweepRun:
     engine: dict[str, Any] = field(default_factory=dict)
 
 
-def check_out(out: Path) -> None:
-    """Refuse a sweep folder that is a file, or a non-empty folder of something else.
+def check_out(out: Path, what: str = "sweep",
+              markers: tuple[str, ...] = (JOURNAL, "sweep.json", "results.json"),
+              said: str = JOURNAL, reuse: str = "resume") -> None:
+    """Refuse an output folder that is a file, or a non-empty folder of something else.
+
+    Parameters
+    ----------
+    out : Path
+        The folder (a sweep's, or a bench's).
+    what : str
+        What it is for, in the messages ('sweep', 'bench').
+    markers : tuple of str
+        Names of which one in a non-empty folder shows it is one of ``what``'s.
+    said, reuse : str
+        The markers and what is done with such a folder, as the message says them.
 
     Raises
     ------
@@ -56,12 +69,10 @@ def check_out(out: Path) -> None:
         ``field="out"``.
     """
     if out.exists() and not out.is_dir():
-        raise ConfigError(f"{out} is a file, not a sweep folder", field="out")
-    if out.is_dir() and any(out.iterdir()) and not (
-            (out / JOURNAL).exists() or (out / "sweep.json").exists()
-            or (out / "results.json").exists()):
-        raise ConfigError(f"{out} is a folder of something else (no {JOURNAL}); give a new or "
-                          f"empty folder, or a sweep folder to resume", field="out")
+        raise ConfigError(f"{out} is a file, not a {what} folder", field="out")
+    if out.is_dir() and any(out.iterdir()) and not any((out / m).exists() for m in markers):
+        raise ConfigError(f"{out} is a folder of something else (no {said}); give a new or "
+                          f"empty folder, or a {what} folder to {reuse}", field="out")
 
 
 def pending(items: Sequence[Item], rows: dict[str, dict], retry_failed: bool) -> list[Item]:

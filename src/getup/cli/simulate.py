@@ -12,6 +12,7 @@ from pathlib import Path
 
 from getup.cli.errors import UsageError
 from getup.io.runs import RunFormatError, read_run
+from getup.io.sims import check_label
 from getup.sim import DT
 
 CONTACTS = ("nominal", "sharp")
@@ -38,9 +39,7 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--seed: {args.seed} must be an integer >= 0")
     if args.jobs < 1:
         raise UsageError(f"--jobs: {args.jobs} must be at least 1")
-    if args.label is not None and (not args.label or "/" in args.label or args.label in
-                                   (".", "..")):
-        raise UsageError(f"--label: {args.label!r} is not a folder name")
+    check_label(args.label)
     try:
         read_run(args.run)
     except RunFormatError as exc:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from getup.io.names import NLINK
+from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, json_default, write_folder
 
 SIM_FORMAT = "getup.sim/1"
@@ -47,15 +48,20 @@ def dumps(obj: Any) -> str:
 
 
 def check_label(label: str | None) -> None:
-    """Refuse a label that is not one folder name under ``RUN/sim`` (ValueError).
+    """Refuse a label that is not one folder name under ``RUN/sim``.
 
     Parameters
     ----------
     label : str or None
         The simulation's folder name (None: the controller's name).
+
+    Raises
+    ------
+    ConfigError
+        ``field="label"`` (a ValueError).
     """
     if label is not None and (not label or Path(label).name != label or label in (".", "..")):
-        raise ValueError(f"label: {label!r} is not a folder name")
+        raise ConfigError(f"{label!r} is not a folder name", field="label")
 
 
 def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.ndarray]) -> Path:

@@ -140,8 +140,8 @@ def test_an_unwritable_place_is_refused(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize(("change", "message"), [
-    ({"N": "30"}, "N: '30' is not a positive integer"),
-    ({"N": 30.0}, "N: 30.0 is not a positive integer"),
+    ({"N": "30"}, "N must be a positive integer, got '30'"),
+    ({"N": 30.0}, "N must be a positive integer, got 30.0"),
     ({"format": "other/9"}, "only getup.run/1 is written"),
 ])
 def test_write_run_writes_only_what_read_run_reads(tmp_path, change, message):

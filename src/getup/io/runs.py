@@ -204,16 +204,24 @@ def read_run(path: str | Path) -> Run:
     fmt = summary.get("format")
     if fmt != FORMAT:
         raise RunFormatError(f"{spath}: unknown run format {fmt!r} (this getup reads {FORMAT!r})")
-    missing = [k for k in SUMMARY_KEYS if k not in summary]
-    if missing:
-        raise RunFormatError(f"{spath}: missing keys {', '.join(missing)}")
-    N = summary["N"]
-    if isinstance(N, bool) or not isinstance(N, int) or N < 1:
-        raise RunFormatError(f"{spath}: N must be a positive integer, got {N!r}")
+    N = _checked_summary(summary, spath)
     traj = _load_npz(path / "trajectory.npz", TRAJECTORY_KEYS, N)
     wpath = path / "warmstart.npz"
     warm = _load_npz(wpath, WARMSTART_KEYS, N) if wpath.exists() else None
     return Run(path=path, summary=summary, traj=traj, warm=warm)
+
+
+def _checked_summary(summary: dict, where: str | Path) -> int:
+    """N of a summary that has every key of :data:`SUMMARY_KEYS` and a positive integer N;
+    RunFormatError (said of ``where``) otherwise. Shared by :func:`read_run` and
+    :func:`write_run`, so that a run written is a run read."""
+    missing = [k for k in SUMMARY_KEYS if k not in summary]
+    if missing:
+        raise RunFormatError(f"{where}: missing keys {', '.join(missing)}")
+    N = summary["N"]
+    if isinstance(N, bool) or not isinstance(N, numbers.Integral) or N < 1:
+        raise RunFormatError(f"{where}: N must be a positive integer, got {N!r}")
+    return int(N)
 
 
 OWN_FILES = ("summary.json", "trajectory.npz", "warmstart.npz")
@@ -281,12 +289,7 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     if summary.get("format", FORMAT) != FORMAT:
         raise RunFormatError(f"summary format {summary['format']!r}: only {FORMAT} is written")
     summary = {**summary, "format": FORMAT}
-    missing = [k for k in SUMMARY_KEYS if k not in summary]
-    if missing:
-        raise RunFormatError(f"summary is missing keys {', '.join(missing)}")
-    N = summary["N"]
-    if isinstance(N, bool) or not isinstance(N, numbers.Integral) or N < 1:
-        raise RunFormatError(f"summary N: {N!r} is not a positive integer")
+    N = _checked_summary(summary, "summary")
     for name in [*(texts or {}), *(arrays or {})]:
         if Path(name).name != name or name in ("", ".", "..") or name in OWN_FILES:
             raise RunFormatError(f"{name!r}: not a file name of its own in a run folder")

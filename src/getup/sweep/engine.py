@@ -114,9 +114,16 @@ class Engine:
         self.cluster = None
         self.client = None
         self.start_s = 0.0
-        self._sigint = None
+        self._after_interrupt = contextlib.ExitStack()  # SIGINT ignored until __exit__
 
     def __enter__(self) -> Engine:
+        try:
+            return self._start()
+        except BaseException:  # close what did start (a cluster without its client ...)
+            self.__exit__(None, None, None)
+            raise
+
+    def _start(self) -> Engine:
         from distributed import Client, LocalCluster
 
         t0 = time.perf_counter()
@@ -152,9 +159,7 @@ class Engine:
             if self.cluster is not None:
                 self.cluster.close()
         finally:
-            if self._sigint is not None:  # ignored since a Ctrl-C (see :meth:`run`)
-                signal.signal(signal.SIGINT, self._sigint)
-                self._sigint = None
+            self._after_interrupt.close()  # SIGINT as it was before a Ctrl-C (see run)
 
     @property
     def address(self) -> str:
@@ -248,8 +253,7 @@ class Engine:
         except KeyboardInterrupt:
             # A second Ctrl-C (or the group-wide copy `timeout -s INT` sends) must not cut
             # the hand-over short: SIGINT is ignored until the engine has shut down.
-            if threading.current_thread() is threading.main_thread():
-                self._sigint = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            self._after_interrupt.enter_context(_sigint_ignored())
             for fut in [f for f in pending if f.done()]:
                 on_row(self._row(fut, futures[fut], KilledWorker, FutureCancelledError))
             self.client.cancel(list(pending))

@@ -124,30 +124,27 @@ def run_items(items: Sequence[Item], out: Path, options: EngineOptions, *,
     if not todo:
         result.wall_s = time.perf_counter() - t0
         return result
-    engine = Engine(options)
+    started = False
     try:
-        engine.__enter__()
-        engine.check_folder(out)
-    except BaseException:  # no usable cluster: close what started, leave no empty folder
-        engine.__exit__(None, None, None)
-        if created and not any(out.iterdir()):
-            out.rmdir()
+        with Engine(options) as engine:
+            engine.check_folder(out)
+            started = True
+            result.engine = engine.info()
+            if on_start is not None:
+                on_start(engine, len(todo))
+
+            def row_done(row: dict[str, Any]) -> None:
+                journal.append(row)
+                result.rows[row["key"]] = row
+                result.ran += 1
+                if on_row is not None:
+                    on_row(row)
+
+            tick = (lambda: on_tick(engine)) if on_tick is not None else None
+            result.interrupted = engine.run([i.record() for i in todo], out, row_done, tick)
+    except BaseException:
+        if not started and created and not any(out.iterdir()):
+            out.rmdir()  # no usable cluster: leave no empty folder behind
         raise
-    try:
-        result.engine = engine.info()
-        if on_start is not None:
-            on_start(engine, len(todo))
-
-        def row_done(row: dict[str, Any]) -> None:
-            journal.append(row)
-            result.rows[row["key"]] = row
-            result.ran += 1
-            if on_row is not None:
-                on_row(row)
-
-        tick = (lambda: on_tick(engine)) if on_tick is not None else None
-        result.interrupted = engine.run([i.record() for i in todo], out, row_done, tick)
-    finally:
-        engine.__exit__(None, None, None)
     result.wall_s = time.perf_counter() - t0
     return result

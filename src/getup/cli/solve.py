@@ -130,7 +130,13 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     from rich.console import Console
 
     from getup.model.params import load_model
-    from getup.solve.overrides import apply_model, plan_laws, split_overrides
+    from getup.solve.overrides import (
+        CONTACT_PREFIX,
+        MODEL_PREFIX,
+        apply_model,
+        plan_laws,
+        split_overrides,
+    )
     from getup.solve.runner import solve_task
 
     split = split_overrides(overrides or [])
@@ -167,7 +173,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
         neighbour = load_neighbour(warm_start, task, model, forces,
                                    active_contacts_of(task, contacts))
     body_sets = tuple(o for o in overrides or [] if o.split("=")[0].strip().startswith(
-        ("model.", "contact.")))
+        (MODEL_PREFIX, CONTACT_PREFIX)))
     _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, laws[-1], body_sets)
     console = Console(stderr=True, quiet=quiet)
     with_margins = f", margins {margin_set.name}" if margin_set is not None else ""

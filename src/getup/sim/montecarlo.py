@@ -34,13 +34,13 @@ from getup.io.names import NLINK
 from getup.io.sims import check_label, write_montecarlo
 from getup.model.kinematics import capture_point
 from getup.sim import DT
+from getup.sim.perturb import perturbed
 from getup.sim.provenance import provenance
 from getup.sim.simulate import (
     METHOD,
     SUCCESS_ERROR,
     TOUCH_FORCE,
     load_setting,
-    plant_params,
     run_loop,
 )
 
@@ -211,7 +211,7 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         raise ValueError(f"seed: {seed!r} must be an integer >= 0")
     t0 = time.perf_counter()
     setting = load_setting(run_path, dt, method)
-    _, law = plant_params(setting, contact)  # refuses an unknown law before any sample
+    _, law = perturbed(setting.model, setting.contact, contact)  # an unknown law: refused
     if controller != "open":  # the gains are the nominal model's: computed once, shared
         run_loop(setting, controller, record=False, **options)
     perts = draw_samples(n, seed, kick, setting.ref.T)

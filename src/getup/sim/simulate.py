@@ -119,29 +119,6 @@ def load_setting(run_path: str | Path, dt: float = DT, method: str = METHOD,
                    run_path=Path(run.path).resolve())
 
 
-def plant_params(setting: Setting, contact: str = "nominal",
-                 perturbation: dict | None = None) -> tuple[ModelParams, ContactParams]:
-    """The plant's body and law: the run's, sharpened and/or perturbed.
-
-    ``perturbation`` keys (all optional): ``m_scale``, ``I_scale`` (5 factors each),
-    ``mu`` (absolute), ``kappa_scale`` (:func:`getup.sim.perturb.perturbed`).
-
-    Parameters
-    ----------
-    setting : Setting
-    contact : {'nominal', 'sharp'}
-        The run's law, or :func:`getup.sim.plant.sharp` of it.
-    perturbation : dict, optional
-        None: no perturbation.
-
-    Returns
-    -------
-    model : ModelParams
-    cp : ContactParams
-    """
-    return perturbed(setting.model, setting.contact, contact, perturbation)
-
-
 def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.ndarray,
                     u_max: np.ndarray, **options) -> Controller:
     """A controller by name (see :data:`KINDS`); ``options`` are weights= / settings=.
@@ -186,7 +163,7 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
     controller : {'open', 'tvlqr', 'qp'}
     contact : {'nominal', 'sharp'}
     perturbation : dict, optional
-        See :func:`plant_params`.
+        See :func:`getup.sim.perturb.perturbed`.
     kick : dict, optional
         {'t': s, 'dqd': (5,) rad/s}: added to the joint rates at the first step at or
         after t.
@@ -219,7 +196,7 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
     M = round((ref.T + HOLD) / dt)
     times = np.arange(M) * dt
     nominal = Plant(setting.model, setting.contact, dt, setting.method, setting.functions)
-    model_p, cp_p = plant_params(setting, contact, perturbation)
+    model_p, cp_p = perturbed(setting.model, setting.contact, contact, perturbation)
     p_plant = param_vector(model_p, cp_p)
     ctrl = make_controller(controller, ref, nominal, times, setting.u_max,
                            cache=setting.cache, **options)
@@ -340,7 +317,7 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
         Step of plant and controller, s.
     contact : {'nominal', 'sharp'}
     perturbation : dict, optional
-        See :func:`plant_params`.
+        See :func:`getup.sim.perturb.perturbed`.
     label : str, optional
         Folder name under ``RUN/sim``; default the controller's name.
     method : {'radau2', 'euler'}

@@ -40,7 +40,7 @@ from getup.solve.ipopt import (
     ipopt_version,
     solve,
 )
-from getup.solve.overrides import stage_laws
+from getup.solve.overrides import CONTACT_PREFIX, stage_laws
 from getup.solve.plan import Stage, Strategy, load_strategy
 from getup.solve.start import start_point, warm_multipliers
 from getup.solve.warm import MU_INIT as WARM_MU_INIT
@@ -214,7 +214,7 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     model = load_model() if model is None else model
     if isinstance(contact_overrides, Mapping):
         contact_overrides = tuple(contact_overrides.items())
-    contact_overrides = tuple((k.removeprefix("contact."), v) for k, v in contact_overrides)
+    contact_overrides = tuple((k.removeprefix(CONTACT_PREFIX), v) for k, v in contact_overrides)
     _check_arguments(strategy, contacts, contact_overrides, neighbour)
     if not strategy.plan.portfolio:  # the stages this grid runs (StagePlan.kept_stages)
         kept = strategy.plan.kept_stages(task.N)

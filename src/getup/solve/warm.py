@@ -34,6 +34,7 @@ from getup.io.runs import RunFormatError, read_run
 from getup.io.task import Task
 from getup.model.params import ModelParams
 from getup.ocp.problem import Problem
+from getup.solve.plan import FORCES
 
 FORMAT = "getup.multipliers/1"
 MU_INIT = 1e-4
@@ -166,8 +167,8 @@ def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str
                           f"the task's {np.round(task.q_start, 4).tolist()}; a warm start "
                           f"needs the same start pose (within {START_LOOSE} rad)",
                           field="warm_start")
-    if forces not in ("A", "E"):
-        raise ConfigError(f"forces: {forces!r} is not one of A, E")
+    if forces not in FORCES:
+        raise ConfigError(f"{forces!r} is not one of {', '.join(FORCES)}", field="forces")
     if tuple(sorted(s["active_contacts"])) != tuple(sorted(active_contacts)):
         raise ConfigError(f"{run.path}: its contact set F = {s['active_contacts']} is not "
                           f"{list(active_contacts)}; a warm start needs the same set",

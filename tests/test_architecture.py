@@ -35,7 +35,7 @@ BY_NAME = {("getup.sweep.forkserver", "getup.cli"):
            "the fork server preloads the program its children run (python -m getup)"}
 """Imports by name that cross the layers on purpose, each with its reason."""
 
-LEAVES = {"getup._version"}
+LEAVES = {"getup._version", "getup.numerics"}
 """Modules any module may import: they import nothing of getup."""
 
 SOLVER_MODULE = "getup.solve.ipopt"

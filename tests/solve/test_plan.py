@@ -43,7 +43,7 @@ def test_a_plan_needs_no_description(tmp_path):
     path.write_text('name = "plain"\n\n[[stages]]\nname = "only"\nmodel = "dynamic"\n'
                     'contact = "nominal"\n')
     plan = load_plan(path)
-    assert plan.description == "" and plan.on_failure == "continue"
+    assert plan.description == "" and plan.on_failure == "restart"
 
 
 @pytest.mark.parametrize("name", sorted(RESERVED_OPTIONS))

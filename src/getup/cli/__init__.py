@@ -12,6 +12,7 @@ import importlib
 import os
 import sys
 
+from getup import numerics
 from getup._version import __version__
 from getup.cli.errors import UsageError, usage_text
 from getup.io.records import ConfigError
@@ -49,7 +50,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``getup`` console script; returns the exit code."""
+    """Entry point of the ``getup`` console script; returns the exit code.
+
+    Called as a program (``argv`` None), it first re-executes itself under the pinned
+    numerics (:mod:`getup.numerics`) unless it already runs under them.
+    """
+    if argv is None:
+        numerics.exec_pinned(["-m", "getup", *sys.argv[1:]])
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -198,6 +198,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
               f"is saved in {spare}", file=sys.stderr)
         return 130 if outcome.interrupted else 1
     word = "interrupted" if outcome.interrupted else ("solved" if outcome.success else "FAILED")
+    if summary["strategy"].get("fallback"):
+        word += f" after a failed stage ({'; '.join(summary['strategy']['fallback'])})"
     print(f"{word}: {summary['iterations']} iterations, {summary['wall_s']:.2f} s -> {folder}")
     if outcome.interrupted:
         return 130

@@ -105,10 +105,13 @@ class Stage:
 class StagePlan:
     """An ordered list of stages, and what a failed non-final stage passes on.
 
-    ``on_failure``: 'continue' warm-starts the next stage from the failed stage's last
-    iterate (recorded in the summary); 'restart' drops it and starts the next stage from the
-    initial guess (a fallback, recorded); 'stop' ends the run. ``description`` is optional
-    (free text, default empty).
+    ``on_failure`` (default 'restart'): 'restart' drops a failed non-final stage's iterate
+    and starts the next stage from the initial guess (a fallback, recorded in the summary's
+    ``strategy.fallback``); 'stop' ends the run there (not a success); 'continue' starts the
+    next stage from the failed stage's last iterate, and the run is then not a success
+    whatever the final stage does (a plan that passed through a failed stage is not
+    reproducible: its path depends on the last bits of a failed iteration). ``description``
+    is optional (free text, default empty).
 
     A plan may instead list other plans (names or paths) in ``portfolio``, and ``rule`` says
     how they run and which wins (:mod:`getup.solve.portfolio`): 'first' and 'best' run them
@@ -120,7 +123,7 @@ class StagePlan:
     name: str = spec()
     stages: tuple[Stage, ...] = spec(default=())
     description: str = spec(default="")
-    on_failure: str = spec(choices=("continue", "restart", "stop"), default="continue")
+    on_failure: str = spec(choices=("continue", "restart", "stop"), default="restart")
     portfolio: tuple[str, ...] = spec(default=())
     rule: str = spec(choices=("first", "best", "fallback"), default="first")
 

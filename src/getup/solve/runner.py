@@ -19,6 +19,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from getup import numerics
 from getup._version import __version__
 from getup.io.margins import Margins
 from getup.io.records import ConfigError, as_dict
@@ -141,10 +142,19 @@ class RunOutcome:
         return "interrupted" in self.summary
 
 
+ON_FAILURE = {"restart": "the next stage restarted from the initial guess",
+              "stop": "the run stopped",
+              "continue": "the next stage continued from its last iterate (not trusted: the "
+                          "run is not a success)"}
+"""What a stage plan's ``on_failure`` does after a failed non-final stage, as the summary's
+``strategy.fallback`` and the command's result line say it."""
+
+
 def run_provenance(settings: dict) -> dict:
     """Versions, solver and platform for ``summary.json``."""
     return {"getup": __version__, "casadi": ca.__version__, "ipopt": ipopt_version(),
             "linear_solver": LINEAR_SOLVER, "solver_options": settings,
+            "numerics": numerics.report(),
             "python": platform.python_version(), "platform": platform.platform(),
             "date": datetime.now(UTC).isoformat(timespec="seconds")}
 
@@ -291,9 +301,10 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         if index == len(plan.stages) - 1:
             break
         if not result.success:
+            fallback.append(f"stage {stage.name} failed ({result.status}): "
+                            f"{ON_FAILURE[plan.on_failure]}")
             if plan.on_failure == "stop":
                 break
-            fallback.append(f"stage {stage.name} failed ({result.status}): {plan.on_failure}")
             prev = None if plan.on_failure == "restart" else record
         else:
             prev = record
@@ -380,7 +391,8 @@ def _outcome(task: Task, strategy: Strategy, model: ModelParams, records: list[S
         "contact": as_dict(final.problem.form.contact), "model": as_dict(model),
         "weights": as_dict(task.weights), "bounds": as_dict(task.bounds),
         "goal_tol": task.goal_tol, "stages": stages,
-        "success": completed and final.result.success,
+        "success": (completed and final.result.success
+                    and not any(f.endswith(ON_FAILURE["continue"]) for f in fallback)),
         "iterations": sum(s["iterations"] for s in stages),
         "wall_s": wall_s, "n_variables": final.problem.n_variables,
         "provenance": run_provenance(final.result.options),

@@ -38,9 +38,10 @@ run: $(STAMP)
 	@echo "report:          file://$(CURDIR)/$(OUT)/T1/report.html (open in any browser)"
 	@echo "commands:        $(BIN)/getup --help (or . $(BIN)/activate, then getup --help)"
 
-## test: install the test extras and run the fast suite, then ruff
+## test: install the test extras and run the fast suite (under getup's pinned numerics, as
+## the command line runs), then ruff
 test: $(TSTAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m getup.numerics $(BIN)/python -m pytest -q
 	$(BIN)/ruff check src tests examples tools
 
 ## bench: reproduce Table II (its 16 cells and our two columns, 24 cells) and write bench/table.md

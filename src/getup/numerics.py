@@ -74,6 +74,13 @@ def pinned_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
     return env
 
 
+def child_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
+    """The environment a solver child process starts with: :func:`pinned_env` of ``base``,
+    or ``base`` itself when ``GETUP_NUMERICS=native`` turns the pin off."""
+    base = dict(os.environ if base is None else base)
+    return pinned_env(base) if base.get(SWITCH, "").strip().lower() != "native" else base
+
+
 def _start_env() -> dict[str, str]:
     """The environment this process started with (what glibc and OpenBLAS read)."""
     try:

@@ -30,6 +30,8 @@ import sys
 import time
 from typing import Any
 
+from getup import numerics
+
 PRELOAD = ("numpy", "casadi", "getup.solve.runner", "getup.solve.poses", "getup.check",
            "getup.sweep.child", "getup.sweep.items")
 """Modules the server imports once; every child starts with them loaded."""
@@ -114,7 +116,7 @@ class ForkServer:
     """
 
     def __init__(self, env: dict[str, str] | None = None) -> None:
-        self.env = {**os.environ, **THREAD_ENV, **(env or {})}
+        self.env = numerics.child_env({**os.environ, **THREAD_ENV, **(env or {})})
         self.proc: subprocess.Popen | None = None
         self.start_s = 0.0
 

@@ -21,6 +21,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from getup import numerics
 from getup.sweep.forkserver import THREAD_ENV, ForkServer
 
 _SERVER: ForkServer | None = None
@@ -42,7 +43,8 @@ def _spawn(request: dict[str, Any], timeout: float) -> tuple[int | None, float]:
     with open(request["log"], "a") as log:
         proc = subprocess.Popen([sys.executable, "-m", "getup.sweep.child", str(req)],
                                 stdin=subprocess.DEVNULL, stdout=log, stderr=log,
-                                env={**os.environ, **THREAD_ENV}, start_new_session=True)
+                                env=numerics.child_env({**os.environ, **THREAD_ENV}),
+                                start_new_session=True)
         try:
             code = proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:

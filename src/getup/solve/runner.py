@@ -165,7 +165,6 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
                contacts: Sequence[ContactParams] | None = None,
                margins: Margins | None = None,
                neighbour: Neighbour | None = None,
-               jit_mode: bool | str | None = None,
                contact_overrides: Sequence[tuple[str, Any]] = ()) -> RunOutcome:
     """Solve ``task`` with ``strategy``: one IPOPT solve per stage of the plan.
 
@@ -201,12 +200,6 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         Solve only the plan's final stage, started primal and dual from this run
         (:func:`getup.solve.warm.load_neighbour`, loaded for this task, body, forces and set
         F; another is refused); recorded as ``strategy.warm_start``. Not with a portfolio.
-    jit_mode : {None, True, 'cached'}
-        None: compile what the JIT cache misses in a detached background process (it may
-        outlive this call by some seconds; ``GETUP_JIT_BACKGROUND=0`` compiles in the
-        foreground instead, :func:`getup.solve.build.compile_in_background`); True: compile
-        before each stage; 'cached': use what the cache holds (a portfolio's members, whose
-        compiles their parent has started).
 
     Raises
     ------
@@ -219,6 +212,10 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     anywhere else in a later stage (building or compiling its problem,
     setting up the solver) ends it with the stages already solved, ``summary["interrupted"]``
     saying where. Before the first stage has solved, the KeyboardInterrupt propagates.
+
+    What the JIT cache misses is compiled in a detached background process (it may outlive
+    this call by some seconds; ``GETUP_JIT_BACKGROUND=0`` compiles in the foreground instead,
+    :func:`getup.solve.build.compile_in_background`).
     """
     strategy = load_strategy() if strategy is None else strategy
     model = load_model() if model is None else model
@@ -226,32 +223,44 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         contact_overrides = tuple(contact_overrides.items())
     contact_overrides = tuple((k.removeprefix(CONTACT_PREFIX), v) for k, v in contact_overrides)
     _check_arguments(strategy, contacts, contact_overrides, neighbour)
-    if not strategy.plan.portfolio:  # the stages this grid runs (StagePlan.kept_stages)
-        kept = strategy.plan.kept_stages(task.N)
-        strategy = dataclasses.replace(strategy, plan=strategy.plan.for_grid(task.N))
-        contacts = None if contacts is None else [contacts[i] for i in kept]
-    if contact_overrides and not strategy.plan.portfolio:
-        contacts = stage_laws(strategy.plan, contact_overrides)
-    if strategy.plan.portfolio and strategy.plan.rule == "fallback":
+    if strategy.plan.portfolio:
+        return _solve_portfolio(task, strategy, model, progress, on_stage, margins,
+                                contact_overrides)
+    return _solve_plan(task, strategy, model, progress=progress, on_stage=on_stage,
+                       contacts=contacts, margins=margins, neighbour=neighbour,
+                       contact_overrides=contact_overrides)
+
+
+def _solve_portfolio(task: Task, strategy: Strategy, model: ModelParams,
+                     progress: StageProgress | None, on_stage: Callable[[int, dict], None] | None,
+                     margins: Margins | None,
+                     contact_overrides: tuple[tuple[str, Any], ...]) -> RunOutcome:
+    """A portfolio's plans in turn (rule 'fallback', in this process) or raced
+    (:mod:`getup.solve.portfolio`); each member is a plan of stages (:func:`_solve_plan`)."""
+    if strategy.plan.rule == "fallback":
         from getup.solve.portfolio import run_in_turn
 
-        member = functools.partial(solve_task, progress=progress, margins=margins,
+        member = functools.partial(_solve_plan, progress=progress, margins=margins,
                                    contact_overrides=contact_overrides)
         return run_in_turn(task, strategy, model, member, on_stage=on_stage)
-    if strategy.plan.portfolio:
-        from getup.solve.portfolio import run_portfolio
+    from getup.solve.portfolio import run_portfolio
 
-        members = [load_strategy(strategy.forces, strategy.contacts, p)
-                   for p in strategy.plan.portfolio]
-        members = [dataclasses.replace(m, plan=m.plan.for_grid(task.N)) for m in members]
-        wanted = [] if strategy.contacts == "auto" else [
-            sf for m in members for sf in stage_forms(
-                task, model, m, laws=stage_laws(m.plan, contact_overrides), margins=margins)]
-        mode = compile_in_background(task, model, final_first(wanted, members))
-        member = functools.partial(solve_task, jit_mode=mode, margins=margins,
-                                   contact_overrides=contact_overrides)
-        return run_portfolio(task, strategy, model, member, on_stage=on_stage)
-    t_run = time.perf_counter()
+    members = [load_strategy(strategy.forces, strategy.contacts, p)
+               for p in strategy.plan.portfolio]
+    members = [dataclasses.replace(m, plan=m.plan.for_grid(task.N)) for m in members]
+    wanted = [] if strategy.contacts == "auto" else [
+        sf for m in members for sf in stage_forms(
+            task, model, m, laws=stage_laws(m.plan, contact_overrides), margins=margins)]
+    mode = compile_in_background(task, model, final_first(wanted, members))
+    member = functools.partial(_solve_plan, jit_mode=mode, margins=margins,
+                               contact_overrides=contact_overrides)
+    return run_portfolio(task, strategy, model, member, on_stage=on_stage)
+
+
+def _active_contacts(task: Task, model: ModelParams, strategy: Strategy,
+                     neighbour: Neighbour | None) -> tuple[Sequence[int], dict | None]:
+    """The set F the stages use (and ``--contacts auto``'s record), checked against a
+    neighbour to re-plan from."""
     auto = None
     if strategy.contacts == "auto":
         active_contacts, auto, _ = detect_contacts(task, model, _solve_stage)
@@ -263,51 +272,37 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
             raise ConfigError(f"{neighbour.path}: {why}; load the neighbour for this problem "
                               f"(load_neighbour with this task, body, forces and set F)",
                               field="neighbour")
-    plan = strategy.plan
-    records: list[StageRecord] = []
-    fallback: list[str] = []
-    prev: StageRecord | Neighbour | None = neighbour
-    stopped = None
-    first = len(plan.stages) - 1 if neighbour is not None else 0
+    return active_contacts, auto
+
+
+def _solve_plan(task: Task, strategy: Strategy, model: ModelParams, *,
+                progress: StageProgress | None = None,
+                on_stage: Callable[[int, dict], None] | None = None,
+                contacts: Sequence[ContactParams] | None = None,
+                margins: Margins | None = None, neighbour: Neighbour | None = None,
+                contact_overrides: tuple[tuple[str, Any], ...] = (),
+                jit_mode: bool | str | None = None) -> RunOutcome:
+    """A plan of stages (no portfolio), folded over its stages (:func:`_fold_stages`).
+
+    ``jit_mode``: None compiles what the JIT cache misses in the background; True before each
+    stage; 'cached' uses what the cache holds (a raced portfolio's members, whose compiles
+    their parent has started).
+    """
+    kept = strategy.plan.kept_stages(task.N)  # the stages this grid runs
+    strategy = dataclasses.replace(strategy, plan=strategy.plan.for_grid(task.N))
+    contacts = None if contacts is None else [contacts[i] for i in kept]
+    if contact_overrides:
+        contacts = stage_laws(strategy.plan, contact_overrides)
+    t_run = time.perf_counter()
+    active_contacts, auto = _active_contacts(task, model, strategy, neighbour)
     forms = [f for _, f in stage_forms(task, model, strategy, active_contacts, contacts,
                                         margins)]
+    first = len(strategy.plan.stages) - 1 if neighbour is not None else 0
     if jit_mode is None:
-        wanted = list(zip(plan.stages, forms))[first:]
+        wanted = list(zip(strategy.plan.stages, forms))[first:]
         jit_mode = compile_in_background(task, model, [wanted[-1], *wanted[:-1]])
-    for index, stage in enumerate(plan.stages):
-        if index < first:
-            continue
-        form = forms[index]
-
-        def stage_progress(it, obj, pr, du, _i=index, _s=stage):
-            if progress is not None:
-                progress(_i, _s, it, obj, pr, du)
-
-        try:
-            record = _solve_stage(task, model, stage, form, prev, stage_progress, jit_mode)
-        except KeyboardInterrupt:  # IPOPT's own iterations turn Ctrl-C into a stop flag
-            if not records:
-                raise  # nothing solved yet: nothing to write
-            stopped = f"at stage {index + 1} ({stage.name}), outside IPOPT's iterations"
-            break
-        records.append(record)
-        if on_stage is not None:
-            on_stage(index, record.summary())
-        result = record.result
-        if result.interrupted:
-            stopped = (f"at stage {index + 1} ({stage.name}), inside IPOPT's iterations "
-                       f"(after iteration {result.iterations})")
-            break
-        if index == len(plan.stages) - 1:
-            break
-        if not result.success:
-            fallback.append(f"stage {stage.name} failed ({result.status}): "
-                            f"{ON_FAILURE[plan.on_failure]}")
-            if plan.on_failure == "stop":
-                break
-            prev = None if plan.on_failure == "restart" else record
-        else:
-            prev = record
+    records, fallback, stopped = _fold_stages(task, model, strategy.plan, forms, neighbour,
+                                              progress, on_stage, jit_mode)
     out = _outcome(task, strategy, model, records, fallback, time.perf_counter() - t_run,
                    stopped, neighbour)
     out.summary["margins"] = None if margins is None else margins.summary()
@@ -315,6 +310,54 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
         out.summary["strategy"].update(contacts="F+C", auto_contacts=auto)
         out.summary["iterations"] += auto["iterations"]
     return out
+
+
+def _fold_stages(task: Task, model: ModelParams, plan, forms: list[Formulation],
+                 neighbour: Neighbour | None, progress: StageProgress | None,
+                 on_stage: Callable[[int, dict], None] | None, jit_mode: bool | str
+                 ) -> tuple[list[StageRecord], list[str], str | None]:
+    """Solve the plan's stages in order, each from the one before it (or the neighbour);
+    what a failed stage passes on is the plan's ``on_failure`` (:data:`ON_FAILURE`).
+
+    Returns the stage records, the fallback lines and where a Ctrl-C stopped the run (None).
+    """
+    records: list[StageRecord] = []
+    fallback: list[str] = []
+    prev: StageRecord | Neighbour | None = neighbour
+    first = len(plan.stages) - 1 if neighbour is not None else 0
+    for index, stage in enumerate(plan.stages):
+        if index < first:
+            continue
+
+        def stage_progress(it, obj, pr, du, _i=index, _s=stage):
+            if progress is not None:
+                progress(_i, _s, it, obj, pr, du)
+
+        try:
+            record = _solve_stage(task, model, stage, forms[index], prev, stage_progress,
+                                  jit_mode)
+        except KeyboardInterrupt:  # IPOPT's own iterations turn Ctrl-C into a stop flag
+            if not records:
+                raise  # nothing solved yet: nothing to write
+            return records, fallback, (f"at stage {index + 1} ({stage.name}), outside "
+                                       f"IPOPT's iterations")
+        records.append(record)
+        if on_stage is not None:
+            on_stage(index, record.summary())
+        result = record.result
+        if result.interrupted:
+            return records, fallback, (f"at stage {index + 1} ({stage.name}), inside IPOPT's "
+                                       f"iterations (after iteration {result.iterations})")
+        if index == len(plan.stages) - 1:
+            break
+        prev = record
+        if not result.success:
+            fallback.append(f"stage {stage.name} failed ({result.status}): "
+                            f"{ON_FAILURE[plan.on_failure]}")
+            if plan.on_failure == "stop":
+                break
+            prev = None if plan.on_failure == "restart" else record
+    return records, fallback, None
 
 
 def _check_arguments(strategy: Strategy, contacts, contact_overrides, neighbour) -> None:

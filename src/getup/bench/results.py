@@ -151,7 +151,8 @@ def bench_provenance(config: BenchConfig, executions: Sequence[Execution],
     prov = next((e.summary.get("provenance", {}) for e in executions if e.summary), {})
     end = git_state()
     return {"getup": __version__, "casadi": prov.get("casadi"), "ipopt": prov.get("ipopt"),
-            "linear_solver": prov.get("linear_solver"), "python": platform.python_version(),
+            "linear_solver": prov.get("linear_solver"), "numerics": prov.get("numerics"),
+            "python": platform.python_version(),
             "platform": platform.platform(), "cpu": _cpu_model(), "cpu_count": os.cpu_count(),
             "date": datetime.now(UTC).isoformat(timespec="seconds"),
             "command": shlex.join(["getup", *sys.argv[1:]]),

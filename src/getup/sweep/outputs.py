@@ -22,6 +22,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from getup import numerics
 from getup._version import __version__
 from getup.sweep.items import Item
 from getup.sweep.journal import ok
@@ -110,7 +111,9 @@ def provenance() -> dict[str, Any]:
     import distributed
 
     return {"getup": __version__, "casadi": casadi.__version__, "dask": dask.__version__,
-            "distributed": distributed.__version__, "python": platform.python_version(),
+            "distributed": distributed.__version__,
+            "numerics": "pinned" if numerics.wanted() else "native",  # the items' processes
+            "python": platform.python_version(),
             "platform": platform.platform(), "cpu_count": os.cpu_count(),
             "command": shlex.join(["getup", *sys.argv[1:]]),
             "date": datetime.now(UTC).isoformat(timespec="seconds")}

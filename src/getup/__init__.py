@@ -16,7 +16,9 @@ The public API, in the order of a session::
 Other bodies, contact laws and strategies: :func:`load_model`, :func:`load_contact`,
 :func:`load_strategy`; equilibrium poses for another body: :func:`task_poses`; execution
 margins and re-planning from a neighbouring run: :func:`load_margins` and
-:func:`load_neighbour` (``solve_task(margins=..., neighbour=...)``); executing a plan:
+:func:`load_neighbour` (``solve_task(margins=..., neighbour=...)``); what ``getup solve``
+does, from the command's words (a margin set's grid and plan, ``--set`` overrides, a body
+file, ``--warm-start``): :func:`setup_solve`, then ``.solve()``; executing a plan:
 :func:`simulate` and :func:`run_montecarlo`; a body or law changed field by field, validated:
 :func:`apply_model`, :func:`apply_contact`. The modules behind these names (``getup.io``,
 ``getup.model``, ``getup.ocp``, ``getup.solve``, ``getup.check``, ``getup.sim``,
@@ -47,6 +49,7 @@ if TYPE_CHECKING:
     from getup.solve.plan import Strategy, load_strategy
     from getup.solve.poses import task_poses
     from getup.solve.runner import RunOutcome, solve_task
+    from getup.solve.setup import SolveSetup, setup_solve
     from getup.solve.warm import Neighbour, load_neighbour
 
 _API = {
@@ -65,6 +68,7 @@ _API = {
     "Strategy": "getup.solve.plan", "load_strategy": "getup.solve.plan",
     "task_poses": "getup.solve.poses",
     "RunOutcome": "getup.solve.runner", "solve_task": "getup.solve.runner",
+    "SolveSetup": "getup.solve.setup", "setup_solve": "getup.solve.setup",
 }
 """Each public name and the module that defines it."""
 
@@ -79,6 +83,7 @@ __all__ = [
     "RunDestinationError",
     "RunFormatError",
     "RunOutcome",
+    "SolveSetup",
     "Strategy",
     "SummaryError",
     "Task",
@@ -94,6 +99,7 @@ __all__ = [
     "load_task",
     "read_run",
     "run_montecarlo",
+    "setup_solve",
     "simulate",
     "solve_task",
     "task_poses",

@@ -1,0 +1,148 @@
+"""What ``getup solve`` does, as one library call: the problem from names, paths and
+``--set`` overrides, with every rule of the command (a margin set's grid and stage plan, the
+body's overrides, the stage laws, the neighbour to re-plan from).
+
+:func:`setup_solve` builds a :class:`SolveSetup`; its :meth:`SolveSetup.solve` is the run.
+The command line, sweeps and benches call these, so a Python user gets the command's run
+bit for bit::
+
+    setup = getup.setup_solve("T3", margins="robust")
+    outcome = setup.solve()
+    outcome.write("runs/T3-robust")
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from getup.io.margins import Margins, load_margins
+from getup.io.records import ConfigError, data_path
+from getup.io.task import Task, load_task, task_path
+from getup.model.params import ContactParams, ModelParams, load_model
+from getup.solve.build import active_contacts_of
+from getup.solve.overrides import apply_model, plan_laws, split_overrides
+from getup.solve.plan import DEFAULT_PLAN, Strategy, load_strategy, plan_path
+from getup.solve.runner import RunOutcome, StageProgress, solve_task
+from getup.solve.warm import Neighbour, load_neighbour
+
+
+@dataclass(frozen=True)
+class SolveSetup:
+    """A problem ready to solve, as ``getup solve`` builds it.
+
+    Attributes
+    ----------
+    task, strategy, model : Task, Strategy, ModelParams
+        The task (with the margin set's N unless an override gave one), the strategy (the
+        margin set's stage plan unless one was given) and the body (overrides applied).
+    laws : tuple of ContactParams
+        Each stage's contact law, the ``contact.*`` overrides applied.
+    contact_overrides : tuple of (str, value)
+        The ``contact.*`` overrides, as :func:`getup.solve_task` takes them.
+    margins : Margins or None
+    neighbour : Neighbour or None
+        The run to re-plan from (``--warm-start``).
+    inputs : tuple of Path
+        The files the solve reads (task, stage plan, body, margin set, the neighbour's
+        summary): a destination must not be one of them.
+    default_out : Path
+        ``runs/<task>-<forces>-<contacts>-<plan>`` ('+' left out).
+    """
+
+    task: Task
+    strategy: Strategy
+    model: ModelParams
+    laws: tuple[ContactParams, ...]
+    contact_overrides: tuple[tuple[str, Any], ...]
+    margins: Margins | None
+    neighbour: Neighbour | None
+    inputs: tuple[Path, ...]
+    default_out: Path
+
+    def solve(self, *, progress: StageProgress | None = None,
+              on_stage: Callable[[int, dict], None] | None = None) -> RunOutcome:
+        """Solve it (:func:`getup.solve_task` with this setup's records).
+
+        Parameters
+        ----------
+        progress : callable, optional
+            Live IPOPT iterations (:data:`getup.solve.runner.StageProgress`).
+        on_stage : callable, optional
+            Called with (stage index, stage summary) after each stage.
+        """
+        return solve_task(self.task, self.strategy, self.model, progress=progress,
+                          on_stage=on_stage, contact_overrides=self.contact_overrides,
+                          margins=self.margins, neighbour=self.neighbour)
+
+
+def setup_solve(task: str, *, forces: str = "A", contacts: str = "F+C",
+                stages: str | None = None, overrides: Sequence[str] = (),
+                model: str | Path | None = None, margins: str | Path | None = None,
+                warm_start: str | Path | None = None) -> SolveSetup:
+    """The problem ``getup solve TASK ...`` solves, from the command's words.
+
+    Parameters
+    ----------
+    task : str
+        A shipped task's name or a task ``.toml`` path.
+    forces : {'A', 'E'}
+    contacts : {'F+C', 'F', 'auto'}
+    stages : str, optional
+        A stage plan's name or ``.toml`` path; None: the margin set's, else 4S-FM.
+    overrides : sequence of str
+        ``KEY=VALUE`` overrides of task keys, ``model.*`` and ``contact.*`` (``--set``).
+    model : str or Path, optional
+        A body TOML; None: the shipped Table I body.
+    margins : str or Path, optional
+        A margin set (shipped name or TOML path): its ``N``, when not 0, replaces the task's
+        (an ``N=`` override still wins) and its ``stages``, when set, is the plan unless
+        ``stages`` is given.
+    warm_start : str or Path, optional
+        A run folder: only the plan's final stage is solved, started primal and dual from it.
+
+    Returns
+    -------
+    SolveSetup
+
+    Raises
+    ------
+    ConfigError
+        Bad input, naming the field (``margins``, ``model``, ``warm_start``, a task key ...).
+    """
+    if isinstance(overrides, str):
+        raise ConfigError(f"overrides: a list of KEY=VALUE strings, not the string "
+                          f"{overrides!r}", field="overrides")
+    split = split_overrides(list(overrides))
+    body = apply_model(load_model(model, field="model"), split.model)
+    the_task = load_task(task, list(split.task))
+    margin_set = None
+    if margins is not None:
+        margin_set = load_margins(margins, the_task.name)
+        if margin_set.N and not any(o.split("=")[0].strip() == "N" for o in split.task):
+            the_task = load_task(task, [*split.task, f"N={margin_set.N}"])
+    from_margins = stages is None and margin_set is not None and bool(margin_set.stages)
+    plan = margin_set.stages if from_margins else (stages or DEFAULT_PLAN)
+    try:
+        strategy = load_strategy(forces, contacts, plan)
+    except ConfigError as exc:
+        if not from_margins:
+            raise
+        raise ConfigError(f"{margins}: stages: {exc.args[0]}", field="margins") from None
+    laws = tuple(plan_laws(strategy.plan, split.contact))
+    neighbour = None
+    if warm_start is not None:
+        neighbour = load_neighbour(warm_start, the_task, body, forces,
+                                   active_contacts_of(the_task, contacts))
+    inputs = [task_path(task), plan_path(plan),
+              Path(model) if model else data_path("model.toml")]
+    if margins is not None and Path(margins).suffix == ".toml":
+        inputs.append(Path(margins))
+    if warm_start is not None:
+        inputs.append(Path(warm_start) / "summary.json")
+    out = Path("runs") / (f"{the_task.name}-{forces}-{contacts.replace('+', '')}-"
+                          f"{strategy.plan.name}")
+    return SolveSetup(the_task, strategy, body, laws, tuple(split.contact), margin_set,
+                      neighbour, tuple(inputs), out)

@@ -26,3 +26,13 @@ def test_our_three_stage_plan_solves_and_passes_check(tmp_path, task):
     run = read_run(tmp_path / task)
     assert code == 0 and run.summary["success"]
     assert not [r.line() for r in check_run(run) if not r.ok]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", ["T1", "T2", "T3", "T4"])
+def test_every_stage_of_every_robust_plan_solves(task):
+    import getup
+
+    summary = getup.setup_solve(task, margins="robust").solve().summary
+    assert summary["success"] and not summary["strategy"]["fallback"]
+    assert all(s["success"] for s in summary["stages"]), [s["status"] for s in summary["stages"]]

@@ -242,16 +242,18 @@ def test_paper_exclusions_name_every_change_of_the_problem():
 
 
 def test_a_bench_model_goes_to_every_cell_and_leaves_the_paper_out(tmp_path, monkeypatch):
-    from getup.bench.cells import Cell, solve_command
+    from getup.bench.cells import Cell, cell_item
     from getup.bench.results import paper_problem
     from getup.io.records import data_path
+    from getup.sweep.child import solve_args
 
     (tmp_path / "body.toml").write_text(data_path("model.toml").read_text())
     monkeypatch.chdir(tmp_path)
     config = make_config("T1", "A:F+C:1S", out="unused", model="body.toml")
     assert config.model == str(tmp_path.resolve() / "body.toml")
     cell = Cell(config.tasks[0], config.columns[0], 1, Path("unused"))
-    assert solve_command(cell, config.overrides, config.model)[-2:] == ["--model", config.model]
+    args = solve_args(cell_item(cell, config).record(), cell.folder)
+    assert args[-2:] == ["--model", config.model]
     assert not paper_problem(config, config.tasks[0])
     assert paper_problem(make_config("T1", "A:F+C:1S", out="unused"), config.tasks[0])
 

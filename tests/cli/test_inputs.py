@@ -30,10 +30,21 @@ def test_a_missing_command_module_is_an_error(monkeypatch):
         cli.build_parser()
 
 
-def test_every_command_module_registers():
+def test_every_command_runs_the_handler_of_the_module_that_registers_it(capsys):
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
-    assert {"solve", "tasks", "check", "poses", "plot", "animate", "report"} <= set(sub.choices)
+    owners = {name: p.get_default("handler").__module__ for name, p in sub.choices.items()}
+    assert set(owners.values()) == set(cli.COMMAND_MODULES)  # each module adds a command
+    assert {"solve", "tasks", "check", "poses", "simulate", "plot", "animate", "report",
+            "bench", "cache", "sweep"} <= set(owners)
+    for name in owners:
+        with pytest.raises(SystemExit) as exit_:
+            cli.main([name, "--help"])
+        assert exit_.value.code == 0
+        assert capsys.readouterr().out.startswith(f"usage: getup {name}")
+    assert cli.main(["tasks"]) == 0
+    listed = [line.split()[0] for line in capsys.readouterr().out.splitlines()[:4]]
+    assert listed == ["T1", "T2", "T3", "T4"]
 
 
 def test_solve_with_a_model_of_ones_own(tmp_path, capsys):

@@ -30,8 +30,11 @@ def test_stage_ipopt_options_are_data_and_take_effect(tmp_path):
     out = tmp_path / "run"
     code = main(["solve", "T1", "--set", "N=30", "--stages", str(path), "--out", str(out),
                  "--quiet"])
-    assert code in (0, 1)  # the dynamic stage may stop at max_iter = 5
     summary = read_run(out).summary
+    last = summary["stages"][1]
+    assert last["iterations"] <= 5  # the stage's own max_iter
+    assert code == (0 if summary["success"] else 1)
+    assert summary["success"] == last["success"]
     assert summary["stages"][0]["ipopt"] == {"mu_init": 0.01, "max_soc": 2}
     assert summary["stages"][1]["ipopt"] == {}
     first = next(line.split() for line in (out / "ipopt-stage1.log").read_text().splitlines()

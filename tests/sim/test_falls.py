@@ -7,6 +7,16 @@ from getup.sim import falls
 A0F, A0B, MU, DT = 0.2, 0.058, 1.0, 0.005
 
 
+def _detect(t, foot, mu, a0f, a0b):
+    """The first fall of a recorded trace through the loop's FootMonitor, or None."""
+    mon = falls.FootMonitor(mu, a0f, a0b, float(t[1] - t[0]))
+    for tk, (ft0, fn0, xp) in zip(t, foot):
+        fall = mon.update(float(tk), float(ft0), float(fn0), float(xp))
+        if fall is not None:
+            return fall
+    return None
+
+
 def _trace(n=100, ft=0.0, fn=500.0, xp=0.05):
     t = np.arange(n) * DT
     foot = np.tile([ft, fn, xp], (n, 1)).astype(float)
@@ -15,15 +25,15 @@ def _trace(n=100, ft=0.0, fn=500.0, xp=0.05):
 
 def test_steady_foot_does_not_fall():
     t, foot = _trace()
-    assert falls.detect(t, foot, MU, A0F, A0B) is None
+    assert _detect(t, foot, MU, A0F, A0B) is None
 
 
 def test_short_excursion_is_absorbed_long_one_falls():
     t, foot = _trace()
     foot[10:13, 2] = A0F + 0.02  # 15 ms past the toe: shorter than the dwell
-    assert falls.detect(t, foot, MU, A0F, A0B) is None
+    assert _detect(t, foot, MU, A0F, A0B) is None
     foot[40:44, 2] = A0F + 0.02  # 20 ms: a fall, dated at its start
-    fall = falls.detect(t, foot, MU, A0F, A0B)
+    fall = _detect(t, foot, MU, A0F, A0B)
     assert fall["kind"] == "tip" and fall["t"] == t[40]
 
 
@@ -31,18 +41,18 @@ def test_tolerances():
     t, foot = _trace()
     foot[20:60, 2] = A0F + 0.8 * falls.COP_TOL  # within the 5 mm tolerance
     foot[20:60, 0] = 1.04 * MU * 500.0  # within 5 %
-    assert falls.detect(t, foot, MU, A0F, A0B) is None
+    assert _detect(t, foot, MU, A0F, A0B) is None
     foot[20:60, 0] = -1.06 * MU * 500.0
-    assert falls.detect(t, foot, MU, A0F, A0B)["kind"] == "slip"
+    assert _detect(t, foot, MU, A0F, A0B)["kind"] == "slip"
 
 
 def test_heel_tip_and_lift_first():
     t, foot = _trace()
     foot[30:50, 2] = -A0B - 0.01
-    assert falls.detect(t, foot, MU, A0F, A0B)["kind"] == "tip"
+    assert _detect(t, foot, MU, A0F, A0B)["kind"] == "tip"
     foot[25:50, 1] = -1.0  # the foot would be pulled: a lift, whatever x_p says
     foot[25:50, 2] = np.nan
-    fall = falls.detect(t, foot, MU, A0F, A0B)
+    fall = _detect(t, foot, MU, A0F, A0B)
     assert fall["kind"] == "lift" and fall["t"] == t[25]
 
 
@@ -50,7 +60,7 @@ def test_alternating_kinds_restart_the_dwell():
     t, foot = _trace()
     foot[10:30:2, 2] = A0F + 0.02  # tip, slip, tip ...: each condition lasts one step
     foot[11:30:2, 0] = 2.0 * 500.0
-    assert falls.detect(t, foot, MU, A0F, A0B) is None
+    assert _detect(t, foot, MU, A0F, A0B) is None
 
 
 def test_diverged_and_centre_of_pressure():

@@ -44,12 +44,20 @@ def test_prone_pose_rests_on_knee_elbow_and_hand():
     assert P_x_knee > MODEL.a0f  # body ahead of the toes
 
 
-def test_default_pose_margins_are_the_documented_ones():
+@pytest.mark.parametrize("name", ["T2", "T4"])
+def test_the_equilibrium_solve_meets_the_default_margins(name):
     from getup.io.task import PoseMargins
 
-    assert PoseMargins() == PoseMargins(fn_min=70.0, cop_margin=0.02, clearance=0.02,
-                                        fc_min=30.0, reach=0.2, torque_weight=1e-2)
-    assert load_task("T1").poses == PoseMargins()
+    task = load_task(name)
+    margins = task.poses
+    assert margins == PoseMargins()  # a task without a [poses] table takes the defaults
+    for q in task_poses(MODEL, NOMINAL, task):
+        b = balance(MODEL, NOMINAL, task.active_contacts, q)
+        assert b.fn0 >= margins.fn_min - 1e-4  # IPOPT meets the bounds to its tolerance
+        assert (-MODEL.a0b + margins.cop_margin - 1e-5 <= b.cop
+                <= MODEL.a0f - margins.cop_margin + 1e-5)
+        outside = [i - 1 for i in range(1, 6) if i not in task.active_contacts]
+        assert np.all(b.heights[outside] >= margins.clearance - 1e-6)
 
 
 def test_pose_margins_are_task_data(tmp_path):

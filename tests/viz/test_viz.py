@@ -160,10 +160,14 @@ def test_gif_with_explicit_fps(run, tmp_path: Path) -> None:
         assert im.n_frames == round(T * 5)
 
 
-def test_mp4_renders(run, tmp_path: Path) -> None:
+def test_mp4_has_one_frame_per_node_and_lasts_T(run, tmp_path: Path) -> None:
+    import imageio_ffmpeg
+
     path = write_animation(run, tmp_path / "a.mp4", "mp4", dpi=50)
-    data = path.read_bytes()
-    assert len(data) > 1000 and data[4:8] == b"ftyp"
+    assert path.read_bytes()[4:8] == b"ftyp"
+    frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(path))
+    assert frames == N + 1
+    assert abs(seconds - T) <= 0.1
 
 
 def test_html_animation_is_self_contained(run, tmp_path: Path) -> None:

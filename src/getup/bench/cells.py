@@ -14,7 +14,6 @@ row with its status, never an exception.
 from __future__ import annotations
 
 import os
-import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,7 +26,6 @@ from getup.io.task import load_task, task_names
 from getup.model.params import load_model
 from getup.solve.overrides import apply_model, plan_laws, split_overrides
 from getup.solve.plan import CONTACTS, FORCES, load_plan, plan_names
-from getup.sweep.child import solve_args
 from getup.sweep.engine import EngineOptions
 from getup.sweep.items import Item, make_item
 from getup.sweep.journal import JOURNAL
@@ -293,28 +291,6 @@ def cell_item(cell: Cell, config: BenchConfig) -> Item:
     return make_item(_absolute(cell.task.arg), f"{c.forces}:{c.contacts}:{_absolute(c.stages)}",
                      list(config.overrides), config.model, repeat=cell.repeat,
                      folder=Path(os.path.relpath(cell.folder, config.out)).as_posix())
-
-
-def solve_command(cell: Cell, overrides: Sequence[str], model: str | None = None) -> list[str]:
-    """The ``getup solve`` command line of a cell (as its log shows it).
-
-    Parameters
-    ----------
-    cell : Cell
-    overrides : sequence of str
-        ``--set KEY=VALUE`` overrides.
-    model : str or None
-        ``--model`` TOML file; None: the shipped model.
-
-    Returns
-    -------
-    list of str
-        The argument vector, starting with the Python interpreter.
-    """
-    c = cell.column
-    item = {"task": cell.task.arg, "strategy": f"{c.forces}:{c.contacts}:{c.stages}",
-            "set": list(overrides), "model": model}
-    return [sys.executable, "-m", "getup", *solve_args(item, cell.folder)]
 
 
 def execution_of(cell: Cell, row: dict[str, Any]) -> Execution:

@@ -78,10 +78,6 @@ class Layout:
     def __contains__(self, name: str) -> bool:
         return name in self.by_name
 
-    def scale_vector(self) -> np.ndarray:
-        """The scale of every entry of x, shape (size,)."""
-        return np.concatenate([np.tile(np.asarray(b.scale), b.cols) for b in self.blocks])
-
     def split(self, x, *, physical: bool = True) -> dict:
         """Named (rows, cols) matrices of ``x``.
 

@@ -143,28 +143,6 @@ class FootMonitor:
         return None
 
 
-def detect(t: np.ndarray, foot: np.ndarray, mu: float, a0f: float, a0b: float,
-           dwell: float = DWELL) -> dict | None:
-    """The first fall of a recorded trace, or None.
-
-    Parameters
-    ----------
-    t : ndarray (M,)
-        Start time of each step, s (uniform).
-    foot : ndarray (M, 3)
-        [ft0 N, fn0 N, x_p m] on each step.
-    mu, a0f, a0b, dwell
-        As in :class:`FootMonitor`.
-    """
-    dt = float(t[1] - t[0]) if len(t) > 1 else 1.0
-    mon = FootMonitor(mu, a0f, a0b, dt, dwell)
-    for tk, (ft0, fn0, xp) in zip(t, foot):
-        fall = mon.update(float(tk), float(ft0), float(fn0), float(xp))
-        if fall is not None:
-            return fall
-    return None
-
-
 def diverged(x: np.ndarray, residual: float) -> str | None:
     """Why the state x (10,) after a step counts as diverged, or None.
 

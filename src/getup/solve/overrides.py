@@ -16,7 +16,7 @@ every stage's law: friction belongs to the ground, not to the plan.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -200,8 +200,3 @@ def plan_laws(plan: StagePlan, values: Sequence[tuple[str, Any]] = ()) -> list[C
         stage_laws(load_plan(member), values)  # a bad value is refused for every member
     return stage_laws(load_plan(plan.portfolio[0]), values)
 
-
-def contact_record(values: Mapping[str, Any] | Sequence[tuple[str, Any]]) -> dict[str, Any]:
-    """The overrides as ``{"contact.kappa": ...}`` for a summary or a results row."""
-    items = values.items() if isinstance(values, Mapping) else values
-    return {CONTACT_PREFIX + k: v for k, v in items}

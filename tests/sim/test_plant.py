@@ -6,7 +6,7 @@ import pytest
 from getup.io.task import load_task
 from getup.model.balance import balance
 from getup.model.params import load_contact, load_model
-from getup.sim.plant import Plant, build_functions
+from getup.sim.plant import NP, Param, Plant, build_functions, param_vector
 
 MODEL, CP = load_model(), load_contact("nominal")
 UPRIGHT = np.array([1.45, 0.1, -0.05, -2.9, 0.3])  # standing, all joints 0.5 m or more up
@@ -96,3 +96,13 @@ def test_linearisation_matches_finite_differences(functions, method, dt):
         np.testing.assert_allclose(B[:, j], (hi.x1 - lo.x1) / (2 * eps), atol=1e-7, rtol=1e-4)
         np.testing.assert_allclose(Fu[:, j], (hi.reaction - lo.reaction) / (2 * eps),
                                    atol=1e-5, rtol=1e-4)
+
+
+def test_the_parameter_vector_is_laid_out_as_param_names_it():
+    p = param_vector(MODEL, CP)
+    assert p.shape == (NP,) and NP == Param.SIZE == Param.DT
+    assert tuple(p[Param.M]) == MODEL.m and tuple(p[Param.INERTIA]) == MODEL.I
+    assert (p[Param.KAPPA], p[Param.F0], p[Param.XDOT_HAT], p[Param.MU]) == (
+        CP.kappa, CP.f0, CP.xdot_hat, CP.mu)
+    plant = Plant(MODEL, CP, 0.004, "euler", jit=False)
+    assert plant.params()[Param.DT] == 0.004 and len(plant.params()) == NP + 1

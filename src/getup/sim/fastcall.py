@@ -4,9 +4,16 @@ A plain ``f(x, u)`` call costs 30-80 us on this machine in argument conversion a
 more than the compiled step itself; :class:`FastCall` binds preallocated NumPy arrays to
 the Function's inputs and outputs once (``Function.buffer``) and then evaluates in about
 1 us. Every input and output must be dense (build outputs with ``ca.densify``).
+:func:`stdout_silenced` keeps what a CasADi plugin prints (qpOASES's licence) off stdout.
 """
 
 from __future__ import annotations
+
+import contextlib
+import ctypes
+import io
+import os
+import sys
 
 import casadi as ca
 import numpy as np
@@ -58,3 +65,25 @@ class FastCall:
         """Output i as a new array of its (rows, cols) shape."""
         r, c = self._shapes[i]
         return self.res[i].reshape((r, c), order="F").copy()
+
+
+@contextlib.contextmanager
+def stdout_silenced():
+    """Standard output discarded for the block: Python's (where CasADi sends what its
+    plugins print) and C's (file descriptor 1, when the process has one)."""
+    if sys.stdout is not None:
+        sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:   # no file descriptor 1: only Python's output to silence
+        with contextlib.redirect_stdout(io.StringIO()):
+            yield
+        return
+    try:
+        with open(os.devnull, "w") as null, contextlib.redirect_stdout(io.StringIO()):
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        ctypes.CDLL(None).fflush(None)   # what C buffered goes to /dev/null too
+        os.dup2(saved, 1)
+        os.close(saved)

@@ -6,15 +6,31 @@ linearised in u), so the friction cone |ft0| <= phi mu fn0, the exact centre of 
 linear rows in u. Slacks (heavily weighted) keep the QP feasible. With ``bias`` the
 prediction is corrected by the last step's measured minus predicted reaction, as an ankle
 force sensor would allow.
+
+The QP's variables v (:data:`NV` = 11) and its rows, A v >= lba:
+
+==========  ========================================================================
+variables   ``v[U]`` the torque u (5), N m; ``v[SLACK]`` this step's slacks of the rows
+            fn_min, friction and centre of pressure (3); ``v[PREVIEW_SLACK]`` the
+            same three slacks shared by every preview step's rows (3)
+rows        :data:`ROWS` per step (5): this step's, then ``QpSettings.preview`` steps'
+==========  ========================================================================
+
+A row of one step, in the order of :data:`ROWS` (ft0, fn0 the predicted reaction, phi mu
+the friction the QP may use, d the centre-of-pressure margin):
+
+- ``fn_min``: fn0 >= fn_min;
+- ``friction_ahead``: phi mu fn0 - ft0 >= 0 (ft0 <= phi mu fn0);
+- ``friction_behind``: phi mu fn0 + ft0 >= 0 (ft0 >= -phi mu fn0);
+- ``cop_toe``: (a0f - d) fn0 + h0 ft0 - u_1 >= 0 (x_p <= a0f - d);
+- ``cop_heel``: (a0b - d) fn0 - h0 ft0 + u_1 >= 0 (x_p >= -a0b + d).
+
+Each row has the slack :data:`ROW_SLACK` names (the two friction rows share one, so do the
+two centre-of-pressure rows).
 """
 
 from __future__ import annotations
 
-import contextlib
-import ctypes
-import io
-import os
-import sys
 import time
 from dataclasses import asdict, dataclass
 
@@ -23,35 +39,28 @@ import numpy as np
 
 from getup.sim.compliance import ComplianceSettings, ContactShift, StiffnessFilter
 from getup.sim.controllers import Tvlqr
-from getup.sim.fastcall import FastCall
+from getup.sim.fastcall import FastCall, stdout_silenced
+from getup.sim.foot_preview import preview_rows
 from getup.sim.lqr import DEFAULT_WEIGHTS, LqrWeights
-from getup.sim.plant import NP, Plant
+from getup.sim.plant import NP, Param, Plant
+
+ROWS = ("fn_min", "friction_ahead", "friction_behind", "cop_toe", "cop_heel")
+"""The foot rows of one step, in order (see the module docstring)."""
+ROW_SLACK = (0, 1, 1, 2, 2)
+"""The slack of each row of :data:`ROWS`: fn_min, friction, centre of pressure."""
+NU = 5
+"""Torques among the QP's variables."""
+NSLACK = 3
+"""Slacks of one step's rows."""
+U = slice(0, NU)
+SLACK = slice(NU, NU + NSLACK)
+PREVIEW_SLACK = slice(NU + NSLACK, NU + 2 * NSLACK)
+NV = NU + 2 * NSLACK
+"""The QP's variables: u, this step's slacks, the preview's slacks."""
 
 PREVIEW_WEIGHT = 0.01
 """Weight of a violated preview row relative to one of the current step: the preview
 warns early, the current step's rows are the ones that must hold."""
-
-
-@contextlib.contextmanager
-def _stdout_silenced():
-    """Standard output discarded for the block: Python's (where CasADi sends what its
-    plugins print) and C's (file descriptor 1, when the process has one)."""
-    if sys.stdout is not None:
-        sys.stdout.flush()
-    try:
-        saved = os.dup(1)
-    except OSError:   # no file descriptor 1: only Python's output to silence
-        with contextlib.redirect_stdout(io.StringIO()):
-            yield
-        return
-    try:
-        with open(os.devnull, "w") as null, contextlib.redirect_stdout(io.StringIO()):
-            os.dup2(null.fileno(), 1)
-            yield
-    finally:
-        ctypes.CDLL(None).fflush(None)   # what C buffered goes to /dev/null too
-        os.dup2(saved, 1)
-        os.close(saved)
 
 
 @dataclass(frozen=True)
@@ -99,7 +108,17 @@ class QpSettings:
 
 
 class FootQp(Tvlqr):
-    """The LQR torque projected onto this step's foot constraints by a QP."""
+    """The LQR torque projected onto this step's foot constraints by a QP.
+
+    Parameters
+    ----------
+    ref, model_plant, times, u_max, weights, cache
+        As for :class:`getup.sim.controllers.Tvlqr`.
+    settings : QpSettings
+        The foot margins, the QP's cost and solver, the preview.
+    compliance : ComplianceSettings, optional
+        The contact-stiffness estimate (default: on, :class:`ComplianceSettings`).
+    """
 
     kind = "qp"
 
@@ -121,28 +140,28 @@ class FootQp(Tvlqr):
         m = model_plant.model
         self.h0, self.a0f, self.a0b = m.h0, m.a0f, m.a0b
         self.mu = float(model_plant.cp.mu)
-        n = 11  # u (5); slacks fn_min, friction, centre of pressure: this step (3), preview (3)
-        self.nv = n
-        H = ca.DM.zeros(n, n)
-        self._H = np.zeros((n, n))
-        self._H[:5, :5] = np.eye(5)
-        self._slack_w = settings.slack_weight * np.r_[np.ones(3), np.full(3, PREVIEW_WEIGHT)]
-        self._H[5:, 5:] = np.diag(self._slack_w)
-        H = ca.DM(self._H)
-        self.nrow = 5 * (1 + settings.preview)
-        A = ca.DM.ones(self.nrow, n)
+        self.nv = NV
+        self._H = np.zeros((NV, NV))  # the cost's Hessian: torques, then the slacks' weights
+        self._H[U, U] = np.eye(NU)
+        self._slack_w = settings.slack_weight * np.r_[np.ones(NSLACK),
+                                                      np.full(NSLACK, PREVIEW_WEIGHT)]
+        self._H[NU:, NU:] = np.diag(self._slack_w)
+        self.nrow = len(ROWS) * (1 + settings.preview)
         opts = {"qpoases": {"printLevel": "none", "sparse": False, "error_on_fail": False},
                 "osqp": {"osqp": {"verbose": False, "eps_abs": 1e-7, "eps_rel": 1e-7,
                                   "polish": True}, "error_on_fail": False},
                 "highs": {"highs": {"output_flag": False}, "error_on_fail": False},
                 "proxqp": {"proxqp": {"eps_abs": 1e-7}, "error_on_fail": False}}
-        with _stdout_silenced():   # qpOASES prints its licence for every new solver memory
-            self.qp = ca.conic("foot_qp", settings.solver, {"h": H.sparsity(),
-                               "a": A.sparsity()}, opts.get(settings.solver, {}))
+        with stdout_silenced():   # qpOASES prints its licence for every new solver memory
+            self.qp = ca.conic("foot_qp", settings.solver,
+                               {"h": ca.DM(self._H).sparsity(),
+                                "a": ca.DM.ones(self.nrow, NV).sparsity()},
+                               opts.get(settings.solver, {}))
             self._call = FastCall(self.qp)
         self._index = {self.qp.name_in(i): i for i in range(self.qp.n_in())}
-        self._lbx = np.r_[-self.u_max, np.zeros(6)]
-        self._ubx = np.r_[self.u_max, np.full(6, np.inf)]
+        self._lbx = np.r_[-self.u_max, np.zeros(2 * NSLACK)]
+        self._ubx = np.r_[self.u_max, np.full(2 * NSLACK, np.inf)]
+        self._slack_columns = self._slack_pattern()
         self.bias = np.zeros(2)
         self._pred = None
         self.z = model_plant.guess()
@@ -168,17 +187,34 @@ class FootQp(Tvlqr):
             Log of the friction scale.
         """
         p = self._p_nom.copy()
-        p[10] *= np.exp(theta)
-        p[13] *= np.exp(theta_mu)
+        p[Param.KAPPA] *= np.exp(theta)
+        p[Param.MU] *= np.exp(theta_mu)
         return p
+
+    def coefficients(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each row of :data:`ROWS` as c . (ft0, fn0, u_1) >= base.
+
+        Returns
+        -------
+        C : ndarray, shape (5, 3)
+            Coefficients of ft0 (-), fn0 (-) and u_1 (1/m), one row of :data:`ROWS` a row.
+        base : ndarray, shape (5,)
+            N for the fn0 and friction rows, N m for the centre-of-pressure rows.
+        """
+        s = self.settings
+        fm = s.friction * self.mu
+        C = np.array([[0.0, 1.0, 0.0],                                # fn_min
+                      [-1.0, fm, 0.0],                                # friction_ahead
+                      [1.0, fm, 0.0],                                 # friction_behind
+                      [self.h0, self.a0f - s.cop_margin, -1.0],       # cop_toe
+                      [-self.h0, self.a0b - s.cop_margin, 1.0]])      # cop_heel
+        return C, np.array([s.fn_min, 0.0, 0.0, 0.0, 0.0])
 
     def rows(self, r_bar: np.ndarray, Fu: np.ndarray, u_bar: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray]:
-        """Rows G u + slack >= lb of the foot constraints (5, 5) and their bounds (5,).
+        """Rows G u + slack >= lb of this step's foot constraints (5, 5) and their bounds (5,).
 
-        The reaction is r(u) = r_bar + Fu (u - u_bar); rows: fn0 >= fn_min;
-        phi mu fn0 -+ ft0 >= 0; (a0f - d) fn0 + h0 ft0 - u_1 >= 0; (a0b - d) fn0 - h0 ft0
-        + u_1 >= 0.
+        The reaction is r(u) = r_bar + Fu (u - u_bar); the rows are :data:`ROWS`.
 
         Parameters
         ----------
@@ -195,73 +231,40 @@ class FootQp(Tvlqr):
         lb : ndarray, shape (5,)
             N for the fn0 and friction rows, N m for the centre-of-pressure rows.
         """
-        s = self.settings
-        fm = s.friction * self.mu
-        # c . (ft0, fn0) + e . u per row
-        C = np.array([[0.0, 1.0], [-1.0, fm], [1.0, fm], [self.h0, self.a0f - s.cop_margin],
-                      [-self.h0, self.a0b - s.cop_margin]])
-        E = np.zeros((5, 5))
-        E[3, 0], E[4, 0] = -1.0, 1.0
+        C3, base = self.coefficients()
+        C = np.ascontiguousarray(C3[:, :2])  # c . (ft0, fn0) + e . u per row
+        E = np.zeros((len(ROWS), NU))
+        E[:, 0] = C3[:, 2]
         G = C @ Fu + E
-        lb = np.array([s.fn_min, 0.0, 0.0, 0.0, 0.0]) - C @ (r_bar - Fu @ u_bar)
+        lb = base - C @ (r_bar - Fu @ u_bar)
         return G, lb
 
-    def preview_rows(self, k: int, x: np.ndarray, st, B: np.ndarray, u_lqr: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray]:
-        """Foot rows of steps k+1 .. k+H as G u >= lb (5 H, 5), predicted linearly.
+    def _slack_pattern(self) -> np.ndarray:
+        """The slack columns of the constraint matrix (nrow, NV): 1 where a row has its slack.
 
-        With du = u - u_lqr held over the preview, the error e = x - x_ref after this step is
-        st.x1 - x_ref,k+1 + B du, then e' = A e + B v + d with v = -K e + du (the torque
-        relative to u_ff) on the reference's own linearisation (A, B, Fx, Fu, the reaction r
-        and the drift d of the reference under the step); the reaction r + Fx e + Fu v (plus
-        the measured bias) and u_1 = u_ff,1 + v_1 are affine in du.
+        This step's rows (the first five) have this step's slacks, every preview step's rows
+        the preview's, each row the one :data:`ROW_SLACK` names.
+        """
+        A = np.zeros((self.nrow, NV))
+        n = len(ROWS)
+        for row, slack in enumerate(ROW_SLACK):
+            A[row, SLACK.start + slack] = 1.0
+            A[n + row::n, PREVIEW_SLACK.start + slack] = 1.0
+        return A
+
+    def _update_estimates(self, measured: np.ndarray | None) -> tuple[float, float]:
+        """Feed the last step's measured reaction to the bias and the estimators.
 
         Parameters
         ----------
-        k : int
-            Step index.
-        x : ndarray, shape (10,)
-            State at step k; the prediction starts from ``st``, the step from it.
-        st : StepResult
-            This step from x with ``u_lqr`` on the controller's model.
-        B : ndarray, shape (10, 5)
-            d x1 / d u of this step.
-        u_lqr : ndarray, shape (5,)
-            The clipped LQR torque, N m.
+        measured : ndarray, shape (2,), or None
+            The foot reaction (ft0, fn0) measured over the last step, N; None at the start.
 
         Returns
         -------
-        G : ndarray, shape (5 H, 5)
-        lb : ndarray, shape (5 H,)
-            H = ``settings.preview``.
+        theta, theta_mu : float
+            Logs of the estimated stiffness and friction scales (0 where not estimated).
         """
-        s, L, M = self.settings, self.lin_ref, len(self.times)
-        fm = s.friction * self.mu
-        C3 = np.array([[0.0, 1.0, 0.0], [-1.0, fm, 0.0], [1.0, fm, 0.0],
-                       [self.h0, self.a0f - s.cop_margin, -1.0],
-                       [-self.h0, self.a0b - s.cop_margin, 1.0]])
-        base = np.array([s.fn_min, 0.0, 0.0, 0.0, 0.0])
-        j1 = min(k + 1, M - 1)
-        c, D = st.x1 - self.x_ref[j1], B.copy()  # e = c + D du
-        eye = np.eye(5)
-        Gs, lbs = [], []
-        bias = self.bias if s.bias else 0.0
-        for j in range(1, s.preview + 1):
-            i = min(k + j, M - 1)
-            K = self.K[i]
-            vc, vD = -K @ c, -K @ D + eye
-            wc = np.r_[L["r"][i] + L["Fx"][i] @ c + L["Fu"][i] @ vc + bias,
-                       self.u_ff[i][0] + vc[0]]
-            wD = np.vstack([L["Fx"][i] @ D + L["Fu"][i] @ vD, vD[0:1]])
-            # rows C3 (wc + wD du) >= base  ->  (C3 wD) u >= base - C3 wc + (C3 wD) u_lqr
-            G = C3 @ wD
-            Gs.append(G)
-            lbs.append(base - C3 @ wc + G @ u_lqr)
-            c = L["A"][i] @ c + L["B"][i] @ vc + L["d"][i]
-            D = L["A"][i] @ D + L["B"][i] @ vD
-        return np.vstack(Gs), np.concatenate(lbs)
-
-    def __call__(self, k, x, measured):
         s, comp = self.settings, self.compliance
         if s.bias and measured is not None and self._pred is not None:
             self.bias = self.bias + s.bias_gain * (measured - self._pred - self.bias)
@@ -272,7 +275,89 @@ class FootQp(Tvlqr):
                 self.mu_filter.update(measured[0] - self._pred[0], self._sens_mu)
         theta = self.filter.theta if comp.enabled else 0.0
         theta_mu = self.mu_filter.theta if comp.mu else 0.0
-        self.mu = self._p_nom[13] * np.exp(theta_mu)
+        return theta, theta_mu
+
+    def _probe_sensitivities(self, x: np.ndarray, u_lqr: np.ndarray, st, theta: float,
+                             theta_mu: float) -> None:
+        """d fn0 / d theta and d ft0 / d theta_mu of the predicted step, by finite
+        differences of one more step each, for the next step's estimator updates."""
+        comp = self.compliance
+        if comp.enabled:
+            probe = self._probe.step(x, u_lqr, st.z, self.p_hat(theta + comp.fd, theta_mu))
+            self._sens = (probe.reaction[1] - st.reaction[1]) / comp.fd
+        if comp.mu:
+            probe = self._probe.step(x, u_lqr, st.z, self.p_hat(theta, theta_mu + comp.fd))
+            self._sens_mu = (probe.reaction[0] - st.reaction[0]) / comp.fd
+
+    def _solve(self, k: int, G: np.ndarray, lb: np.ndarray, B: np.ndarray,
+               u_lqr: np.ndarray) -> np.ndarray:
+        """Solve the QP of step k: min (u - u_lqr)' H_u (u - u_lqr) / 2 + w . (s + s^2) / 2
+        over v = (u, slacks) with A v >= lb and the torque limits.
+
+        Parameters
+        ----------
+        k : int
+            Step index.
+        G : ndarray, shape (nrow, 5)
+            The rows' torque coefficients (this step's, then the preview's).
+        lb : ndarray, shape (nrow,)
+            Their lower bounds.
+        B : ndarray, shape (10, 5)
+            d x1 / d u of this step (for the ``lqr`` cost).
+        u_lqr : ndarray, shape (5,)
+            The clipped LQR torque, N m.
+
+        Returns
+        -------
+        ndarray, shape (11,)
+            The solution v, or (u_lqr, 0) if the solver returned a non-finite one (counted in
+            ``failures``).
+        """
+        A = self._slack_columns.copy()
+        A[:, U] = G
+        Hu = self.R + B.T @ self.P[k + 1] @ B if self.settings.cost == "lqr" else np.eye(NU)
+        self._H[U, U] = 0.5 * (Hu + Hu.T)
+        g = np.r_[-self._H[U, U] @ u_lqr, self._slack_w]
+        c = self._call
+        for name, value in (("h", self._H), ("g", g), ("a", A), ("lba", lb),
+                            ("uba", np.full(self.nrow, np.inf)), ("lbx", self._lbx),
+                            ("ubx", self._ubx), ("x0", np.r_[u_lqr, np.zeros(2 * NSLACK)])):
+            c.args[self._index[name]][:] = np.ravel(value, order="F")
+        c()
+        z = c.res[0].copy()
+        if not np.all(np.isfinite(z)):
+            self.failures += 1
+            z = np.r_[u_lqr, np.zeros(2 * NSLACK)]
+        return z
+
+    def __call__(self, k: int, x: np.ndarray, measured: np.ndarray | None) -> np.ndarray:
+        """The torque of step k: the LQR torque, projected onto the foot's rows by the QP.
+
+        The measured reaction updates the bias and the stiffness estimate; the LQR torque
+        u_lqr (clipped to the limits) is the linearisation point of this step on the
+        controller's model with the estimated law; the QP then finds the torque nearest
+        u_lqr (in the LQR's own one-step cost) whose predicted reaction keeps the rows of
+        :data:`ROWS`, relaxed by slacks. Without a linear model (Newton failed on the full
+        step) the step's torque is u_lqr.
+
+        Parameters
+        ----------
+        k : int
+            Step index (the reference and the gains of step k).
+        x : ndarray, shape (10,)
+            Measured state [q (rad), qd (rad/s)] at the start of the step.
+        measured : ndarray, shape (2,), or None
+            The foot reaction (ft0, fn0) measured over the last step (the ankle force
+            sensor), N; None at the first step.
+
+        Returns
+        -------
+        ndarray, shape (5,)
+            Joint torques, N m, within the torque limits.
+        """
+        s = self.settings
+        theta, theta_mu = self._update_estimates(measured)
+        self.mu = self._p_nom[Param.MU] * np.exp(theta_mu)
         p_hat = self.p_hat(theta, theta_mu)
         dx = self.shift(self.x_ref[k], theta) if self.shift is not None else 0.0
         u_lqr = np.clip(self.u_ff[k] - self.K[k] @ (x - self.x_ref[k] - dx),
@@ -287,41 +372,16 @@ class FootQp(Tvlqr):
             self._pred = None
             return self.clip(u_lqr)
         self.z = st.z
-        if comp.enabled:  # d fn0_pred / d theta, for the next step's filter update
-            probe = self._probe.step(x, u_lqr, st.z, self.p_hat(theta + comp.fd, theta_mu))
-            self._sens = (probe.reaction[1] - st.reaction[1]) / comp.fd
-        if comp.mu:  # d ft0_pred / d theta_mu
-            probe = self._probe.step(x, u_lqr, st.z, self.p_hat(theta, theta_mu + comp.fd))
-            self._sens_mu = (probe.reaction[0] - st.reaction[0]) / comp.fd
+        self._probe_sensitivities(x, u_lqr, st, theta, theta_mu)
         r_bar = st.reaction + (self.bias if s.bias else 0.0)
         G, lb = self.rows(r_bar, Fu, u_lqr)
         if s.preview:
-            Gp, lbp = self.preview_rows(k, x, st, B, u_lqr)
+            Gp, lbp = preview_rows(self, k, st, B, u_lqr)
             G, lb = np.vstack([G, Gp]), np.r_[lb, lbp]
-        A = np.zeros((self.nrow, self.nv))
-        A[:, :5] = G
-        A[0, 5] = 1.0
-        A[1:3, 6] = 1.0
-        A[3:5, 7] = 1.0
-        A[5::5, 8] = 1.0
-        A[6::5, 9] = A[7::5, 9] = 1.0
-        A[8::5, 10] = A[9::5, 10] = 1.0
-        Hu = self.R + B.T @ self.P[k + 1] @ B if s.cost == "lqr" else np.eye(5)
-        self._H[:5, :5] = 0.5 * (Hu + Hu.T)
-        g = np.r_[-self._H[:5, :5] @ u_lqr, self._slack_w]
-        c = self._call
-        for name, value in (("h", self._H), ("g", g), ("a", A), ("lba", lb),
-                            ("uba", np.full(self.nrow, np.inf)), ("lbx", self._lbx),
-                            ("ubx", self._ubx), ("x0", np.r_[u_lqr, np.zeros(6)])):
-            c.args[self._index[name]][:] = np.ravel(value, order="F")
-        c()
+        z = self._solve(k, G, lb, B, u_lqr)
         self.wall["qp"] += time.perf_counter() - t1
-        z = c.res[0].copy()
-        if not np.all(np.isfinite(z)):
-            self.failures += 1
-            z = np.r_[u_lqr, np.zeros(6)]
-        u = z[:5]
-        slack = float(np.max(z[5:8]))
+        u = z[U]
+        slack = float(np.max(z[SLACK]))
         if slack > 1e-6:
             self.slack_steps += 1
             self.max_slack = max(self.max_slack, slack)

@@ -1,10 +1,11 @@
 """The simulated plant: the 5-link body on its welded foot, all five contact points live.
 
 State x = (q, qd) (10,), rad and rad/s; input u (5,) N m, held over a step of length dt.
-The body and the contact law are a parameter vector p (14,) = (m (5) kg, I (5) kg m^2,
-kappa N/m, f0 N, xdot_hat m/s, mu), so that one compiled step serves every perturbed
-sample of a Monte Carlo (the equations are linear in m and I for fixed link geometry,
-which is how they are assembled from getup's own model code, see :func:`_residual_terms`).
+The body's masses and inertias and the contact law are a parameter vector p (14,) laid out
+as :class:`Param` names it (m (5) kg, I (5) kg m^2, kappa N/m, f0 N, xdot_hat m/s, mu), so
+that one compiled step serves every perturbed sample of a Monte Carlo (the equations are
+linear in m and I for fixed link geometry, which is how they are assembled from getup's own
+model code, see :func:`_residual_terms`).
 
 The integrator is a fixed-step L-stable collocation method on the accelerations:
 ``euler`` (implicit Euler, order 1) or ``radau2`` (2-stage Radau IIA, order 3). Both are
@@ -31,8 +32,40 @@ from getup.ocp.jit import compiled
 from getup.sim.fastcall import FastCall
 
 NX = 2 * NLINK
-NP = 14
 ALL = (1, 2, 3, 4, 5)
+
+
+class Param:
+    """Where each quantity sits in the plant's parameter vector p (SI units).
+
+    ============  ===========  =====================================================
+    name          entries      quantity
+    ============  ===========  =====================================================
+    ``M``         ``p[0:5]``   link masses m_1..m_5, kg
+    ``INERTIA``   ``p[5:10]``  link inertias I_1..I_5 about their centres of mass, kg m^2
+    ``KAPPA``     ``p[10]``    the law's stiffness kappa (as the gap y -> -inf), N/m
+    ``F0``        ``p[11]``    the law's normal force at zero gap f0, N
+    ``XDOT_HAT``  ``p[12]``    the law's reference sliding velocity xdot_hat, m/s
+    ``MU``        ``p[13]``    the law's friction coefficient mu
+    ``DT``        ``p[14]``    the step, s (only in the compiled step's p (15,))
+    ============  ===========  =====================================================
+
+    ``SIZE`` (14) is the length of the body-and-law part, what :func:`param_vector`
+    returns and what a perturbed sample passes to :meth:`Plant.step`.
+    """
+
+    M = slice(0, NLINK)
+    INERTIA = slice(NLINK, 2 * NLINK)
+    KAPPA = 2 * NLINK
+    F0 = 2 * NLINK + 1
+    XDOT_HAT = 2 * NLINK + 2
+    MU = 2 * NLINK + 3
+    SIZE = 2 * NLINK + 4
+    DT = SIZE
+
+
+NP = Param.SIZE
+"""Length of the parameter vector without the step (``Param.SIZE``)."""
 
 TABLEAUX = {
     "euler": (np.array([[1.0]]), np.array([1.0])),
@@ -42,7 +75,7 @@ TABLEAUX = {
 
 
 def param_vector(model: ModelParams, cp: ContactParams) -> np.ndarray:
-    """The plant's parameter vector p (14,): m, I, kappa, f0, xdot_hat, mu (SI units).
+    """The plant's parameter vector p (14,) of a body and a law, laid out as :class:`Param`.
 
     Parameters
     ----------
@@ -67,7 +100,7 @@ def _residual_terms(model: ModelParams, p: ca.SX, q: ca.SX, qd: ca.SX, qdd: ca.S
     model : ModelParams
         Link geometry a, c, h0 and g (its masses and inertias are replaced by p).
     p : SX (14,)
-        Parameter vector (see :func:`param_vector`).
+        Parameter vector (:class:`Param`).
     q, qd, qdd : SX (5, 1)
         Joint angles (rad), rates (rad/s), accelerations (rad/s^2).
 
@@ -80,8 +113,9 @@ def _residual_terms(model: ModelParams, p: ca.SX, q: ca.SX, qd: ca.SX, qdd: ca.S
     forces : SX (2, 5)
         [ft; fn] at O1..O5, N.
     """
-    m, inertia = p[0:NLINK], p[NLINK:2 * NLINK]
-    cp = ContactParams(kappa=p[10], f0=p[11], xdot_hat=p[12], mu=p[13])
+    m, inertia = p[Param.M], p[Param.INERTIA]
+    cp = ContactParams(kappa=p[Param.KAPPA], f0=p[Param.F0], xdot_hat=p[Param.XDOT_HAT],
+                       mu=p[Param.MU])
     f = contact_forces(model, cp, q, qd, ALL)
     zero = ca.SX.zeros(NLINK, 1)
     res = rcumsum(inertia * ca.cumsum(qdd) - generalized_force_abs(model, q, f))
@@ -104,7 +138,7 @@ class StepFunctions:
     ----------
     step : casadi.Function
         ``(x0 (10), u (5), p (15), z0 (5 s)) -> (x1 (10), z (5 s), out (14), res (1))``
-        with p = (parameter vector (14), step dt s):
+        with p = (parameter vector (14), step dt s) (:class:`Param`, ``Param.DT``):
         the next state, the stage accelerations (the next call's guess, rad/s^2), out =
         [ft0, fn0, ft_1..5, fn_1..5] at the end of the step (N) and the final residual
         norm (N m). s is the number of stages.
@@ -137,7 +171,7 @@ def build_functions(model: ModelParams, method: str = "radau2",
     a, _ = TABLEAUX[method]
     s = a.shape[0]
     x0, u, p = ca.SX.sym("x0", NX), ca.SX.sym("u", NLINK), ca.SX.sym("p", NP + 1)
-    dt = p[NP]  # the step is the last parameter, so sub-steps need no other function
+    dt = p[Param.DT]  # the step is the last parameter, so sub-steps need no other function
     z = ca.SX.sym("z", NLINK * s)
     q0, v0 = x0[:NLINK], x0[NLINK:]
     acc = [z[i * NLINK:(i + 1) * NLINK] for i in range(s)]
@@ -253,7 +287,8 @@ class Plant:
         return np.zeros(NLINK * self.stages)
 
     def params(self, p: np.ndarray | None = None) -> np.ndarray:
-        """The parameter vector with this plant's step appended (15,)."""
+        """The parameter vector with this plant's step appended (15,): ``p`` (:class:`Param`)
+        or, None, the plant's own."""
         return self.p if p is None else np.r_[p[:NP], self.dt]
 
     def step(self, x0: np.ndarray, u: np.ndarray, z0: np.ndarray,
@@ -273,7 +308,7 @@ class Plant:
         z0 : ndarray, shape (5 s,)
             Guess of the stage accelerations, rad/s^2 (the last step's ``z``).
         p : ndarray, shape (14,), optional
-            Parameter vector (:func:`param_vector`); None: the plant's own.
+            Parameter vector (:class:`Param`); None: the plant's own.
 
         Returns
         -------
@@ -281,7 +316,7 @@ class Plant:
         """
         pv = self.params(p)
         for n in (1, 2, 4, 8, 16):
-            pv[NP] = self.dt / n
+            pv[Param.DT] = self.dt / n
             x, z = x0, z0
             for _ in range(n):
                 x1, zs, out, res = self._step(x, u, pv, z)
@@ -292,7 +327,7 @@ class Plant:
                 break
         if n > 1:
             self.substeps += 1
-        pv[NP] = self.dt
+        pv[Param.DT] = self.dt
         return StepResult(x, z, out[:2].copy(), out[2:].reshape(2, NLINK).T.copy(),
                           float(res[0]))
 
@@ -310,7 +345,7 @@ class Plant:
         z0 : ndarray, shape (5 s,)
             Guess of the stage accelerations, rad/s^2.
         p : ndarray, shape (14,), optional
-            Parameter vector (:func:`param_vector`); None: the plant's own.
+            Parameter vector (:class:`Param`); None: the plant's own.
 
         Returns
         -------

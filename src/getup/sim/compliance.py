@@ -50,7 +50,7 @@ class ComplianceSettings:
         Estimate s (False: the nominal stiffness throughout).
     shift : bool
         Also shift the reference by :class:`ContactShift` (measured: it harms, see
-        docs/simulation.md).
+        docs/notes.md).
     mu : bool
         Estimate the friction coefficient too (:class:`StiffnessFilter` on the tangential
         reaction, theta = log of the mu scale); the QP's friction rows use the estimate.

@@ -19,7 +19,7 @@ class LqrWeights:
     5 ms, q = 1e4, qd = 1e2 tracked T1 within 0.007 rad under tvlqr but chattered at the
     elbow's lift-off with the foot rows; q = 1e3, qd = 10 executed T1, T2 and T4. At the
     2.5 ms step, with the capture-point term, q = 2e4 survives the kicks best (Monte
-    Carlo, docs/simulation.md): the term makes the gains balance the body on its foot
+    Carlo, docs/notes.md): the term makes the gains balance the body on its foot
     first, and the stiffer joints keep the errors under the 0.3 rad a survival allows.
 
     Attributes

@@ -1,7 +1,7 @@
-"""Stage-plan texts the plan tests share: a plan with a bad contact set, one with IPOPT options."""
+"""Stage-plan texts the plan tests share: one names an unknown contact law, one IPOPT options."""
 
 PLAN = """name = "bad"
-description = "a middle stage names a contact set that does not exist"
+description = "a middle stage names a contact law that does not exist"
 
 [[stages]]
 name = "one"

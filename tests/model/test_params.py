@@ -65,7 +65,7 @@ def test_contact_sets():
     nominal, relaxed = load_contact("nominal"), load_contact("relaxed")
     assert (nominal.kappa, nominal.f0, nominal.xdot_hat, nominal.mu) == (1e5, 200.0, 0.02, 1.0)
     assert (relaxed.kappa, relaxed.f0, relaxed.xdot_hat) == (5e4, 300.0, 0.1)
-    with pytest.raises(ConfigError, match="no contact set 'stiff'"):
+    with pytest.raises(ConfigError, match="no contact law 'stiff'"):
         load_contact("stiff")
 
 

@@ -69,7 +69,7 @@ class Evaluation:
     ----------
     tau : ndarray (K, 5)
         Joint torques RNEA needs, N m: B qdd + C qd + G - sum J^T fc (qd = qdd = 0 for the
-        pseudo-static model: G - sum J^T fc).
+        pseudo-static dynamics: G - sum J^T fc).
     reaction : ndarray (K, 2)
         (ft0, fn0): the force link 1 receives through joint 1, world frame, N.
     points : ndarray (K, 6, 2)
@@ -132,7 +132,7 @@ class PinocchioBody:
         q, qd : ndarray (K, 5)
             Joint angles (rad) and rates (rad/s).
         qdd : ndarray (K, 5) or None
-            Joint accelerations, rad/s^2; None for the pseudo-static model (RNEA at rest,
+            Joint accelerations, rad/s^2; None for the pseudo-static dynamics (RNEA at rest,
             qd = qdd = 0, while the contact points still move with ``qd``).
         fc : ndarray (K, 5, 2)
             Forces [ft, fn] of the ground on O1..O5, N.

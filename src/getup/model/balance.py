@@ -1,6 +1,6 @@
 """Static balance: the torques that hold a pose, and whether the foot can carry them.
 
-In the pseudo-static model (paper eq. 8) the torques are algebraic in the state,
+In the pseudo-static dynamics (paper eq. 8) the torques are algebraic in the state,
 
     u = G(q) - sum_(i in F) J_i(q)^T fc_i(q, qd),
 

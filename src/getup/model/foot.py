@@ -61,7 +61,7 @@ def foot_reaction(model: ModelParams, q: ca.SX, qd: ca.SX, qdd: ca.SX | None,
     model : ModelParams
     q, qd, qdd : CasADi (5, 1)
         Configuration (rad), rates (rad/s), accelerations (rad/s^2); ``qdd=None`` drops the
-        inertial term (pseudo-static model).
+        inertial term (pseudo-static dynamics).
     f : CasADi (2, 5)
         Contact forces [ft; fn] at O1..O5 (columns), N.
 

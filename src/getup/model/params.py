@@ -109,18 +109,18 @@ def _contact_file(path: str | Path | None) -> Path:
     return data_path("contact.toml") if path is None else Path(path)
 
 
-def contact_set_names(path: str | Path | None = None) -> list[str]:
-    """Names of the contact parameter sets in ``path`` (default: the shipped contact.toml)."""
+def law_names(path: str | Path | None = None) -> list[str]:
+    """Names of the contact laws in ``path`` (default: the shipped contact.toml)."""
     return list(read_toml(_contact_file(path)))
 
 
 def load_contact(name: str = "nominal", path: str | Path | None = None) -> ContactParams:
-    """Load a contact parameter set: kappa (N/m), f0 (N), xdot_hat (m/s), mu.
+    """Load a contact law by name: kappa (N/m), f0 (N), xdot_hat (m/s), mu.
 
     Parameters
     ----------
     name : str
-        The set's table in the file: ``nominal`` (the final stage's law) or ``relaxed``
+        The law's table in the file: ``nominal`` (the final stage's law) or ``relaxed``
         (the softer law of coarse stages) in the shipped ``contact.toml``.
     path : str or Path, optional
         A contact file of the same form (default the shipped one).
@@ -137,5 +137,5 @@ def load_contact(name: str = "nominal", path: str | Path | None = None) -> Conta
     path = _contact_file(path)
     table = read_toml(path)
     if name not in table:
-        raise ConfigError(f"{path.name}: no contact set {name!r} (have: {', '.join(table)})")
+        raise ConfigError(f"{path.name}: no contact law {name!r} (have: {', '.join(table)})")
     return build(ContactParams, table[name], prefix=f"{path.name}: {name}.")

@@ -41,7 +41,7 @@ def linear_guess(task: Task, N: int) -> dict[str, np.ndarray]:
 
 def static_consistent(traj: dict[str, np.ndarray], model: ModelParams, cp: ContactParams,
                       active_contacts: tuple[int, ...]) -> dict[str, np.ndarray]:
-    """Set u and fc of a guess consistent with the pseudo-static model along its path.
+    """Set u and fc of a guess consistent with the pseudo-static dynamics along its path.
 
     On each interval, fc = contact law at the midpoint state and u = G(qbar) - J^T fc (the
     model (8) is algebraic in u, :func:`getup.model.balance.holding_along`), so that the

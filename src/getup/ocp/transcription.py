@@ -1,4 +1,4 @@
-"""Implicit midpoint transcription (paper eq. 6) of the full and pseudo-static models.
+"""Implicit midpoint transcription (paper eq. 6) of the full and pseudo-static dynamics.
 
 On interval k with midpoint qbar = (q_k + q_(k+1)) / 2, qdbar = (qd_k + qd_(k+1)) / 2:
 
@@ -45,7 +45,7 @@ def midpoint_defect_expr(model: ModelParams, q0, qd0, q1, qd1, u, fc, h, *,
     h : CasADi scalar or float
         Interval length, s.
     dynamic : bool
-        True: full model (6b); False: pseudo-static model (8).
+        True: full dynamics (6b); False: pseudo-static dynamics (8).
 
     Returns
     -------
@@ -72,7 +72,7 @@ def defect_function(model: ModelParams, *, dynamic: bool = True) -> ca.Function:
     ----------
     model : ModelParams
     dynamic : bool
-        True: full model (6b); False: pseudo-static model (8).
+        True: full dynamics (6b); False: pseudo-static dynamics (8).
 
     Returns
     -------
@@ -101,7 +101,7 @@ def embedded_defect_function(model: ModelParams, cp: ContactParams,
     active_contacts : tuple of int
         1-based contact points that get forces (the set F).
     dynamic : bool
-        True: full model (6b); False: pseudo-static model (8).
+        True: full dynamics (6b); False: pseudo-static dynamics (8).
 
     Returns
     -------
@@ -122,7 +122,7 @@ def graph_nodes(model: ModelParams) -> dict[str, int]:
     """Expression-graph nodes of one interval's dynamics (CasADi SX ``n_nodes``).
 
     ``defect_full`` / ``defect_static``: the midpoint defect (6) with the full dynamics and
-    with the pseudo-static model (8); ``terms_compressed`` / ``terms_reference``: B, C, G in
+    with the pseudo-static dynamics (8); ``terms_compressed`` / ``terms_reference``: B, C, G in
     the compressed form and by AD of the Lagrangian.
     """
     return {"defect_full": defect_function(model, dynamic=True).n_nodes(),

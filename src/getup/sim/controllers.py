@@ -1,4 +1,4 @@
-"""Controllers that play a plan on the plant: ``open`` and ``tvlqr`` (``qp`` builds on
+"""Controllers that play a trajectory on the plant: ``open`` and ``tvlqr`` (``qp`` builds on
 ``tvlqr`` in :mod:`getup.sim.foot_qp`).
 
 All run at the plant's step (the control period is dt, zero-order hold) and see the
@@ -10,7 +10,7 @@ evaluated with the nominal parameter vector.
 - ``tvlqr``: u = u_ff + K_k (x_ref,k - x), K_k from a backward Riccati pass (NumPy) on the
   step linearised along the reference, A_k = dx1/dx0, B_k = dx1/du at (x_ref,k, u_ff,k)
   by the implicit-function theorem; clipped to the torque limits. The state weight adds
-  the capture point's error where the plan stands on its foot (:class:`LqrWeights`).
+  the capture point's error where the trajectory stands on its foot (:class:`LqrWeights`).
 """
 
 from __future__ import annotations
@@ -58,7 +58,8 @@ class Controller:
     ----------
     ref : Reference
     model_plant : Plant
-        The controller's (nominal) model; ``model_plant.p`` is the nominal parameter vector.
+        The controller's model: the nominal plant; ``model_plant.p`` is its parameter vector
+        (:class:`getup.sim.plant.Param`).
     times : ndarray (M,)
         Start time of each step, s.
     u_max : ndarray (5,)

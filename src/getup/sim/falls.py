@@ -27,7 +27,7 @@ DWELL = 0.020
 """How long a condition must hold to count as a fall, s (20 ms: 8 steps of 2.5 ms; shorter
 excursions are impact transients a compliant sole absorbs)."""
 RATE_MAX = 50.0
-"""Joint rate beyond which the state counts as diverged, rad/s (2.5 times the plan's
+"""Joint rate beyond which the state counts as diverged, rad/s (2.5 times the trajectory's
 bound qd_max = 20 rad/s)."""
 RES_MAX = 1e-6
 """Newton residual beyond which a step counts as not converged, N m."""

@@ -71,8 +71,8 @@ class QpSettings:
     ----------
     cop_margin : float
         d, m: the exact centre of pressure kept this far inside the sole. 5 mm: the
-        plans keep 2-3 cm, so feedback has 1.5-2.5 cm of the sole to use (with 2 cm, T3's
-        plan rides the QP's own limit and its feedback has none; docs/notes.md).
+        robust runs keep 2-3 cm, so feedback has 1.5-2.5 cm of the sole to use (with 2 cm, T3's
+        robust run rides the QP's own limit and its feedback has none; docs/notes.md).
     friction : float
         phi, fraction of the nominal mu the foot may use.
     fn_min : float

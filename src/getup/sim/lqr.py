@@ -15,7 +15,7 @@ import numpy as np
 class LqrWeights:
     """Stage cost x' Q x + u' R u of the discrete LQR (per step), plus a capture-point term.
 
-    The joint weights were chosen by measurement on the robust plans of T1-T4 (qp): at
+    The joint weights were chosen by measurement on the robust runs of T1-T4 (qp): at
     5 ms, q = 1e4, qd = 1e2 tracked T1 within 0.007 rad under tvlqr but chattered at the
     elbow's lift-off with the foot rows; q = 1e3, qd = 10 executed T1, T2 and T4. At the
     2.5 ms step, with the capture-point term, q = 2e4 survives the kicks best (Monte
@@ -33,7 +33,7 @@ class LqrWeights:
     capture : float
         Weight of the capture point's error, 1/m^2: xi = x_com + v_com,x / omega0,
         omega0 = sqrt(g / y_com), linearised along the reference and scaled by the share of
-        the weight the plan's foot carries, (fn0_ref / M g)^2, so that it counts where the
+        the weight the trajectory's foot carries, (fn0_ref / M g)^2, so that it counts where the
         body balances on the foot and fades where other contacts hold it (0: off).
     """
 

@@ -1,4 +1,4 @@
-"""What a simulation's plant may differ in from the plan: a sharper law, a perturbation, a kick.
+"""What a simulation's plant may differ in from the run: a sharper law, a perturbation, a kick.
 
 Refused with ``ValueError`` naming the key: an unknown perturbation key, a scale list not of
 five positive factors, a kick that is not {'t': s >= 0, 'dqd': five rad/s}.

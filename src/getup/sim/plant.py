@@ -216,7 +216,7 @@ def rest_function(model: ModelParams) -> ca.Function:
     """``rest(q0 (5), u (5), p (14)) -> q (5)``: the pose at rest (qd = 0) nearest q0 where
     the torques u hold the body on the contact law of p (Newton, CasADi's ``newton``).
 
-    A plan starts from a pose balanced under the nominal law; under another stiffness or
+    A trajectory starts from a pose balanced under the nominal law; under another stiffness or
     body the same pose is not at rest (its penetrations carry other forces), so a
     simulation of a perturbed plant starts from this pose instead: the body lying still on
     the floor before the motion starts.

@@ -1,10 +1,10 @@
-"""The plan as a reference signal on the simulation's time grid.
+"""The trajectory as a reference signal on the simulation's time grid.
 
-The implicit midpoint rule of the plan (eq. 6a: q_(k+1) - q_k = h (qd_k + qd_(k+1)) / 2)
+The implicit midpoint rule of the trajectory (eq. 6a: q_(k+1) - q_k = h (qd_k + qd_(k+1)) / 2)
 is exactly the integral of rates that are linear on each interval, so the reference takes
 qd(t) piecewise linear between the nodes and q(t) its piecewise quadratic integral; both
-are continuous and consistent with each other. The feed-forward torque is the plan's u_k,
-held over interval k. After the horizon T the reference holds the plan's final node at rest
+are continuous and consistent with each other. The feed-forward torque is the trajectory's u_k,
+held over interval k. After the horizon T the reference holds the trajectory's final node at rest
 with the last planned torque.
 """
 
@@ -17,7 +17,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Reference:
-    """The plan's nodes t (N+1,) s, q and qd (N+1, 5), u (N, 5) N m."""
+    """The trajectory's nodes t (N+1,) s, q and qd (N+1, 5), u (N, 5) N m."""
 
     t: np.ndarray
     q: np.ndarray
@@ -26,11 +26,11 @@ class Reference:
 
     @property
     def T(self) -> float:
-        """Horizon of the plan, s."""
+        """Horizon of the trajectory, s."""
         return float(self.t[-1])
 
     def interval(self, t: np.ndarray) -> np.ndarray:
-        """Index k of the plan interval holding each time (N - 1 past the end), int array."""
+        """Index k of the interval holding each time (N - 1 past the end), int array."""
         k = np.searchsorted(self.t, np.asarray(t, dtype=float), side="right") - 1
         return np.clip(k, 0, len(self.u) - 1)
 

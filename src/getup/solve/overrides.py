@@ -8,7 +8,7 @@ fields as lists of five) and ``contact.<field>`` for every field of
 
 Which stage laws ``contact.*`` changes (:func:`stage_laws`): ``kappa``, ``f0`` and
 ``xdot_hat`` change the law of the final stage (the paper's problem, ``nominal`` in the
-shipped plans) and of every other stage that uses the same contact set; the relaxed law of
+shipped plans) and of every other stage that uses the same law; the relaxed law of
 a pseudo-static stage keeps its own values, a numerical device of the plan. ``mu`` changes
 every stage's law: friction belongs to the ground, not to the plan.
 """
@@ -32,7 +32,7 @@ PLAN_WIDE_CONTACT_FIELDS = ("mu",)
 
 
 def model_keys() -> list[str]:
-    """``model.a`` ... ``model.g``: every field of the body model."""
+    """``model.a`` ... ``model.g``: every field of the body."""
     return [MODEL_PREFIX + f.name for f in dataclasses.fields(ModelParams)]
 
 
@@ -150,7 +150,7 @@ def apply_contact(law: ContactParams, values: Sequence[tuple[str, Any]]) -> Cont
 def stage_laws(plan: StagePlan, values: Sequence[tuple[str, Any]] = ()) -> list[ContactParams]:
     """The contact law of each stage of ``plan`` with the ``contact.*`` overrides applied.
 
-    kappa, f0 and xdot_hat go to the stages whose contact set is the final stage's; mu
+    kappa, f0 and xdot_hat go to the stages whose law is the final stage's; mu
     (:data:`PLAN_WIDE_CONTACT_FIELDS`) to every stage.
 
     Parameters

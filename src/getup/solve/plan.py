@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec
-from getup.model.params import contact_set_names
+from getup.model.params import law_names
 from getup.solve.ipopt import check_ipopt_options
 
 # getup's default stage plan (docs/benchmark.md: the fastest at the best objectives on T1-T3).
@@ -32,12 +32,12 @@ class Stage:
     ----------
     name : str
     dynamics : {'dynamic', 'static'}
-        Full dynamics (6) or the pseudo-static model (8); ``model`` in a plan file and in
-        the stage's summary entry.
+        The stage's dynamics: full (6) or pseudo-static (8); the key ``model`` in a plan
+        file and in the stage's summary entry.
     N : int
         Intervals; 0 means the task's N.
     contact : str
-        Contact parameter set of ``contact.toml`` ('nominal' or 'relaxed').
+        The stage's contact law, by its name in ``contact.toml`` ('nominal' or 'relaxed').
     hessian : {'exact', 'limited-memory'}
         IPOPT's Hessian: exact (CasADi AD) or L-BFGS.
     warm_start : {'primal', 'primal-dual'}
@@ -49,7 +49,7 @@ class Stage:
         choice is faster depends on the task (docs/notes.md).
     guess : {'static', 'paper'}
         Initial guess when this stage is first: interpolated q with torques and forces
-        consistent with the pseudo-static model ('static'), or u = fc = 0 ('paper').
+        consistent with the pseudo-static dynamics ('static'), or u = fc = 0 ('paper').
     forces : {'', 'E', 'A'}
         Contact-force scheme of this stage; '' takes the strategy's (the column's).
     max_iter : int
@@ -219,14 +219,14 @@ def load_plan(name_or_path: str | Path) -> StagePlan:
         members.append(where)
     if members:
         plan = dataclasses.replace(plan, portfolio=tuple(members))
-    known = contact_set_names()
+    known = law_names()
     if plan.stages and plan.stages[-1].only_below_final:
         raise ConfigError(f"{path.name}: stages[{len(plan.stages) - 1}].only_below_final: the "
                           f"final stage always runs")
     for i, stage in enumerate(plan.stages):
         if stage.contact not in known:
             raise ConfigError(f"{path.name}: stages[{i}].contact: {stage.contact!r} is not one "
-                              f"of {', '.join(known)} (the sets of contact.toml)")
+                              f"of {', '.join(known)} (the laws of contact.toml)")
         for key, value in stage.ipopt:
             why = check_ipopt_options({key: value})
             if why:

@@ -73,7 +73,7 @@ class Item:
     set : tuple of str
         ``key=value`` overrides as ``getup solve --set`` takes them (task, model.*, contact.*).
     model : str or None
-        Body model file, None: the shipped one.
+        Body file, None: the shipped one.
     poses : bool
         Recompute q_start and q_goal for this body and final-stage law before the solve
         (the item changes the body or the contact law).
@@ -143,7 +143,7 @@ def make_item(task: str, strategy: str, overrides: list[str], model: str | None 
     overrides : list of str
         ``key=value`` overrides (task, model.*, contact.*).
     model : str or None
-        Body model file; None: the shipped one.
+        Body file; None: the shipped one.
     params : tuple of (str, value)
         The varied parameters as the results row shows them.
     repeat : int

@@ -114,7 +114,7 @@ class SweepSpec:
     set : tuple of (str, value)
         The base overrides.
     model : str or None
-        A body model file (absolute path) for every item, None: the shipped one.
+        A body file (absolute path) for every item, None: the shipped one.
     grid : tuple of Axis
     samples, seed : int
         Monte-Carlo samples per grid point (0: the nominal point only) and the seed.

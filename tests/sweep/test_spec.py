@@ -136,7 +136,15 @@ def test_unquoted_dotted_keys_are_the_same_keys(tmp_path):
     (SMALL.replace("A:F+C:2S", "A:F+C:9S"), "base.strategy", "9S"),
     (SMALL + '[simulate]\ncontroller = "pid"\n', "simulate.controller", "not one of open"),
     (SMALL + "[simulate]\ndt = 0.5\n", "simulate.dt", "outside the allowed range"),
-    (SMALL + "[simulate]\nsamples = -1\n", "simulate.samples", "integer >= 0"),
+    (SMALL + "[simulate]\nsamples = -1\n", "simulate.samples",
+     "outside the allowed range [0, inf]"),
+    (SMALL + "[simulate]\nkick = true\n", "simulate.kick", "expected a number"),
+    (SMALL + "[resources]\ntimeout = 0\n", "resources.timeout", "outside the allowed range"),
+    (SMALL + '[resources]\nisolation = "thread"\n', "resources.isolation", "not one of fork"),
+    (SMALL + "[resources]\ncheck = 1\n", "resources.check", "expected true or false"),
+    (SMALL + "[resources]\nworkers = 1\n", "resources", "unknown key 'workers'"),
+    (SMALL.replace("samples = 2", "samples = -2"), "monte_carlo.samples",
+     "outside the allowed range [0, inf]"),
     (SMALL + "[simulate]\nplant = 1\n", "simulate", "unknown key 'plant'"),
 ])
 def test_spec_errors_exit_2_naming_the_field_and_write_nothing(tmp_path, capsys, text, field,
@@ -205,3 +213,13 @@ def test_items_run_largest_grid_first(tmp_path, monkeypatch):
     assert [sizes[k] for k in submitted] == [200, 200, 100, 100, 40, 30]
     assert submitted[:2] == [items[1].key, items[3].key]
     assert submitted[2:4] == [items[4].key, items[5].key]
+
+
+def test_spec_numbers_keep_the_type_they_are_written_in(tmp_path):
+    """A [simulate] number is checked as a number but passed on as written, so the item's
+    ``getup simulate`` arguments (and so its key) do not depend on the checking."""
+    spec = load_spec(_spec(tmp_path, SMALL + "[simulate]\nsamples = 3\nkick = 1\n"))
+    assert spec.simulate.args("RUN")[-6:] == ["--seed", "0", "--kick", "1", "--jobs", "1"]
+    spec = load_spec(_spec(tmp_path, SMALL + "[simulate]\nsamples = 3\nkick = 1.0\n"))
+    assert spec.simulate.args("RUN")[-4:] == ["--kick", "1.0", "--jobs", "1"]
+    assert load_spec(_spec(tmp_path, SMALL + "[resources]\ntimeout = 60\n")).resources.timeout == 60

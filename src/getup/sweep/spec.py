@@ -12,11 +12,12 @@ field (``robustness.toml: grid."contact.kappa"``).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
-from getup.io.records import ConfigError, data_path, read_toml, shipped_or_path
+from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec
 from getup.sim import DT
 from getup.solve.overrides import all_keys
 from getup.solve.plan import load_strategy
@@ -27,6 +28,7 @@ BASE_KEYS = ("task", "strategy", "set", "model")
 AXIS_KEYS = ("task", "strategy")
 """Grid axes that are not overrides."""
 ISOLATIONS = ("fork", "spawn")
+R = TypeVar("R")
 
 
 @dataclass(frozen=True)
@@ -48,11 +50,11 @@ class Resources:
         Every item writes its own ``report.html`` (the bench's cells).
     """
 
-    timeout: float = 900.0
-    isolation: str = "fork"
-    check: bool = True
-    reports: int = 5
-    item_reports: bool = False
+    timeout: float = spec(0.0, None, strict_lo=True, default=900.0)
+    isolation: str = spec(choices=ISOLATIONS, default="fork")
+    check: bool = spec(default=True)
+    reports: int = spec(None, None, default=5)
+    item_reports: bool = spec(default=False)
 
 
 @dataclass(frozen=True)
@@ -74,12 +76,12 @@ class Simulate:
         Monte Carlo: the norm of the joint-rate kick, rad/s.
     """
 
-    controller: str = "qp"
-    contact: str = "nominal"
-    dt: float = DT
-    samples: int = 0
-    seed: int = 0
-    kick: float = 0.2
+    controller: str = spec(choices=("open", "tvlqr", "qp"), default="qp")
+    contact: str = spec(choices=("nominal", "sharp"), default="nominal")
+    dt: float = spec(0.0005, 0.02, default=DT)
+    samples: int = spec(0, None, default=0)
+    seed: int = spec(0, None, default=0)
+    kick: float = spec(0.0, 100.0, default=0.2)
 
     def args(self, run: str) -> list[str]:
         """The ``getup simulate`` arguments (after ``getup``) for run folder ``run``."""
@@ -89,6 +91,21 @@ class Simulate:
             out += ["--samples", str(self.samples), "--seed", str(self.seed), "--kick",
                     repr(self.kick), "--jobs", "1"]
         return out
+
+
+@dataclass(frozen=True)
+class Draws:
+    """The counts of the ``[monte_carlo]`` table (its other keys are distributions).
+
+    Attributes
+    ----------
+    samples : int
+        Samples per grid point (0: the nominal point only).
+    seed : int
+    """
+
+    samples: int = spec(0, None, default=0)
+    seed: int = spec(0, None, default=0)
 
 
 @dataclass(frozen=True)
@@ -231,52 +248,27 @@ def _task(value: Any, folder: Path | None, field: str) -> str:
     return task
 
 
-def _resources(table: Any, where: str) -> Resources:
-    if not isinstance(table, dict):
-        raise ConfigError("expected a table", field=f"{where}resources")
-    keys = tuple(Resources.__dataclass_fields__)
-    _unknown(table, keys, "[resources]", f"{where}resources")
-    res = Resources(**table)
-    kinds = {"timeout": (int, float), "isolation": str, "check": bool, "reports": int,
-             "item_reports": bool}
-    for key, kind in kinds.items():
-        value = getattr(res, key)
-        if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
-            raise ConfigError(f"expected {kind}, got {value!r}", field=f"{where}resources.{key}")
-    if not res.timeout > 0:
-        raise ConfigError(f"must be positive, got {res.timeout}", field=f"{where}resources.timeout")
-    if res.isolation not in ISOLATIONS:
-        raise ConfigError(f"{res.isolation!r} is not one of {', '.join(ISOLATIONS)}",
-                          field=f"{where}resources.isolation")
-    return res
+def _record(cls: type[R], table: Any, field_: str, label: str) -> R:
+    """The spec table ``table`` (``[label]``) as the record ``cls``, checked by its fields.
 
+    Numbers keep the type the spec wrote them in (an integer stays one), so that the
+    ``getup simulate`` arguments, and with them the item keys, say them as written.
 
-def _simulate(table: Any, where: str) -> Simulate | None:
-    """The ``[simulate]`` table checked (None when the spec has none)."""
-    if table is None:
-        return None
-    field_ = f"{where}simulate"
+    Raises
+    ------
+    ConfigError
+        Of ``field_`` (not a table, an unknown key) or of ``field_.<key>`` (a bad value).
+    """
     if not isinstance(table, dict):
         raise ConfigError("expected a table", field=field_)
-    _unknown(table, tuple(Simulate.__dataclass_fields__), "[simulate]", field_)
-    sim = Simulate(**table)
-    if sim.controller not in ("open", "tvlqr", "qp"):
-        raise ConfigError(f"{sim.controller!r} is not one of open, tvlqr, qp",
-                          field=f"{field_}.controller")
-    if sim.contact not in ("nominal", "sharp"):
-        raise ConfigError(f"{sim.contact!r} is not one of nominal, sharp",
-                          field=f"{field_}.contact")
-    for key, lo, hi in (("dt", 0.0005, 0.02), ("kick", 0.0, 100.0)):
-        value = getattr(sim, key)
-        if isinstance(value, bool) or not isinstance(value, int | float) or not lo <= value <= hi:
-            raise ConfigError(f"{value!r} is outside the allowed range [{lo:g}, {hi:g}]",
-                              field=f"{field_}.{key}")
-    for key in ("samples", "seed"):
-        value = getattr(sim, key)
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise ConfigError(f"expected an integer >= 0, got {value!r}",
-                              field=f"{field_}.{key}")
-    return sim
+    _unknown(table, tuple(cls.__dataclass_fields__), label, field_)
+    try:
+        record = build(cls, table)
+    except ConfigError as exc:
+        key, _, message = exc.message.partition(": ")
+        raise ConfigError(message, field=f"{field_}.{key}") from None
+    written = {k: v for k, v in table.items() if isinstance(v, int) and not isinstance(v, bool)}
+    return dataclasses.replace(record, **written)
 
 
 def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
@@ -341,11 +333,8 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
             values = [_strategy(v, folder, field_) for v in values]
         grid.append(Axis(key, tuple(values), scale))
     mc = dict(table.get("monte_carlo", {}) or {})
-    samples, seed = mc.pop("samples", 0), mc.pop("seed", 0)
-    for key, value in (("samples", samples), ("seed", seed)):
-        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
-            raise ConfigError(f"expected an integer >= 0, got {value!r}",
-                              field=f"{where}monte_carlo.{key}")
+    counts = {k: mc.pop(k) for k in tuple(Draws.__dataclass_fields__) if k in mc}
+    draws = _record(Draws, counts, f"{where}monte_carlo", "[monte_carlo]")
     dists = []
     for key, value in flatten(mc, keys).items():
         field_ = f'{where}monte_carlo."{key}"'
@@ -355,10 +344,14 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
         if key in {a.key for a in grid}:
             raise ConfigError("is also a grid axis (give it in one place)", field=field_)
         dists.append((key, parse_distribution(field_, value)))
-    resources = _resources(table.get("resources", {}), where)
+    resources = _record(Resources, table.get("resources", {}), f"{where}resources",
+                        "[resources]")
+    simulate = table.get("simulate")
+    if simulate is not None:
+        simulate = _record(Simulate, simulate, f"{where}simulate", "[simulate]")
     return SweepSpec(name, str(table.get("description", "")), path, task, strategy,
-                     tuple(base_set.items()), model, tuple(grid), samples, seed, tuple(dists),
-                     resources, _simulate(table.get("simulate"), where), table)
+                     tuple(base_set.items()), model, tuple(grid), draws.samples, draws.seed,
+                     tuple(dists), resources, simulate, table)
 
 
 def load_spec(name_or_path: str | Path) -> SweepSpec:

@@ -125,3 +125,6 @@ def test_the_claims_are_data_and_a_bad_value_is_named(tmp_path):
     bad.write_text(text.replace("[claims]", "[not_claims]"))
     with pytest.raises(ConfigError, match=r"claims: missing table"):
         load_bench_data(bad)
+    bad.write_text(text.replace('columns = ["E:F:1S"', 'columns = [1, "E:F:1S"'))
+    with pytest.raises(ConfigError, match=r"bench.toml: columns\[0\]: expected a string"):
+        load_bench_data(bad)

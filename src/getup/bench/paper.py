@@ -75,6 +75,13 @@ class Claims:
 
 
 @dataclass(frozen=True)
+class Columns:
+    """The ``columns`` of bench.toml: the bench's default strategies, FORCES:CONTACTS:STAGES."""
+
+    columns: tuple[str, ...] = spec()
+
+
+@dataclass(frozen=True)
 class BenchData:
     """``getup/data/bench.toml``: the default columns, the paper's numbers and claims."""
 
@@ -94,9 +101,8 @@ def load_bench_data(path: str | Path | None = None) -> BenchData:
     """
     path = Path(path) if path is not None else data_path("bench.toml")
     table = read_toml(path)
-    columns = table.get("columns")
-    if not isinstance(columns, list) or not all(isinstance(c, str) for c in columns):
-        raise ConfigError(f"{path.name}: columns: expected a list of strings")
+    columns = build(Columns, {k: table[k] for k in ("columns",) if k in table},
+                    prefix=f"{path.name}: ").columns
     paper = {(task, key): build(PaperCell, cell, prefix=f"{path.name}: paper.{task}.{key}: ")
              for task, row in table.get("paper", {}).items() for key, cell in row.items()}
     if "claims" not in table:
@@ -107,4 +113,4 @@ def load_bench_data(path: str | Path | None = None) -> BenchData:
         if getattr(claims, name) not in keys:
             raise ConfigError(f"{path.name}: claims.{name}: {getattr(claims, name)!r} is not "
                               f"a column of the paper's table ({', '.join(keys)})")
-    return BenchData(tuple(columns), paper, dict(table.get("paper_setup", {})), claims)
+    return BenchData(columns, paper, dict(table.get("paper_setup", {})), claims)

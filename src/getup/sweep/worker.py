@@ -136,7 +136,7 @@ def plans_text(summary: dict | None) -> str:
 
 
 def _simulation_text(sim: dict | None) -> str:
-    """The results column of a ``[simulate]`` item: ok, the fall, or the success rate."""
+    """The results column of a ``[simulate]`` item: ok, the fall, or the survival rate."""
     if sim is None:
         return ""
     if "error" in sim:

@@ -291,8 +291,11 @@ class FootQp(Tvlqr):
 
     def _solve(self, k: int, G: np.ndarray, lb: np.ndarray, B: np.ndarray,
                u_lqr: np.ndarray) -> np.ndarray:
-        """Solve the QP of step k: min (u - u_lqr)' H_u (u - u_lqr) / 2 + w . (s + s^2) / 2
-        over v = (u, slacks) with A v >= lb and the torque limits.
+        """Solve the QP of step k: min (u - u_lqr)' H_u (u - u_lqr) / 2 + w . (s + s^2 / 2)
+        over v = (u, slacks s) with A v >= lb and the torque limits.
+
+        H_u = R + B' P_(k+1) B (``cost = "lqr"``) or I; w the slack weights
+        (``slack_weight``, times :data:`PREVIEW_WEIGHT` for the preview's slacks).
 
         Parameters
         ----------

@@ -27,7 +27,7 @@ DWELL = 0.020
 """How long a condition must hold to count as a fall, s (20 ms: 8 steps of 2.5 ms; shorter
 excursions are impact transients a compliant sole absorbs)."""
 RATE_MAX = 50.0
-"""Joint rate beyond which the state counts as diverged, rad/s (2.5 times the plan's
+"""Joint rate beyond which the state counts as diverged, rad/s (2.5 times the trajectory's
 bound qd_max = 20 rad/s)."""
 RES_MAX = 1e-6
 """Newton residual beyond which a step counts as not converged, N m."""
@@ -141,28 +141,6 @@ class FootMonitor:
                     "detail": f"{self.detail} at t = {self.start_t:.3f} s, for "
                               f"{self.count * self.dt * 1e3:.0f} ms"}
         return None
-
-
-def detect(t: np.ndarray, foot: np.ndarray, mu: float, a0f: float, a0b: float,
-           dwell: float = DWELL) -> dict | None:
-    """The first fall of a recorded trace, or None.
-
-    Parameters
-    ----------
-    t : ndarray (M,)
-        Start time of each step, s (uniform).
-    foot : ndarray (M, 3)
-        [ft0 N, fn0 N, x_p m] on each step.
-    mu, a0f, a0b, dwell
-        As in :class:`FootMonitor`.
-    """
-    dt = float(t[1] - t[0]) if len(t) > 1 else 1.0
-    mon = FootMonitor(mu, a0f, a0b, dt, dwell)
-    for tk, (ft0, fn0, xp) in zip(t, foot):
-        fall = mon.update(float(tk), float(ft0), float(fn0), float(xp))
-        if fall is not None:
-            return fall
-    return None
 
 
 def diverged(x: np.ndarray, residual: float) -> str | None:

@@ -11,6 +11,9 @@ import argparse
 from pathlib import Path
 
 from getup.cli.errors import UsageError
+from getup.io.limits import SAMPLES, WORKERS, check_count
+from getup.io.outputs import MONTECARLO, SIMULATION, RunDestinationError, check_output
+from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label
 from getup.sim import DT
@@ -31,19 +34,28 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--controller: {args.controller!r} is not one of {', '.join(KINDS)}")
     if not lo <= args.dt <= hi:
         raise UsageError(f"--dt: {args.dt:g} s is outside the allowed range [{lo:g}, {hi:g}]")
-    if args.samples is not None and args.samples < 1:
-        raise UsageError(f"--samples: {args.samples} must be at least 1")
+    try:
+        if args.samples is not None:
+            check_count(args.samples, "samples", SAMPLES)
+        check_count(args.jobs, "jobs", WORKERS)
+    except ConfigError as exc:
+        raise UsageError(f"--{exc.field}: {exc.message}") from None
     if not args.kick >= 0:
         raise UsageError(f"--kick: {args.kick:g} rad/s must be a number >= 0")
     if args.seed < 0:
         raise UsageError(f"--seed: {args.seed} must be an integer >= 0")
-    if args.jobs < 1:
-        raise UsageError(f"--jobs: {args.jobs} must be at least 1")
     check_label(args.label)
     try:
         read_run(args.run)
     except RunFormatError as exc:
         raise UsageError(str(exc)) from None
+    label = args.label or args.controller
+    folder, kind = ((Path(args.run) / "sim" / f"mc-{label}", MONTECARLO) if args.samples else
+                    (Path(args.run) / "sim" / label, SIMULATION))
+    try:
+        check_output(folder, kind, force=args.force)
+    except RunDestinationError as exc:
+        raise UsageError(f"--label: {exc.say('--force')}") from None
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -55,7 +67,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         r = run_montecarlo(args.run, args.controller, n=args.samples, seed=args.seed,
                            kick=args.kick, label=args.label, dt=args.dt, jobs=args.jobs,
-                           contact=args.contact)
+                           contact=args.contact, force=args.force)
         rec = r["success_rate_recoverable"]
         print(f"{r['done']}/{r['n']} samples, success {r['success_rate']:.3f} (95 % CI "
               f"{r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}); recoverable kicks {r['recoverable']}: "
@@ -71,7 +83,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         return 0 if r["success_rate"] == 1 else 1
     from getup.sim.simulate import simulate
 
-    s = simulate(args.run, args.controller, dt=args.dt, contact=args.contact, label=args.label)
+    s = simulate(args.run, args.controller, dt=args.dt, contact=args.contact, label=args.label,
+                 force=args.force)
     fall = s["fall"]
     what = "no fall" if fall is None else f"fall ({fall['kind']}) at {fall['t']:.3f} s"
     div = s["divergence_t"]
@@ -102,17 +115,22 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="open (the planned torques), tvlqr, or qp (LQR torques kept inside "
                         "the foot's limits by a QP each step; default)")
     p.add_argument("--label", help="folder name under RUN/sim (default: the controller)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an earlier simulation (or, with --samples, Monte Carlo) of "
+                        "this label; never one of the other kind or a folder with files of "
+                        "yours")
     p.add_argument("--dt", type=float, default=DT,
                    help=f"plant and control step, s, {DT_RANGE[0]:g} to {DT_RANGE[1]:g} "
                         f"(default {DT:g})")
     p.add_argument("--contact", choices=CONTACTS, default="nominal",
                    help="the plant's contact law: the run's, or a sharper one (kappa x4, "
                         "xdot_hat / 2); with --samples, the law each sample perturbs")
-    p.add_argument("--samples", type=int, help="Monte Carlo: the number of perturbed samples")
+    p.add_argument("--samples", type=int,
+                   help=f"Monte Carlo: the number of perturbed samples (1 to {SAMPLES:,})")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     p.add_argument("--kick", type=float, default=0.2,
                    help="Monte Carlo: norm of the joint-rate kick, rad/s (default 0.2)")
     p.add_argument("--jobs", type=int, default=2,
-                   help="Monte Carlo: samples simulated at a time (default 2)")
+                   help=f"Monte Carlo: samples simulated at a time, 1 to {WORKERS} (default 2)")
     p.add_argument("--figures", action="store_true", help="also write the figures")
     p.set_defaults(handler=cmd_simulate)

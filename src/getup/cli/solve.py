@@ -7,13 +7,9 @@ import sys
 from pathlib import Path
 
 from getup.cli.errors import UsageError
+from getup.io.outputs import RUN, RunDestinationError, check_name, check_output, replaced_entries
 from getup.io.records import ConfigError, data_path
-from getup.io.runs import (
-    RunDestinationError,
-    RunFormatError,
-    check_destination,
-    read_run,
-)
+from getup.io.runs import RunFormatError, read_run
 from getup.io.task import load_task, override_keys, task_names
 from getup.solve.plan import (
     CONTACTS,
@@ -86,7 +82,9 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
               margins: str | None = None, warm_start: str | None = None) -> int:
     """Solve a task and write its run folder; returns the exit code (0, 1 or 130).
 
-    The destination is checked before the solve (:func:`getup.io.runs.check_destination`).
+    The destination is checked before the solve (:func:`getup.io.outputs.check_output`);
+    with ``force`` an existing run folder's own files and getup's views of it are replaced
+    and every other entry is kept, as a line on stderr says.
     If it cannot be written once the solve is done (it changed meanwhile), the run goes to
     a new ``<name>-unsaved-*`` folder beside it, the message says where, and the code is 1.
 
@@ -158,13 +156,16 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
             raise
         raise ConfigError(f"{margins}: stages: {exc.args[0]}", field="margins") from None
     laws = plan_laws(strategy.plan, split.contact)
+    if out is None:
+        check_name(task.name, f"{_task_file(task_arg)}: name")
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
     try:
         inputs = _input_files(task_arg, stages, model_path, margins, warm_start)
-        check_destination(folder, force=force, inputs=inputs)
+        target = check_output(folder, RUN, force=force, inputs=inputs)
     except RunDestinationError as exc:
         raise UsageError(exc.say("--force")) from None
+    _say_replaced(folder, target)
     neighbour = None
     if warm_start is not None:
         from getup.solve.runner import active_contacts_of
@@ -202,6 +203,22 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     if outcome.interrupted:
         return 130
     return 0 if outcome.success else 1
+
+
+def _task_file(task_arg: str) -> str:
+    """The task file's name, as messages say it."""
+    from getup.io.task import task_path
+
+    return task_path(task_arg).name
+
+
+def _say_replaced(folder: Path, target: Path) -> None:
+    """One line on stderr when ``--force`` is about to replace an existing run folder."""
+    if not target.is_dir() or not any(target.iterdir()):
+        return
+    own, kept = replaced_entries(target)
+    print(f"getup: --force: {folder} will be replaced ({', '.join(own) or 'nothing'})"
+          + (f"; kept: {', '.join(kept)}" if kept else ""), file=sys.stderr)
 
 
 def _input_files(task_arg: str, stages: str, model_path: str | None, margins: str | None,
@@ -360,7 +377,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a task, body (model.*) or contact-law (contact.*) key")
     p.add_argument("--out", help="run folder (default runs/TASK-FORCES-CONTACTS-STAGES)")
-    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing run folder getup wrote: its own files, figures, "
+                        "animation and report (other files in it are kept; refused while its "
+                        "sim/ holds simulations)")
     p.add_argument("--quiet", action="store_true", help="no live progress")
     p.add_argument("--model", metavar="TOML", help=MODEL_HELP)
     p.add_argument("--margins", metavar="NAME",

@@ -1,8 +1,11 @@
 """Sub-commands ``getup plot``, ``getup animate`` and ``getup report`` (read run folders only).
 
 A missing, corrupted or unknown-format run folder, an ``--fps`` outside :data:`FPS_RANGE`
-and an output file that cannot be written are usage errors: one line on stderr and exit
-code 2 (via :class:`getup.cli.UsageError`), no traceback.
+and an output that may not or cannot be written are usage errors: one line on stderr and
+exit code 2 (via :class:`getup.cli.UsageError`), no traceback, nothing written. Every
+destination is checked before any drawing by :func:`getup.io.outputs.check_output`: an
+existing one is replaced only with ``--force``, and only if it is getup's own output of the
+same kind.
 """
 
 from __future__ import annotations
@@ -11,6 +14,15 @@ import argparse
 from pathlib import Path
 
 from getup.cli.errors import UsageError
+from getup.io.outputs import (
+    FIGURES,
+    IMAGE,
+    REPORT,
+    Kind,
+    RunDestinationError,
+    animation,
+    check_output,
+)
 from getup.io.runs import Run, RunFormatError, read_run
 
 ANIMATION_FORMATS = ("gif", "mp4", "html")
@@ -36,19 +48,30 @@ def _cannot_write(path: str | Path, exc: Exception, flag: str = "--out") -> Usag
     return UsageError(f"{flag}: could not write {path}: {reason}")
 
 
+def _check_out(path: str | Path, kind: Kind, force: bool, flag: str = "--out") -> None:
+    """:func:`check_output`, its refusal said as a :class:`UsageError` naming ``flag``."""
+    try:
+        check_output(path, kind, force=force)
+    except RunDestinationError as exc:
+        raise UsageError(f"{flag}: {exc.say('--force')}") from None
+
+
 def cmd_plot(args: argparse.Namespace) -> int:
     """``getup plot RUN [--out DIR] [--strip FILE]``: PNG + SVG figures; prints the paths."""
     from getup.viz.plots import write_figures, write_frame_strip
 
     run = _read(args.run)
     out = Path(args.out) if args.out else run.path / "figures"
+    _check_out(out, FIGURES, args.force)
+    if args.strip:
+        _check_out(args.strip, IMAGE, args.force, "--strip")
     try:
-        paths = write_figures(run, out)
+        paths = write_figures(run, out, force=args.force)
     except OSError as exc:
         raise _cannot_write(out, exc) from None
     if args.strip:
         try:
-            paths.append(write_frame_strip(run, args.strip))
+            paths.append(write_frame_strip(run, args.strip, force=args.force))
         except OSError as exc:
             raise _cannot_write(args.strip, exc, "--strip") from None
     for path in paths:
@@ -68,8 +91,9 @@ def cmd_animate(args: argparse.Namespace) -> int:
     if args.sim is not None:
         return _animate_simulation(run, args)
     out = Path(args.out) if args.out else run.path / f"animation.{args.format}"
+    _check_out(out, animation(args.format), args.force)
     try:
-        path = write_animation(run, out, fmt=args.format, fps=args.fps)
+        path = write_animation(run, out, fmt=args.format, fps=args.fps, force=args.force)
     except (RuntimeError, OSError) as exc:
         raise _cannot_write(out, exc) from None
     print(path)
@@ -87,8 +111,10 @@ def _animate_simulation(run: Run, args: argparse.Namespace) -> int:
         raise UsageError(f"--sim: {args.sim!r} is not a simulation of {run.path} (have: "
                          f"{', '.join(known) or 'none; run getup simulate first'})")
     out = Path(args.out) if args.out else folder / f"animation.{args.format}"
+    _check_out(out, animation(args.format), args.force)
     try:
-        path = write_simulation_animation(folder, out, args.format, args.fps or FPS)
+        path = write_simulation_animation(folder, out, args.format, args.fps or FPS,
+                                          force=args.force)
     except RunFormatError as exc:
         raise UsageError(str(exc)) from None
     except (RuntimeError, OSError) as exc:
@@ -106,8 +132,9 @@ def cmd_report(args: argparse.Namespace) -> int:
         out = Path(args.out)
     else:
         out = runs[0].path / "report.html" if len(runs) == 1 else Path("report.html")
+    _check_out(out, REPORT, args.force)
     try:
-        path = write_report(runs, out)
+        path = write_report(runs, out, force=args.force)
     except OSError as exc:
         raise _cannot_write(out, exc) from None
     print(path)
@@ -123,7 +150,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("run", metavar="RUN", help="run folder")
     p.add_argument("--out", metavar="DIR", help="output folder (default: RUN/figures)")
     p.add_argument("--strip", metavar="FILE",
-                   help="also write the frame strip alone to FILE (e.g. docs/T1_frames.png)")
+                   help="also write the frame strip alone to FILE, .png, .svg or .pdf (e.g. "
+                        "docs/T1_frames.png)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing figures folder (and --strip image) that getup "
+                        "wrote (nothing else)")
     p.set_defaults(handler=cmd_plot)
 
     p = subparsers.add_parser(
@@ -135,7 +166,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--fps", type=float, default=None,
                    help=f"frames per second, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default: "
                         f"one frame per node, lasting T)")
-    p.add_argument("--out", metavar="FILE", help="output file (default: RUN/animation.<ext>)")
+    p.add_argument("--out", metavar="FILE",
+                   help="output file, of the format's suffix (default: RUN/animation.<ext>)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing animation that getup wrote (nothing else)")
     p.add_argument("--sim", metavar="LABEL",
                    help="animate the simulation RUN/sim/LABEL (getup simulate) over its plan, "
                         "drawn as a ghost (default output RUN/sim/LABEL/animation.<ext>, "
@@ -148,6 +182,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "needed) for one or more run folders.")
     p.add_argument("runs", metavar="RUN", nargs="+", help="run folder(s)")
     p.add_argument("--out", metavar="FILE",
-                   help="output file (default: RUN/report.html for one run, ./report.html "
-                        "for several)")
+                   help="output .html file (default: RUN/report.html for one run, "
+                        "./report.html for several)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing report that getup wrote (nothing else)")
     p.set_defaults(handler=cmd_report)

@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 
 from getup.io.names import NLINK
+from getup.io.outputs import RUN, check_output, replaced_entries
+from getup.io.outputs import RunDestinationError as RunDestinationError  # the API names it here
 
 FORMAT = "getup.run/1"
 
@@ -33,83 +35,6 @@ SUMMARY_KEYS = ("format", "task", "q_start", "q_goal", "T", "N", "strategy", "ac
 
 class RunFormatError(ValueError):
     """A run folder that is missing, corrupted or of a format this reader does not know."""
-
-
-class RunDestinationError(ValueError):
-    """A place where a run folder cannot (or may not) be written; see :func:`check_destination`.
-
-    ``template`` may name the overwrite switch as ``{force}``: ``str()`` says it as the
-    library's argument (``force=True``), :meth:`say` in another front end's words.
-    """
-
-    def __init__(self, template: str) -> None:
-        super().__init__(template)
-        self.template = template
-
-    def say(self, force: str) -> str:
-        """The message with the overwrite switch called ``force`` (e.g. ``--force``)."""
-        return self.template.replace("{force}", force)
-
-    def __str__(self) -> str:
-        return self.say("force=True")
-
-
-def check_destination(path: str | Path, *, force: bool = False,
-                      inputs: tuple[str | Path, ...] = ()) -> Path:
-    """Refuse a run-folder destination before any work is done.
-
-    ``path`` may not exist yet (its missing parents are created when the run is written);
-    an existing ``path`` is replaced only with ``force`` and only if it is a run folder
-    (it holds ``summary.json``) or empty, never another folder or a file. The current
-    directory and its parents cannot be replaced, nor a folder holding an input file.
-
-    Parameters
-    ----------
-    path : str or Path
-        The destination as given; ``..`` and symbolic links are resolved first, so the
-        checks are about the folder that would really be replaced.
-    force : bool
-        An existing run folder (or empty folder) may be replaced.
-    inputs : tuple of str or Path
-        Files the run reads (task, model, stage plan, margin set, a warm start's summary);
-        none may lie inside ``path``.
-
-    Returns
-    -------
-    Path
-        The resolved destination, the one :func:`write_run` writes.
-
-    Raises
-    ------
-    RunDestinationError
-        Naming the destination and what is wrong with it.
-    """
-    target, here = Path(os.path.realpath(path)), Path.cwd().resolve()
-    if target == here or target in here.parents:
-        raise RunDestinationError(f"{path}: is the current directory or one of its parents "
-                                  f"(give a folder of its own)")
-    for item in inputs:
-        if target in Path(os.path.realpath(item)).parents:
-            raise RunDestinationError(f"{path}: holds {item}, an input of this run; it would "
-                                      f"be deleted with the folder")
-    if target.exists():
-        if not target.is_dir():
-            raise RunDestinationError(f"{path}: exists and is not a folder")
-        if not force:
-            raise RunDestinationError(f"{path} exists (use {{force}} to overwrite)")
-        if any(target.iterdir()) and not (target / "summary.json").is_file():
-            raise RunDestinationError(f"{path}: exists and is not a run folder (no summary.json);"
-                                      f" {{force}} only replaces run folders")
-    ancestor = target.parent
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise RunDestinationError(f"{path}: {ancestor} is a file, not a folder")
-    try:  # the real test: a folder can be made there (os.access says yes to root anywhere)
-        os.rmdir(tempfile.mkdtemp(prefix=".getup-probe.", dir=ancestor))
-    except OSError as exc:
-        raise RunDestinationError(f"{path}: cannot write in {ancestor} ({exc.strerror})") from None
-    return target
 
 
 def expected_shapes(N: int) -> dict[str, tuple[int, ...]]:
@@ -265,7 +190,9 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
         ``warmstart.npz`` (two-stage runs): t, q, qd, u, P of the same shapes and units;
         only these keys are written.
     force : bool
-        Replace an existing run folder ``path`` (see :func:`check_destination`).
+        Replace an existing run folder ``path`` that getup wrote: its own files and getup's
+        views of it (figures, animation, report) go, every other entry (a user's) is kept
+        (:func:`getup.io.outputs.check_output`, :func:`getup.io.outputs.replaced_entries`).
     texts : dict of str to str, optional
         Further files, name to text contents (e.g. IPOPT logs).
     arrays : dict of str to dict, optional
@@ -298,7 +225,8 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     if warm is not None:
         warm = _as_arrays("warmstart", warm, WARMSTART_KEYS)
         _check_arrays("warmstart", warm, WARMSTART_KEYS, N)
-    path = check_destination(path, force=force)
+    path = check_output(path, RUN, force=force)
+    keep = replaced_entries(path)[1] if path.is_dir() else []
 
     def fill(tmp: Path) -> None:
         np.savez(tmp / "trajectory.npz", **{k: traj[k] for k in TRAJECTORY_KEYS})
@@ -310,10 +238,10 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
             np.savez(tmp / name, **data)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=json_default))
 
-    return write_folder(path, fill)
+    return write_folder(path, fill, keep)
 
 
-def write_folder(path: Path, fill: Callable[[Path], None]) -> Path:
+def write_folder(path: Path, fill: Callable[[Path], None], keep: list[str] | None = None) -> Path:
     """Fill a new folder and rename it to ``path``, so a reader never sees it half-written.
 
     Parameters
@@ -324,6 +252,9 @@ def write_folder(path: Path, fill: Callable[[Path], None]) -> Path:
     fill : callable
         ``fill(tmp)`` writes the files into the empty temporary folder ``tmp`` (a sibling of
         ``path``, with the umask's permissions).
+    keep : list of str, optional
+        Entries of the existing ``path`` moved into the new folder (put back on failure);
+        names ``fill`` wrote win over none of them: ``fill`` may not write these names.
 
     Returns
     -------
@@ -337,18 +268,41 @@ def write_folder(path: Path, fill: Callable[[Path], None]) -> Path:
         tmp.mkdir()  # mode 0o777 less the umask (mkdtemp's own folder is 0o700)
         fill(tmp)
         if path.exists():
+            moved = _carry(path, tmp, keep or [])
             old = holder / "old"
-            os.replace(path, old)
+            try:
+                os.replace(path, old)
+            except OSError:
+                _carry(tmp, path, moved)
+                raise
             try:
                 os.replace(tmp, path)
             except OSError:
                 os.replace(old, path)  # put the previous folder back, then report
+                _carry(tmp, path, moved)
                 raise
         else:
             os.replace(tmp, path)
     finally:
         shutil.rmtree(holder, ignore_errors=True)
     return path
+
+
+def _carry(src: Path, dst: Path, names: list[str]) -> list[str]:
+    """Move the entries ``names`` of ``src`` into ``dst`` (same file system); the names
+    moved. One that cannot be moved puts the others back and raises."""
+    moved: list[str] = []
+    try:
+        for name in names:
+            if (dst / name).exists():
+                raise OSError(f"{dst / name} exists")
+            os.rename(src / name, dst / name)
+            moved.append(name)
+    except OSError:
+        for name in moved:
+            os.rename(dst / name, src / name)
+        raise
+    return moved
 
 
 def json_default(obj: Any) -> Any:

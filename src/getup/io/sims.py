@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from getup.io.names import NLINK
+from getup.io.outputs import MONTECARLO, SIMULATION, check_output
 from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, json_default, write_folder
 
@@ -64,13 +65,17 @@ def check_label(label: str | None) -> None:
         raise ConfigError(f"{label!r} is not a folder name", field="label")
 
 
-def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.ndarray]) -> Path:
+def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.ndarray], *,
+                     force: bool = False) -> Path:
     """Write ``simulation.npz`` and ``summary.json`` into ``folder``, atomically.
 
     Parameters
     ----------
     folder : str or Path
-        ``RUN/sim/<label>``; an earlier simulation there is replaced.
+        ``RUN/sim/<label>``; it may not exist, or be empty (:func:`getup.io.outputs.check_output`).
+    force : bool
+        Replace an earlier simulation there (never a Monte Carlo or a folder holding files
+        getup did not write).
     summary : dict
         Every key of :data:`SUMMARY_KEYS` (``format`` is set here).
     arrays : dict of str to ndarray
@@ -80,7 +85,10 @@ def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.nda
     ------
     ValueError
         A missing key or a wrongly shaped array (nothing is written).
+    RunDestinationError
+        ``folder`` may not be written (:func:`getup.io.outputs.check_output`).
     """
+    folder = check_output(folder, SIMULATION, force=force)
     summary = {**summary, "format": SIM_FORMAT}
     missing = [k for k in SUMMARY_KEYS if k not in summary]
     if missing:
@@ -96,11 +104,11 @@ def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.nda
                                             for k in ARRAYS})
         (tmp / "summary.json").write_text(dumps(summary))
 
-    return write_folder(Path(folder), fill)
+    return write_folder(folder, fill)
 
 
 def write_montecarlo(folder: str | Path, results: dict,
-                     samples: dict[str, Any] | None = None) -> Path:
+                     samples: dict[str, Any] | None = None, *, force: bool = False) -> Path:
     """Write a Monte Carlo's ``results.json`` into ``folder``, atomically.
 
     ``samples`` optionally maps a sample folder name to its (summary, arrays), written as
@@ -114,12 +122,16 @@ def write_montecarlo(folder: str | Path, results: dict,
         The ``getup.mc/1`` results (docs/conventions.md); ``format`` is set here.
     samples : dict, optional
         Sample folder name -> (summary, arrays), as :func:`write_simulation` takes them.
+    force : bool
+        Replace an earlier Monte Carlo there (never a simulation or a folder holding files
+        getup did not write).
 
     Returns
     -------
     Path
         The folder written.
     """
+    folder = check_output(folder, MONTECARLO, force=force)
     results = {**results, "format": MC_FORMAT}
     missing = [k for k in MC_KEYS if k not in results]
     if missing:
@@ -130,7 +142,7 @@ def write_montecarlo(folder: str | Path, results: dict,
         for name, (summary, arrays) in (samples or {}).items():
             write_simulation(tmp / "samples" / name, summary, arrays)
 
-    return write_folder(Path(folder), fill)
+    return write_folder(folder, fill)
 
 
 def _json(path: Path, fmt: str) -> dict:

@@ -1,7 +1,8 @@
 """Monte Carlo robustness of a run's plan under a controller (``RUN/sim/mc-<label>/``).
 
-Each sample perturbs the plant (never the controller's model), drawn up front from
-``numpy.random.default_rng(seed)`` so that the samples do not depend on the pool:
+Each sample perturbs the plant (never the controller's model), drawn in turn from one
+``numpy.random.default_rng(seed)`` as the samples are handed to the pool (so that they do
+not depend on the pool, and memory does not grow with their number before they run):
 
 - every link's mass and inertia, independently, by a factor uniform in [1 - REL, 1 + REL];
 - the friction coefficient mu, uniform in MU_RANGE;
@@ -20,17 +21,21 @@ be saved by a step or another contact, which the plan does not have.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import multiprocessing as mp
 import numbers
 import signal
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from getup.io.limits import SAMPLES, WORKERS, check_count
 from getup.io.names import NLINK
+from getup.io.outputs import MONTECARLO, check_output
 from getup.io.sims import check_label, write_montecarlo
 from getup.model.kinematics import capture_point
 from getup.sim import DT
@@ -49,13 +54,11 @@ MU_RANGE = (0.8, 1.2)
 KAPPA_RANGE = (0.5, 4.0)
 
 
-def draw_samples(n: int, seed: int, kick: float, T: float) -> list[dict]:
-    """The n perturbations (plant and kick) of a seed, as JSON-friendly dicts.
+def iter_samples(seed: int, kick: float, T: float) -> Iterator[dict]:
+    """The perturbations (plant and kick) of a seed, one at a time, without end.
 
     Parameters
     ----------
-    n : int
-        Number of samples.
     seed : int
         Seed of :func:`numpy.random.default_rng`.
     kick : float
@@ -63,25 +66,28 @@ def draw_samples(n: int, seed: int, kick: float, T: float) -> list[dict]:
     T : float
         The plan's horizon, s; the kick times are uniform in [0, T].
 
-    Returns
-    -------
-    list of dict
-        Each with ``m_scale``, ``I_scale`` (5 factors), ``mu``, ``kappa_scale`` and ``kick``
-        {``t`` s, ``dqd`` (5,) rad/s}.
+    Yields
+    ------
+    dict
+        JSON-friendly: ``m_scale``, ``I_scale`` (5 factors), ``mu``, ``kappa_scale`` and
+        ``kick`` {``t`` s, ``dqd`` (5,) rad/s}.
     """
     rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(n):
+    while True:
         m = rng.uniform(1 - REL, 1 + REL, NLINK)
         inertia = rng.uniform(1 - REL, 1 + REL, NLINK)
         mu = rng.uniform(*MU_RANGE)
         kappa = math.exp(rng.uniform(math.log(KAPPA_RANGE[0]), math.log(KAPPA_RANGE[1])))
         d = rng.normal(size=NLINK)
         d *= kick / np.linalg.norm(d)
-        out.append({"m_scale": m.tolist(), "I_scale": inertia.tolist(), "mu": float(mu),
-                    "kappa_scale": float(kappa),
-                    "kick": {"t": float(rng.uniform(0.0, T)), "dqd": d.tolist()}})
-    return out
+        yield {"m_scale": m.tolist(), "I_scale": inertia.tolist(), "mu": float(mu),
+               "kappa_scale": float(kappa),
+               "kick": {"t": float(rng.uniform(0.0, T)), "dqd": d.tolist()}}
+
+
+def draw_samples(n: int, seed: int, kick: float, T: float) -> list[dict]:
+    """The first ``n`` perturbations of :func:`iter_samples` (same arguments), as a list."""
+    return list(itertools.islice(iter_samples(seed, kick, T), n))
 
 
 def wilson(k: int, n: int, z: float = 1.959964) -> list[float]:
@@ -172,7 +178,7 @@ def _one(args: tuple[int, dict, str, str, dict]) -> dict:
 def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, seed: int = 0,
                    kick: float = 0.2, label: str | None = None, dt: float = DT,
                    method: str = METHOD, jobs: int = 2, contact: str = "nominal",
-                   **options) -> dict:
+                   force: bool = False, **options) -> dict:
     """Run n perturbed samples and write ``RUN/sim/mc-<label>/results.json``.
 
     Parameters
@@ -180,7 +186,7 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     run_path : str or Path
     controller : {'open', 'tvlqr', 'qp'}
     n : int
-        Samples (>= 1).
+        Samples, 1 to :data:`getup.io.limits.SAMPLES`; drawn as they are handed out.
     seed : int
     kick : float
         Norm of the joint-rate kick, rad/s (>= 0).
@@ -189,10 +195,13 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     dt, method
         Plant step (s) and integrator.
     jobs : int
-        Worker processes (1: in this process).
+        Worker processes, 1 (in this process) to :data:`getup.io.limits.WORKERS`.
     contact : {'nominal', 'sharp'}
         The plant's contact law before each sample's perturbation: the run's, or sharpened
         (:func:`getup.sim.plant.sharp`); recorded in ``plant``.
+    force : bool
+        Replace an earlier Monte Carlo of this label (never a simulation, nor a folder
+        holding files getup did not write); checked before any sample runs.
     options
         weights= / settings= of the controller.
 
@@ -202,21 +211,22 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         The results.json contents. A Ctrl-C ends the run early; the samples done are kept
         and ``interrupted`` is true.
     """
-    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
-        raise ValueError(f"samples: {n!r} must be an integer >= 1")
+    check_count(n, "samples", SAMPLES)
+    check_count(jobs, "jobs", WORKERS)
     check_label(label)
     if not kick >= 0:
         raise ValueError(f"kick: {kick} rad/s must be a number >= 0")
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(f"seed: {seed!r} must be an integer >= 0")
+    folder = Path(run_path) / "sim" / f"mc-{label or controller}"
+    check_output(folder, MONTECARLO, force=force)
     t0 = time.perf_counter()
     setting = load_setting(run_path, dt, method)
     _, law = perturbed(setting.model, setting.contact, contact)  # an unknown law: refused
     if controller != "open":  # the gains are the nominal model's: computed once, shared
         run_loop(setting, controller, record=False, **options)
-    perts = draw_samples(n, seed, kick, setting.ref.T)
-    rec = {i: recoverable(setting, p["kick"]) for i, p in enumerate(perts)}
-    tasks = [(i, p, controller, contact, options) for i, p in enumerate(perts)]
+    perts = itertools.islice(iter_samples(seed, kick, setting.ref.T), n)
+    tasks = ((i, p, controller, contact, options) for i, p in enumerate(perts))
     rows, interrupted = [], False
     try:
         _WORKER["setting"] = setting  # forked workers inherit the compiled step
@@ -236,7 +246,7 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         interrupted = True
     rows.sort(key=lambda r: r["index"])
     for r in rows:
-        r["recoverable"], r["recoverable_why"] = rec[r["index"]]
+        r["recoverable"], r["recoverable_why"] = recoverable(setting, r["perturbation"]["kick"])
     done = len(rows)
     ok = sum(r["success"] for r in rows)
     rec_rows = [r for r in rows if r["recoverable"]]
@@ -256,8 +266,8 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         "samples": rows, "interrupted": interrupted,
         "wall_s": time.perf_counter() - t0, "jobs": jobs, "provenance": provenance(),
     }
-    folder = setting.run_path / "sim" / f"mc-{label or controller}"
-    write_montecarlo(folder, results)
+    write_montecarlo(setting.run_path / "sim" / f"mc-{label or controller}", results,
+                     force=force)
     return results
 
 

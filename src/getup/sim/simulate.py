@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from getup.io.outputs import SIMULATION, check_output
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label, write_simulation
 from getup.model.params import ContactParams, ModelParams
@@ -305,7 +306,7 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
 def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
              contact: str = "nominal", perturbation: dict | None = None,
              label: str | None = None, method: str = METHOD, kick: dict | None = None,
-             setting: Setting | None = None, **options) -> dict:
+             setting: Setting | None = None, force: bool = False, **options) -> dict:
     """Simulate a run's plan and write ``RUN/sim/<label>/``; returns the summary dict.
 
     Parameters
@@ -325,8 +326,12 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
         See :func:`run_loop`.
     setting : Setting, optional
         Reuse a loaded run and compiled step.
+    force : bool
+        Replace an earlier simulation of this label (never a Monte Carlo, nor a folder
+        holding files getup did not write); checked before anything is compiled.
     """
     check_label(label)
+    check_output(Path(run_path) / "sim" / (label or controller), SIMULATION, force=force)
     t0 = time.perf_counter()
     setting = setting or load_setting(run_path, dt, method)
     result, arrays = run_loop(setting, controller, contact, perturbation, kick, **options)
@@ -342,5 +347,5 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
     summary["wall_s"] = time.perf_counter() - t0
     summary["provenance"] = provenance()
     folder = setting.run_path / "sim" / (label or controller)
-    write_simulation(folder, summary, arrays)
+    write_simulation(folder, summary, arrays, force=force)
     return summary

@@ -28,6 +28,7 @@ from matplotlib.animation import AbstractMovieWriter, FFMpegWriter
 from matplotlib.patches import FancyArrowPatch
 from PIL import Image
 
+from getup.io.outputs import MARK, animation, check_output, write_file
 from getup.io.runs import Run
 from getup.viz.common import (
     FINAL_COLOR,
@@ -100,7 +101,7 @@ class TimedPillowWriter(AbstractMovieWriter):
         cs = np.round(100.0 * np.arange(n + 1) / self.fps)
         durations = [int(10 * max(1.0, d)) for d in np.diff(cs)]
         self.images[0].save(self.outfile, save_all=True, append_images=self.images[1:],
-                            duration=durations, loop=0)
+                            duration=durations, loop=0, comment=MARK.encode())
 
 
 class _Scene:
@@ -159,14 +160,15 @@ def _movie_writer(fmt: str, fps: float) -> TimedPillowWriter | FFMpegWriter:
     if fmt == "gif":
         return TimedPillowWriter(fps=fps)
     matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
-    return FFMpegWriter(fps=fps, codec="h264",
+    return FFMpegWriter(fps=fps, codec="h264", metadata={"comment": MARK},
                         extra_args=["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
                                     "-pix_fmt", "yuv420p"])
 
 
 def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
                     fps: float | None = None, dpi: int = 100, *, frames: Frames | None = None,
-                    labels: tuple[str, str] = ("final", "warm start")) -> Path:
+                    labels: tuple[str, str] = ("final", "warm start"),
+                    force: bool = False) -> Path:
     """Write the motion of a run as an animation.
 
     Parameters
@@ -189,6 +191,9 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
         as many a second as make them last their time span.
     labels : (str, str)
         Legend of the body and of the ghost drawn under it (GIF and MP4).
+    force : bool
+        Replace an existing animation getup wrote (:func:`getup.io.outputs.check_output`:
+        its suffix is ``.<fmt>``; checked before any frame is drawn).
 
     Returns
     -------
@@ -199,26 +204,31 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
     ------
     ValueError
         Unknown ``fmt`` or non-positive ``fps``.
+    RunDestinationError
+        ``out_path`` may not be written.
     """
     if fmt not in FORMATS:
         raise ValueError(f"unknown animation format {fmt!r} (choose from {', '.join(FORMATS)})")
     if fps is not None and not fps > 0:
         raise ValueError(f"fps must be positive, got {fps!r}")
     out_path = Path(out_path)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
+    check_output(out_path, animation(fmt), force=force)
     frames = frames_of(run, fps) if frames is None else frames
     if fmt == "html":
         body = f"<h1>{run_title(run)}</h1>\n" + player_html([player_data(run, frames)])
-        out_path.write_text(standalone_html(run_title(run), body), encoding="utf-8")
-        return out_path
+        text = standalone_html(run_title(run), body)
+        return write_file(out_path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     play_fps = default_fps(run, len(frames)) if fps is None else float(fps)
-    scene = _Scene(run, frames, labels)
-    try:
-        writer = _movie_writer(fmt, play_fps)
-        with writer.saving(scene.fig, str(out_path), dpi):
-            for k in range(len(frames)):
-                scene.update(k)
-                writer.grab_frame()
-    finally:
-        plt.close(scene.fig)
-    return out_path
+
+    def movie(tmp: Path) -> None:
+        scene = _Scene(run, frames, labels)
+        try:
+            writer = _movie_writer(fmt, play_fps)
+            with writer.saving(scene.fig, str(tmp), dpi):
+                for k in range(len(frames)):
+                    scene.update(k)
+                    writer.grab_frame()
+        finally:
+            plt.close(scene.fig)
+
+    return write_file(out_path, movie)

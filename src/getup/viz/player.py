@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from getup.io.outputs import HTML_MARK
 from getup.io.runs import Run
 from getup.viz.common import (
     FINAL_COLOR,
@@ -139,7 +140,7 @@ def standalone_html(title: str, body: str, css: str = "") -> str:
     str
     """
     return (
-        '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n{HTML_MARK}\n'
         f"<title>{html.escape(title)}</title>\n"
         '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
         f"<style>body {{ font-family: sans-serif; margin: 1.5em; }}{PLAYER_CSS}{css}</style>\n"

@@ -16,7 +16,17 @@ from matplotlib.figure import Figure
 
 from getup.io.grid import midpoints
 from getup.io.names import JOINT_NAMES
-from getup.io.runs import Run
+from getup.io.outputs import (
+    FIGURE_FILES,
+    FIGURE_FORMATS,
+    FIGURE_NAMES,
+    FIGURES,
+    IMAGE,
+    MARK,
+    check_output,
+    write_file,
+)
+from getup.io.runs import Run, write_folder
 from getup.viz.common import (
     CONTACT_NAMES,
     CONTACT_ON_FRACTION,
@@ -36,10 +46,6 @@ from getup.viz.common import (
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-FIGURE_NAMES = ("frames", "angles", "torques", "contacts")
-"""File stems written by :func:`write_figures`, in this order."""
-
-FORMATS = ("png", "svg")
 DPI = 120
 JOINT_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b")
 ON_COLOR = "#f2c14e"
@@ -333,55 +339,75 @@ def make_figures(run: Run) -> dict[str, Figure]:
     return {name: build(run) for name, build in zip(FIGURE_NAMES, builders, strict=True)}
 
 
-def write_figures(run: Run, out_dir: str | Path) -> list[Path]:
-    """Write the figures of a run as PNG and SVG.
+def _metadata(path: Path) -> dict[str, str]:
+    """The mark of getup's figures (:data:`getup.io.outputs.MARK`) in ``path``'s format."""
+    return {"Software": MARK} if path.suffix.lower() == ".png" else {"Creator": MARK}
+
+
+def write_figures(run: Run, out_dir: str | Path, *, force: bool = False) -> list[Path]:
+    """Write the figures of a run as PNG and SVG, into a folder of their own.
 
     Parameters
     ----------
     run : Run
         A run folder read by :func:`getup.io.runs.read_run`.
     out_dir : str or Path
-        Created if missing.
+        A new or empty folder, or (with ``force``) a figures folder getup wrote, replaced
+        whole (:func:`getup.io.outputs.check_output`).
+    force : bool
+        Replace an existing figures folder.
 
     Returns
     -------
     list of Path
         ``out_dir/<name>.png`` and ``.svg`` for name in :data:`FIGURE_NAMES`.
+
+    Raises
+    ------
+    RunDestinationError
+        ``out_dir`` may not be written.
     """
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, fig in make_figures(run).items():
-        try:
-            for ext in FORMATS:
-                path = out_dir / f"{name}.{ext}"
-                fig.savefig(path, dpi=DPI)
-                written.append(path)
-        finally:
-            plt.close(fig)
-    return written
+    out_dir = check_output(out_dir, FIGURES, force=force)
+
+    def fill(tmp: Path) -> None:
+        for name, fig in make_figures(run).items():
+            try:
+                for ext in FIGURE_FORMATS:
+                    path = tmp / f"{name}.{ext}"
+                    fig.savefig(path, dpi=DPI, metadata=_metadata(path))
+            finally:
+                plt.close(fig)
+
+    write_folder(out_dir, fill)
+    return [out_dir / name for name in FIGURE_FILES]
 
 
-def write_frame_strip(run: Run, path: str | Path, n_frames: int = 10) -> Path:
+def write_frame_strip(run: Run, path: str | Path, n_frames: int = 10, *,
+                      force: bool = False) -> Path:
     """Write only the frame strip (e.g. ``docs/T1_frames.png`` for the README).
 
     Parameters
     ----------
     run : Run
     path : str or Path
-        The image file; its format follows the suffix.
+        The image file, ``.png``, ``.svg`` or ``.pdf``; its format follows the suffix.
     n_frames : int
         About how many frames (:func:`frame_indices`).
+    force : bool
+        Replace an existing image getup wrote (:func:`getup.io.outputs.check_output`).
 
     Returns
     -------
     Path
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig = frame_strip(run, n_frames)
-    try:
-        fig.savefig(path, dpi=DPI)
-    finally:
-        plt.close(fig)
-    return path
+    check_output(path, IMAGE, force=force)
+
+    def draw(tmp: Path) -> None:
+        fig = frame_strip(run, n_frames)
+        try:
+            fig.savefig(tmp, dpi=DPI, metadata=_metadata(path))
+        finally:
+            plt.close(fig)
+
+    return write_file(path, draw)

@@ -24,6 +24,7 @@ import numpy as np
 
 from getup._version import __version__
 from getup.io.names import JOINT_NAMES
+from getup.io.outputs import REPORT, check_output, write_file
 from getup.io.runs import Run
 from getup.viz.common import (
     CONTACT_NAMES,
@@ -261,7 +262,7 @@ def report_html(runs: Sequence[Run]) -> str:
     return standalone_html(title, "".join(parts), REPORT_CSS)
 
 
-def write_report(runs: Sequence[Run], out_path: str | Path) -> Path:
+def write_report(runs: Sequence[Run], out_path: str | Path, *, force: bool = False) -> Path:
     """Write the self-contained HTML report of ``runs``.
 
     Parameters
@@ -269,7 +270,9 @@ def write_report(runs: Sequence[Run], out_path: str | Path) -> Path:
     runs : sequence of Run
         One or more runs read by :func:`getup.io.runs.read_run`.
     out_path : str or Path
-        The HTML file; its folder is created if missing.
+        The ``.html`` file; its folder is created if missing.
+    force : bool
+        Replace an existing report getup wrote (:func:`getup.io.outputs.check_output`).
 
     Returns
     -------
@@ -278,6 +281,6 @@ def write_report(runs: Sequence[Run], out_path: str | Path) -> Path:
         no network are needed (images are data URIs, scripts inline).
     """
     out_path = Path(out_path)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    out_path.write_text(report_html(list(runs)), encoding="utf-8")
-    return out_path
+    check_output(out_path, REPORT, force=force)
+    text = report_html(list(runs))
+    return write_file(out_path, lambda tmp: tmp.write_text(text, encoding="utf-8"))

@@ -16,6 +16,7 @@ import numpy as np
 
 from getup.io.grid import midpoints, resample
 from getup.io.names import NLINK
+from getup.io.outputs import animation, check_output
 from getup.io.records import build
 from getup.io.runs import Run, read_run
 from getup.io.sims import read_simulation
@@ -37,6 +38,8 @@ def simulation_frames(folder: str | Path, fps: float = FPS) -> tuple[Run, Frames
         ``RUN/sim/<label>``.
     fps : float
         Frames a second of simulated time.
+    force : bool
+        Replace an existing animation getup wrote (checked before the frames are made).
 
     Returns
     -------
@@ -71,7 +74,8 @@ def simulation_frames(folder: str | Path, fps: float = FPS) -> tuple[Run, Frames
 
 
 def write_simulation_animation(folder: str | Path, out_path: str | Path | None = None,
-                               fmt: str = "gif", fps: float = FPS) -> Path:
+                               fmt: str = "gif", fps: float = FPS, *,
+                               force: bool = False) -> Path:
     """Write the animation of a simulation (default ``RUN/sim/<label>/animation.<fmt>``).
 
     ``fmt`` is 'gif', 'mp4' or 'html' (see :func:`getup.viz.animate.write_animation`); the
@@ -87,12 +91,16 @@ def write_simulation_animation(folder: str | Path, out_path: str | Path | None =
         The format.
     fps : float
         Frames a second of simulated time.
+    force : bool
+        Replace an existing animation getup wrote (checked before the frames are made).
 
     Returns
     -------
     Path
         The file written.
     """
-    run, frames = simulation_frames(folder, fps)
     out = Path(folder) / f"animation.{fmt}" if out_path is None else Path(out_path)
-    return write_animation(run, out, fmt, fps, frames=frames, labels=("simulated", "plan"))
+    check_output(out, animation(fmt), force=force)
+    run, frames = simulation_frames(folder, fps)
+    return write_animation(run, out, fmt, fps, frames=frames, labels=("simulated", "plan"),
+                           force=force)

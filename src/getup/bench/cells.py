@@ -21,17 +21,18 @@ from pathlib import Path
 from typing import Any
 
 from getup.bench.paper import load_bench_data
+from getup.io.limits import ITEMS, REPEAT, WORKERS, check_count
+from getup.io.outputs import BENCH, check_name, check_output
 from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
-from getup.io.task import load_task, task_names
+from getup.io.task import load_task, task_names, task_path
 from getup.model.params import load_model
 from getup.solve.overrides import apply_model, plan_laws, split_overrides
 from getup.solve.plan import CONTACTS, FORCES, load_plan, plan_names
 from getup.sweep.child import solve_args
 from getup.sweep.engine import EngineOptions
 from getup.sweep.items import Item, make_item
-from getup.sweep.journal import JOURNAL
-from getup.sweep.run import check_out, run_items
+from getup.sweep.run import run_items
 
 
 @dataclass(frozen=True)
@@ -164,29 +165,35 @@ def _unique(items: Sequence[Any], field: str) -> None:
 def make_config(tasks: str | None = None, strategies: str | None = None, *, out: str | Path,
                 jobs: int | None = None, repeat: int = 1, overrides: Sequence[str] = (),
                 timeout: float = 900.0, reports: bool = True,
-                model: str | None = None, scheduler: str | None = None) -> BenchConfig:
+                model: str | None = None, scheduler: str | None = None,
+                force: bool = False) -> BenchConfig:
     """Validate the whole bench before anything runs.
 
     Parameters
     ----------
     tasks, strategies : str, optional
         Comma-separated lists; default all tasks and the ``columns`` of bench.toml.
+    jobs, repeat : int
+        At most :data:`getup.io.limits.WORKERS` and :data:`getup.io.limits.REPEAT`; the
+        cells (tasks x strategies x repeats) at most :data:`getup.io.limits.ITEMS`.
+    force : bool
+        Replace an existing bench folder (its results and this bench's cells; other cells
+        stay), never another folder (:func:`getup.io.outputs.check_output`).
 
     Raises
     ------
     ConfigError
         Unknown task, bad strategy or stage plan, bad override, a bad model file, or bad
         numbers; ``field`` names the argument.
+    RunDestinationError
+        ``out`` may not be written.
     """
-    if jobs is not None and jobs < 1:
-        raise ConfigError(f"must be at least 1, got {jobs}", field="jobs")
-    if repeat < 1:
-        raise ConfigError(f"must be at least 1, got {repeat}", field="repeat")
+    if jobs is not None:
+        check_count(jobs, "jobs", WORKERS)
+    check_count(repeat, "repeat", REPEAT)
     if not timeout > 0:
         raise ConfigError(f"must be positive, got {timeout:g}", field="timeout")
-    # a bench folder is replaced: its results and this bench's cells (others stay)
-    check_out(Path(out), "bench", ("results.json", JOURNAL, "cells"), "results.json or cells/",
-              "replace")
+    check_output(out, BENCH, force=force)
     if model is not None:
         load_model(model, field="model")  # a bad file fails here, before any cell runs
         model = str(Path(model).resolve())  # results.json names the file unambiguously
@@ -201,7 +208,13 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     for column in columns:
         plan_laws(load_plan(column.stages), split.contact)
     refs = [TaskRef(arg, load_task(arg, list(split.task)).name) for arg in task_args]
+    for ref in refs:  # a cell's folder is named after its task
+        check_name(ref.name, f"{task_path(ref.arg).name}: name")
     _unique([r.name for r in refs], "tasks")
+    if len(refs) * len(columns) * repeat > ITEMS:
+        raise ConfigError(f"{len(refs)} tasks x {len(columns)} strategies x {repeat} repeats "
+                          f"are {len(refs) * len(columns) * repeat:,} cells, more than "
+                          f"{ITEMS:,}", field="repeat" if repeat > 1 else "strategies")
     _unique([c.slug for c in columns], "strategies")
     EngineOptions(scheduler=scheduler)  # refuses a malformed address (field 'scheduler')
     return BenchConfig(tuple(refs), tuple(columns), Path(out), jobs or os.cpu_count() or 1,

@@ -6,6 +6,7 @@ import argparse
 import time
 
 from getup.bench.cells import Execution, make_config, run_cells
+from getup.io.limits import REPEAT, WORKERS
 from getup.io.task import task_names
 from getup.solve.overrides import all_keys
 from getup.solve.plan import plan_names
@@ -42,11 +43,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     from getup.bench.results import bench_results, git_state
     from getup.bench.tables import write_outputs
+    from getup.cli.errors import UsageError
+    from getup.io.outputs import RunDestinationError
 
-    config = make_config(args.tasks, args.strategies, out=args.out, jobs=args.jobs,
-                         repeat=args.repeat, overrides=args.set or [], timeout=args.timeout,
-                         reports=not args.no_reports, model=args.model,
-                         scheduler=args.scheduler)
+    try:
+        config = make_config(args.tasks, args.strategies, out=args.out, jobs=args.jobs,
+                             repeat=args.repeat, overrides=args.set or [],
+                             timeout=args.timeout, reports=not args.no_reports,
+                             model=args.model, scheduler=args.scheduler, force=args.force)
+    except RunDestinationError as exc:
+        raise UsageError(f"--out: {exc.say('--force')}") from None
     k = len(config.tasks) * len(config.columns)
     n = k * config.repeat
     console = Console(stderr=True)
@@ -55,7 +61,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
                   f"({', '.join(t.name for t in config.tasks)} x "
                   f"{', '.join(c.key for c in config.columns)}){each}, "
                   f"{config.jobs} at a time -> {config.out}"
-                  + (" (replacing its bench)" if (config.out / "results.json").exists() else ""),
+                  + (" (replacing its bench: --force)" if (config.out / "results.json").exists()
+                     else ""),
                   highlight=False, soft_wrap=True)
     git_start = git_state()
     t0 = time.perf_counter()
@@ -97,10 +104,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--strategies", metavar="A:F+C:2S,...",
                    help="strategies (default: the columns of getup/data/bench.toml)")
     p.add_argument("--jobs", type=int, default=None,
-                   help="cells running at a time (default: the number of CPUs)")
-    p.add_argument("--repeat", type=int, default=1, help="runs of each cell (default 1)")
+                   help=f"cells running at a time, 1 to {WORKERS} (default: the number of CPUs)")
+    p.add_argument("--repeat", type=int, default=1,
+                   help=f"runs of each cell, 1 to {REPEAT} (default 1)")
     p.add_argument("--out", metavar="DIR", default=DEFAULT_OUT,
                    help=f"bench folder (default {DEFAULT_OUT}); cells go to DIR/cells")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing bench folder (its results and these cells; "
+                        "never another folder)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a task key in every cell (as getup solve --set)")
     p.add_argument("--timeout", type=float, default=900.0,

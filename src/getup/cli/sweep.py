@@ -32,6 +32,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         TimeRemainingColumn,
     )
 
+    from getup.io.limits import WORKERS, check_count
+    from getup.io.outputs import check_name
     from getup.io.records import ConfigError
     from getup.sweep.engine import EngineOptions
     from getup.sweep.items import expand
@@ -47,14 +49,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from getup.sweep.run import check_out, run_items
     from getup.sweep.spec import load_spec
 
-    if args.workers is not None and args.workers < 1:
-        raise ConfigError(f"must be at least 1, got {args.workers}", field="workers")
+    if args.workers is not None:
+        check_count(args.workers, "workers", WORKERS)
     if args.timeout is not None and not args.timeout > 0:
         raise ConfigError(f"must be positive, got {args.timeout:g}", field="timeout")
     spec = load_spec(args.spec)
-    items = expand(spec)
+    if args.out is None:
+        check_name(spec.name, f"{spec.where}name")
     out = Path(args.out or Path("sweeps") / spec.name)
-    check_out(out)
+    check_out(out, spec.name)
+    items = expand(spec)
     res = spec.resources
     options = EngineOptions(scheduler=args.scheduler, workers=args.workers,
                             timeout=args.timeout or res.timeout, isolation=res.isolation,

@@ -42,6 +42,8 @@ FIGURE_NAMES = ("frames", "angles", "torques", "contacts")
 FIGURE_FORMATS = ("png", "svg")
 FIGURE_FILES = tuple(f"{name}.{ext}" for name in FIGURE_NAMES for ext in FIGURE_FORMATS)
 """The files of a figures folder."""
+JOURNAL = "journal.jsonl"
+"""A sweep's (and a bench's) journal: one finished row a line (:mod:`getup.sweep.journal`)."""
 RUN_INPUTS = ("summary.json", "trajectory.npz", "warmstart.npz", "multipliers.npz",
               "ipopt-stage*.log")
 """A run folder's own files: what later commands read, what ``force`` replaces."""
@@ -106,11 +108,10 @@ SIMULATION = Kind("simulation", formats=(("summary.json", "getup.sim/1"),),
                        "animation.*"))
 MONTECARLO = Kind("Monte Carlo", formats=(("results.json", "getup.mc/1"),),
                   own=("results.json", "samples", "figures"))
-BENCH = Kind("bench folder", formats=(("results.json", "getup.bench/1"),
-                                      ("journal.jsonl", ""), ("cells", "")),
+BENCH = Kind("bench folder", formats=(("results.json", "getup.bench/1"), ("cells", "")),
              own=("results.json", "results.json.tmp", "table.csv", "table.md", "cells",
-                  "journal.jsonl"))
-SWEEP = Kind("sweep folder", formats=(("journal.jsonl", ""), ("sweep.json", "getup.sweep/1")),
+                  JOURNAL))
+SWEEP = Kind("sweep folder", formats=((JOURNAL, ""), ("sweep.json", "getup.sweep/1")),
              resume=True)
 REPORT = Kind("report", suffixes=(".html",))
 IMAGE = Kind("image", suffixes=(".png", ".svg", ".pdf"))

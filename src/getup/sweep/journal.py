@@ -12,7 +12,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-JOURNAL = "journal.jsonl"
+from getup.io.outputs import JOURNAL as JOURNAL  # the sweep folder's mark (io/outputs.py)
 
 
 def ok(row: dict[str, Any]) -> bool:

@@ -8,16 +8,18 @@ whose row is not :func:`~getup.sweep.journal.ok` are), the others go to the
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from getup.io.outputs import SWEEP, RunDestinationError, check_output
 from getup.io.records import ConfigError
 from getup.sweep.engine import Engine, EngineOptions
 from getup.sweep.items import Item, grid_size
-from getup.sweep.journal import JOURNAL, Journal, ok
+from getup.sweep.journal import Journal, ok
 
 
 @dataclass
@@ -47,32 +49,41 @@ class SweepRun:
     engine: dict[str, Any] = field(default_factory=dict)
 
 
-def check_out(out: Path, what: str = "sweep",
-              markers: tuple[str, ...] = (JOURNAL, "sweep.json", "results.json"),
-              said: str = JOURNAL, reuse: str = "resume") -> None:
-    """Refuse an output folder that is a file, or a non-empty folder of something else.
+def check_out(out: Path, name: str) -> Path:
+    """Refuse a sweep folder that is a file, another command's or another spec's.
+
+    A new or empty folder is started, a sweep folder of the spec ``name`` is resumed
+    (:data:`getup.io.outputs.SWEEP`, :func:`getup.io.outputs.check_output`).
 
     Parameters
     ----------
     out : Path
-        The folder (a sweep's, or a bench's).
-    what : str
-        What it is for, in the messages ('sweep', 'bench').
-    markers : tuple of str
-        Names of which one in a non-empty folder shows it is one of ``what``'s.
-    said, reuse : str
-        The markers and what is done with such a folder, as the message says them.
+        The sweep folder.
+    name : str
+        The spec's name (checked as a folder name: :func:`getup.io.outputs.check_name`).
+
+    Returns
+    -------
+    Path
+        ``out`` resolved.
 
     Raises
     ------
     ConfigError
         ``field="out"``.
     """
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"{out} is a file, not a {what} folder", field="out")
-    if out.is_dir() and any(out.iterdir()) and not any((out / m).exists() for m in markers):
-        raise ConfigError(f"{out} is a folder of something else (no {said}); give a new or "
-                          f"empty folder, or a {what} folder to {reuse}", field="out")
+    try:
+        target = check_output(out, SWEEP)
+    except RunDestinationError as exc:
+        raise ConfigError(exc.say("--force"), field="out") from None
+    try:
+        earlier = json.loads((target / "sweep.json").read_text())["spec"]["name"]
+    except (OSError, ValueError, KeyError, TypeError):
+        earlier = name
+    if earlier != name:
+        raise ConfigError(f"{out} is the folder of the sweep {earlier!r}, not of {name!r}; "
+                          f"give another folder", field="out")
+    return target
 
 
 def pending(items: Sequence[Item], rows: dict[str, dict], retry_failed: bool) -> list[Item]:

@@ -12,10 +12,12 @@ field (``robustness.toml: grid."contact.kappa"``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from getup.io.limits import ITEMS, SAMPLES, check_count
 from getup.io.records import ConfigError, data_path, read_toml, shipped_or_path
 from getup.sim import DT
 from getup.solve.overrides import all_keys
@@ -276,7 +278,21 @@ def _simulate(table: Any, where: str) -> Simulate | None:
         if isinstance(value, bool) or not isinstance(value, int) or value < 0:
             raise ConfigError(f"expected an integer >= 0, got {value!r}",
                               field=f"{field_}.{key}")
+    if sim.samples:
+        check_count(sim.samples, f"{field_}.samples", SAMPLES)
     return sim
+
+
+def _count_items(lengths: list[int], samples: int, where: str) -> int:
+    """The items of a grid of axes of these lengths x ``samples`` (0: one), refused above
+    :data:`getup.io.limits.ITEMS` before any item is made."""
+    n = math.prod(lengths) * max(samples, 1)
+    if n > ITEMS:
+        grid = " x ".join(str(k) for k in lengths) or "1"
+        what = f"grid {grid} x {samples} samples" if samples else f"grid {grid}"
+        raise ConfigError(f"{n:,} items ({what}), more than {ITEMS:,}: split the sweep",
+                          field=f"{where}{'monte_carlo.samples' if samples else 'grid'}")
+    return n
 
 
 def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
@@ -335,6 +351,7 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
             raise ConfigError(f"an axis is a list of values, got {values!r}", field=field_)
         if not values:
             raise ConfigError("empty axis (give at least one value)", field=field_)
+        _count_items([*(len(a.values) for a in grid), len(values)], 0, where)
         if key == "task":
             values = [_task(v, folder, field_) for v in values]
         elif key == "strategy":
@@ -346,6 +363,7 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
         if not isinstance(value, int) or isinstance(value, bool) or value < 0:
             raise ConfigError(f"expected an integer >= 0, got {value!r}",
                               field=f"{where}monte_carlo.{key}")
+    _count_items([len(a.values) for a in grid], samples, where)
     dists = []
     for key, value in flatten(mc, keys).items():
         field_ = f'{where}monte_carlo."{key}"'

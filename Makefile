@@ -45,7 +45,7 @@ test: $(TSTAMP)
 
 ## bench: reproduce Table II (its 16 cells and our two columns, 24 cells) and write bench/table.md
 bench: $(STAMP)
-	$(BIN)/getup bench --out bench --repeat 3
+	$(BIN)/getup bench --out bench --repeat 3 --force
 
 ## grid: robustness over the grid, A,F+C with 1S, 2S, 3S-E and 4S-FM on T1-T4 at N = 20 ... 200
 ## (the shipped sweep spec `grid`, 144 items) into bench-grid/; run again, it resumes

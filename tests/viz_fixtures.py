@@ -92,7 +92,7 @@ def make_run(path: Path, N: int = 12, T: float = 2.0, *, warm: bool = True,
 
 
 def make_simulation(run_dir: Path, label: str = "qp", dt: float = 0.01,
-                    fall: dict | None = None) -> Path:
+                    fall: dict | None = None, force: bool = False) -> Path:
     """Write a synthetic simulation folder ``run_dir/sim/<label>`` of the run's plan."""
     from getup.io.runs import read_run
     from getup.io.sims import write_simulation
@@ -116,4 +116,4 @@ def make_simulation(run_dir: Path, label: str = "qp", dt: float = 0.01,
                "fall": fall, "max_error": 0.01, "final_error": 0.001, "final_rate": 0.01,
                "divergence_t": None, "saturated": 0.0, "touches_outside_F": [5],
                "wall_s": 0.1, "provenance": {}}
-    return write_simulation(run_dir / "sim" / label, summary, arrays)
+    return write_simulation(run_dir / "sim" / label, summary, arrays, force=force)

@@ -6,7 +6,7 @@ import pytest
 
 from cli_helpers import run_cli
 from getup.io.records import ConfigError, data_path
-from getup.io.runs import check_destination
+from getup.io.outputs import RUN, check_output
 from getup.io.task import load_task
 from viz_fixtures import make_run
 
@@ -21,7 +21,7 @@ def test_force_replaces_only_run_folders(tmp_path, capsys):
     assert (precious / "thesis.tex").read_text() == "data"
     empty = tmp_path / "empty"
     empty.mkdir()
-    check_destination(empty, force=True)  # an empty folder may be used
+    check_output(empty, RUN, force=True)  # an empty folder may be used
 
 
 @pytest.mark.parametrize(("where", "said"), [("file", "exists and is not a folder"),
@@ -78,7 +78,7 @@ def test_a_folder_holding_an_input_is_not_replaced(tmp_path, capsys):
                                                                        'name = "mine"'))
     code, _, err = run_cli(["solve", str(mine), "--N", "30", "--out", str(run), "--force"],
                            capsys)
-    assert code == 2 and "an input of this run" in err and mine.exists()
+    assert code == 2 and "an input of this command" in err and mine.exists()
 
 
 def test_a_folder_holding_a_margin_set_or_the_warm_start_is_not_replaced(tmp_path, capsys):
@@ -87,7 +87,7 @@ def test_a_folder_holding_a_margin_set_or_the_warm_start_is_not_replaced(tmp_pat
     margins.write_text(data_path("margins", "robust.toml").read_text())
     code, _, err = run_cli(["solve", "T4", "--N", "30", "--margins", str(margins),
                             "--out", str(run), "--force"], capsys)
-    assert code == 2 and "an input of this run" in err and margins.exists()
+    assert code == 2 and "an input of this command" in err and margins.exists()
     code, _, err = run_cli(["solve", "T4", "--N", "30", "--warm-start", str(run),
                             "--out", str(run), "--force"], capsys)
-    assert code == 2 and "an input of this run" in err and (run / "summary.json").exists()
+    assert code == 2 and "an input of this command" in err and (run / "summary.json").exists()

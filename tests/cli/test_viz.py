@@ -108,8 +108,7 @@ def test_cli_unwritable_output_is_a_one_line_error(run_dir: Path, tmp_path: Path
         cli.main([command, str(run_dir), "--out", str(out)])
     assert exc.value.code == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"getup: error: --out: could not write {out}") and "Traceback" not in err
-    assert len(err.strip().splitlines()) == 1, err
+    assert err == f"getup: error: --out: {out}: {blocker} is a file, not a folder\n", err
 
 
 def test_cli_unwritable_strip_is_a_one_line_error(run_dir: Path, tmp_path: Path,
@@ -121,7 +120,8 @@ def test_cli_unwritable_strip_is_a_one_line_error(run_dir: Path, tmp_path: Path,
         cli.main(["plot", str(run_dir), "--out", str(tmp_path / "f"), "--strip", str(strip)])
     assert exc.value.code == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"getup: error: --strip: could not write {strip}"), err
+    assert err == f"getup: error: --strip: {strip}: {blocker} is a file, not a folder\n", err
+    assert not (tmp_path / "f").exists()  # refused before the figures are written
 
 
 def test_cli_animates_a_simulation_and_refuses_an_unknown_one(tmp_path, capsys) -> None:

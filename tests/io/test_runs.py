@@ -5,7 +5,8 @@ import os
 import pytest
 
 from getup.io.records import ConfigError, data_path
-from getup.io.runs import RunDestinationError, check_destination, read_run, write_run
+from getup.io.outputs import RUN, check_output
+from getup.io.runs import RunDestinationError, read_run, write_run
 from getup.io.task import load_task
 from viz_fixtures import make_run
 
@@ -52,7 +53,7 @@ def test_a_symlink_to_a_run_folder_replaces_the_folder(tmp_path):
     run = make_run(tmp_path / "runA")
     link = tmp_path / "linkA"
     link.symlink_to(run)
-    assert check_destination(link, force=True) == run.resolve()
+    assert check_output(link, RUN, force=True) == run.resolve()
 
 
 def _edit_npz(path, **changes):
@@ -124,8 +125,8 @@ def test_an_input_deeper_inside_the_folder_is_protected(tmp_path):
     (run / "sub").mkdir()
     mine = run / "sub" / "mine.toml"
     mine.write_text("")
-    with pytest.raises(RunDestinationError, match="an input of this run"):
-        check_destination(run, force=True, inputs=(mine,))
+    with pytest.raises(RunDestinationError, match="an input of this command"):
+        check_output(run, RUN, force=True, inputs=(mine,))
 
 
 def test_an_unwritable_place_is_refused(tmp_path, monkeypatch):
@@ -136,7 +137,7 @@ def test_an_unwritable_place_is_refused(tmp_path, monkeypatch):
 
     monkeypatch.setattr(tempfile, "mkdtemp", refuse)
     with pytest.raises(RunDestinationError, match="cannot write in"):
-        check_destination(tmp_path / "new")
+        check_output(tmp_path / "new", RUN)
 
 
 @pytest.mark.parametrize(("change", "message"), [

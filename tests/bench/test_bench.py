@@ -263,7 +263,8 @@ def test_a_cell_folder_that_is_not_a_run_is_left_alone(tmp_path):
     mine = out / "cells" / "T3-A-FC-tiny"  # repeat 1: no -r suffix
     mine.mkdir(parents=True)
     (mine / "notes.txt").write_text("keep")
-    code, results = _bench(out, *SMALL, "--strategies", f"A:F+C:{plan}", "--no-reports")
+    code, results = _bench(out, *SMALL, "--strategies", f"A:F+C:{plan}", "--no-reports",
+                           "--force")
     assert code == 0
     (cell,) = results["cells"]
     assert cell["success"] is False and cell["status"] == "crashed (exit 2)"

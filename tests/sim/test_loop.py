@@ -177,3 +177,35 @@ def test_a_label_stays_inside_the_sim_folder(small_run, setting):
         with pytest.raises(ValueError, match="is not a folder name"):
             montecarlo.run_montecarlo(small_run, "open", n=1, label=bad)
     assert not (small_run.parent / "escape").exists()
+
+
+def test_monte_carlo_samples_are_drawn_as_they_run(small_run, monkeypatch):
+    """A large n draws no sample before the first runs (memory does not grow with n)."""
+    drawn, ran = [], []
+    real_rng = np.random.default_rng
+
+    class Counting:
+        def __init__(self, seed):
+            self.rng = real_rng(seed)
+
+        def uniform(self, *args):
+            return self.rng.uniform(*args)
+
+        def normal(self, size):
+            drawn.append(len(ran))  # one normal draw a sample: how many had run by then
+            return self.rng.normal(size=size)
+
+    def one(task):
+        ran.append(task[0])
+        if len(ran) == 3:
+            raise KeyboardInterrupt
+        return {"index": task[0], "perturbation": task[1], "success": True, "fall": None,
+                "max_error": 0.0, "final_error": 0.0}
+
+    monkeypatch.setattr(montecarlo.np.random, "default_rng", Counting)
+    monkeypatch.setattr(montecarlo, "_one", one)
+    res = montecarlo.run_montecarlo(small_run, "open", n=10_000, seed=0, label="lazy", jobs=1)
+    assert res["interrupted"] and res["done"] == 2 and drawn == [0, 1, 2]
+    monkeypatch.undo()
+    assert [s["perturbation"] for s in res["samples"]] == montecarlo.draw_samples(
+        2, 0, 0.2, setting_T(small_run))

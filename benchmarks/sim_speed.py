@@ -40,18 +40,19 @@ def main() -> int:
     args = parser.parse_args()
     run = Path(args.out) / f"{args.task}-robust"
     _plan(args.task, run)
-    simulate(run, "qp", label="speed")  # compile (cached after the first time)
+    simulate(run, "qp", label="speed", force=True)  # compile (cached after the first time)
     walls = []
     for _ in range(args.repeat):
         t0 = time.perf_counter()
-        summary = simulate(run, "qp", label="speed")
+        summary = simulate(run, "qp", label="speed", force=True)
         walls.append(time.perf_counter() - t0)
         print(f"qp simulation {walls[-1]:.2f} s ({summary['timing']['steps']} steps, "
               f"success {summary['success']})", flush=True)
     print(f"median of {args.repeat}: {statistics.median(walls):.2f} s; "
           f"load average {os.getloadavg()[0]:.1f}")
     t0 = time.perf_counter()
-    mc = run_montecarlo(run, "qp", n=args.samples, seed=0, kick=0.2, label="speed", jobs=2)
+    mc = run_montecarlo(run, "qp", n=args.samples, seed=0, kick=0.2, label="speed", jobs=2,
+                        force=True)
     print(f"Monte Carlo of {args.samples} samples on 2 processes: "
           f"{time.perf_counter() - t0:.1f} s, survival {mc['success_rate']:.2f}; "
           f"load average {os.getloadavg()[0]:.1f}")

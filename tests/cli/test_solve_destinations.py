@@ -5,8 +5,8 @@ import os
 import pytest
 
 from cli_helpers import run_cli
-from getup.io.records import ConfigError, data_path
 from getup.io.outputs import RUN, check_output
+from getup.io.records import ConfigError, data_path
 from getup.io.task import load_task
 from viz_fixtures import make_run
 

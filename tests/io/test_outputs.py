@@ -94,7 +94,7 @@ def test_a_simulation_label_is_replaced_only_by_its_own_kind(tmp_path):
         make_simulation(run, "qp")
     make_simulation(run, "qp", force=True)
     (sim / "notes.txt").write_text("mine")
-    with pytest.raises(RunDestinationError, match="holds notes.txt, which getup did not"):
+    with pytest.raises(RunDestinationError, match=r"holds notes\.txt, which getup did not"):
         make_simulation(run, "qp", force=True)
     assert (sim / "notes.txt").read_text() == "mine"
     results = {k: None for k in ("run", "controller", "n", "seed", "kick", "success_rate",

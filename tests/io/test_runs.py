@@ -4,8 +4,8 @@ import os
 
 import pytest
 
-from getup.io.records import ConfigError, data_path
 from getup.io.outputs import RUN, check_output
+from getup.io.records import ConfigError, data_path
 from getup.io.runs import RunDestinationError, read_run, write_run
 from getup.io.task import load_task
 from viz_fixtures import make_run

@@ -150,3 +150,18 @@ def test_bench_replaces_only_a_bench_and_only_with_force(tmp_path, capsys):
     (out / "results.json").write_text('{"format": "something else"}')
     code, _, err = run_cli(["bench", "--tasks", "T4", "--out", str(out), "--force"], capsys)
     assert code == 2 and "is not a bench folder" in err, err
+
+
+def test_solve_force_replaces_the_runs_own_files_and_keeps_the_users(tmp_path, capsys):
+    run = tmp_path / "run"
+    code, _, _ = run_cli(["solve", "T4", "--N", "30", "--out", str(run), "--quiet"], capsys)
+    assert code == 0
+    (run / "notes.txt").write_text("mine")
+    assert run_cli(["report", str(run)], capsys)[0] == 0
+    code, _, err = run_cli(["solve", "T4", "--N", "30", "--out", str(run), "--quiet"], capsys)
+    assert code == 2 and err == f"getup: error: --out: {run} exists (use --force to replace it)\n"
+    code, _, err = run_cli(["solve", "T4", "--N", "30", "--out", str(run), "--quiet",
+                            "--force"], capsys)
+    assert code == 0 and "report.html" in err and err.rstrip().endswith("kept: notes.txt"), err
+    assert (run / "notes.txt").read_text() == "mine" and not (run / "report.html").exists()
+    read_run(run)

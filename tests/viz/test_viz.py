@@ -328,3 +328,19 @@ def test_a_simulation_is_animated_over_its_plan_and_shown_in_the_report(tmp_path
     html = (write_report([read_run(run_dir)], tmp_path / "r.html")).read_text()
     assert "<h2>Simulations</h2>" in html and 'id="sim-table-0"' in html
     assert "failed: tip at 1.50 s" in html
+
+
+def test_every_file_getup_draws_carries_its_mark(run, tmp_path: Path) -> None:
+    """The mark by which --force knows getup's own outputs (getup.io.outputs.marked)."""
+    from getup.io.outputs import marked
+    from getup.viz.plots import write_frame_strip
+
+    paths = [write_animation(run, tmp_path / f"a.{fmt}", fmt, dpi=40) for fmt in
+             ("gif", "mp4", "html")]
+    paths += write_figures(run, tmp_path / "figs")
+    paths += [write_report([run], tmp_path / "r.html"),
+              write_frame_strip(run, tmp_path / "s.pdf")]
+    assert [p.name for p in paths if not marked(p)] == []
+    with pytest.raises(ValueError, match="exists"):
+        write_animation(run, tmp_path / "a.gif", "gif")
+    assert write_animation(run, tmp_path / "a.gif", "gif", dpi=40, force=True).is_file()

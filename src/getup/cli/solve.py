@@ -156,15 +156,16 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
             raise
         raise ConfigError(f"{margins}: stages: {exc.args[0]}", field="margins") from None
     laws = plan_laws(strategy.plan, split.contact)
-    if out is None:
+    if out is None:  # the task's and the plan's names become the folder's name
         check_name(task.name, f"{_task_file(task_arg)}: name")
+        check_name(strategy.plan.name, f"{plan_path(stages).name}: name")
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
     try:
         inputs = _input_files(task_arg, stages, model_path, margins, warm_start)
         target = check_output(folder, RUN, force=force, inputs=inputs)
     except RunDestinationError as exc:
-        raise UsageError(exc.say("--force")) from None
+        raise UsageError(f"--out: {exc.say('--force')}") from None
     _say_replaced(folder, target)
     neighbour = None
     if warm_start is not None:

@@ -55,14 +55,16 @@ def test_force_on_a_run_keeps_the_users_files_and_drops_stale_views(tmp_path):
     (run / "figures").mkdir()
     (run / "figures" / "angles.png").write_bytes(b"png")
     (run / "report.html").write_text('<meta name="generator" content="made by getup">')
-    (run / "animation.gif").write_bytes(b"GIF89a not ours")  # no mark: someone else's
+    (run / "animation.gif").write_bytes(b"GIF89a, no mark")  # getup's view before the mark
+    (run / "talk.gif").write_bytes(b"GIF89a, no mark")  # not a view's name: the user's
     with pytest.raises(RunDestinationError, match="exists"):
         write_run(run, old.summary, old.traj, old.warm)
     write_run(run, dict(old.summary, task="again"), old.traj, old.warm, force=True)
     assert read_run(run).summary["task"] == "again"
     assert (run / "notes.txt").read_text() == "mine" and (run / "data" / "x.csv").exists()
-    assert (run / "animation.gif").read_bytes() == b"GIF89a not ours"
-    assert not (run / "figures").exists() and not (run / "report.html").exists()
+    assert (run / "talk.gif").read_bytes() == b"GIF89a, no mark"
+    for view in ("figures", "report.html", "animation.gif"):
+        assert not (run / view).exists(), view
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no stray temp folder
 
 

@@ -9,7 +9,7 @@ kind of output it writes (:data:`RUN`, :data:`FIGURES`, :data:`REPORT` ...) and 
   kind that getup wrote: a folder by the format file it holds (``summary.json`` of format
   ``getup.run/1`` ...), a file by :data:`MARK`, which every report, animation and figure
   getup writes carries (an HTML ``generator`` meta tag, a GIF comment, MP4 metadata, PNG
-  and SVG metadata);
+  and SVG metadata), or as a view at its default name in a run folder (:func:`ours`);
 - a folder holding something getup did not write (a user's ``notes.txt``) is not replaced;
   a run folder keeps such entries across ``force`` (:func:`replaced_entries`), and a run
   whose ``sim/`` holds simulations is not replaced at all (they belong to its plan);
@@ -134,6 +134,26 @@ def marked(path: Path) -> bool:
         return False
 
 
+MAGIC = {".gif": (0, b"GIF8"), ".mp4": (4, b"ftyp"), ".html": (0, b"<!DOCTYPE html>")}
+"""The first bytes of a view's format, at their offset."""
+
+
+def ours(path: Path) -> bool:
+    """Whether the file ``path`` is getup's: it carries :data:`MARK`, or it is a view at its
+    default name in a run folder (``animation.gif`` ...) in that format (getup before 0.2.0
+    wrote no mark)."""
+    if marked(path):
+        return True
+    if path.name not in VIEWS or not (path.parent / "summary.json").is_file():
+        return False
+    offset, magic = MAGIC.get(path.suffix, (0, b"\0"))
+    try:
+        with path.open("rb") as fh:
+            return fh.read(offset + len(magic))[offset:] == magic
+    except OSError:
+        return False
+
+
 def is_kind(path: Path, kind: Kind) -> bool:
     """Whether the existing folder ``path`` is an output of ``kind`` (by its format files;
     a figures folder by its file names)."""
@@ -157,7 +177,7 @@ def _own(entry: Path, kind: Kind) -> bool:
     if not any(fnmatch.fnmatchcase(entry.name, p) for p in kind.own):
         return False
     if kind is RUN and entry.name in VIEWS:  # a view of the run: getup's if marked
-        return is_kind(entry, FIGURES) if entry.name == "figures" else marked(entry)
+        return is_kind(entry, FIGURES) if entry.name == "figures" else ours(entry)
     return True
 
 
@@ -195,7 +215,7 @@ def _check_existing(path: str | Path, target: Path, kind: Kind, force: bool) -> 
             raise RunDestinationError(f"{path}: is a folder, not a {kind.name} file")
         if not force:
             raise RunDestinationError(f"{path} exists (use {{force}} to replace it)")
-        if not marked(target):
+        if not ours(target):
             raise RunDestinationError(f"{path}: exists and is not a {kind.name} getup wrote; "
                                       f"{{force}} replaces only those")
         return

@@ -254,7 +254,7 @@ def write_folder(path: Path, fill: Callable[[Path], None], keep: list[str] | Non
         ``path``, with the umask's permissions).
     keep : list of str, optional
         Entries of the existing ``path`` moved into the new folder (put back on failure);
-        names ``fill`` wrote win over none of them: ``fill`` may not write these names.
+        ``fill`` must not write these names.
 
     Returns
     -------

@@ -16,9 +16,10 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 CHECKER = "getup.check"
-READERS = {"getup.io", "getup.io.runs", "getup.io.names", "getup._version"}
-"""What the checker may use besides itself: the run-folder reader, the format's names, and
-the packages that holding them runs (``getup`` itself loads its API lazily)."""
+READERS = {"getup.io", "getup.io.runs", "getup.io.names", "getup.io.outputs", "getup._version"}
+"""What the checker may use besides itself: the run-folder reader, the format's names, the
+destination check of the run-folder writer (standard library only), and the packages that
+holding them runs (``getup`` itself loads its API lazily)."""
 THIRD_PARTY = {"numpy", "pinocchio"}
 PLANNER = ("getup.model", "getup.ocp", "getup.solve", "getup.io.records", "getup.io.task")
 
@@ -126,6 +127,7 @@ def test_the_rule_catches_a_forbidden_import(tmp_path, monkeypatch, line):
     for path in (SRC / "getup" / "check").glob("*.py"):
         (copy / "getup" / "check" / path.name).write_text(path.read_text())
     for name in ("__init__.py", "_version.py", "io/__init__.py", "io/runs.py", "io/names.py",
+                 "io/outputs.py",
                  "model/__init__.py", "model/contact.py", "model/kinematics.py",
                  "model/dynamics.py"):
         (copy / "getup" / name).parent.mkdir(parents=True, exist_ok=True)

@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from getup.io.limits import check_name
 from getup.io.outputs import (
     FIGURES,
     MONTECARLO,
@@ -14,7 +15,6 @@ from getup.io.outputs import (
     RUN,
     SIMULATION,
     animation,
-    check_name,
     check_output,
     marked,
 )

@@ -21,8 +21,8 @@ from pathlib import Path
 from typing import Any
 
 from getup.bench.paper import load_bench_data
-from getup.io.limits import ITEMS, REPEAT, WORKERS, check_count
-from getup.io.outputs import BENCH, check_name, check_output
+from getup.io.limits import ITEMS, REPEAT, WORKERS, check_count, check_name
+from getup.io.outputs import BENCH, check_output
 from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.task import load_task, task_names, task_path

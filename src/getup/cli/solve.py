@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 from getup.cli.errors import UsageError
-from getup.io.outputs import RUN, RunDestinationError, check_name, check_output, replaced_entries
+from getup.io.limits import check_name
+from getup.io.outputs import RUN, RunDestinationError, check_output, replaced_entries
 from getup.io.records import ConfigError, data_path
 from getup.io.runs import RunFormatError, read_run
 from getup.io.task import load_task, override_keys, task_names

@@ -32,8 +32,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         TimeRemainingColumn,
     )
 
-    from getup.io.limits import WORKERS, check_count
-    from getup.io.outputs import check_name
+    from getup.io.limits import WORKERS, check_count, check_name
     from getup.io.records import ConfigError
     from getup.sweep.engine import EngineOptions
     from getup.sweep.items import expand

@@ -1,4 +1,5 @@
-"""The ceilings of the counts a user gives, in one place (README: what bad input gets).
+"""The limits of what a user gives, in one place (README: what bad input gets): the ceilings
+of counts, and the names that become folder names (:func:`check_name`).
 
 A count above its ceiling is refused before any work starts (and before memory grows with
 it), with a :class:`~getup.io.records.ConfigError` naming the field; the command line
@@ -54,3 +55,32 @@ def check_count(value: object, field: str, ceiling: int, least: int = 1) -> int:
         raise ConfigError(f"{value} is outside the allowed range [{least}, {ceiling:,}]",
                           field=field)
     return int(value)
+
+
+def check_name(name: object, field: str) -> str:
+    """Refuse a name read from a file where it becomes a folder name.
+
+    Parameters
+    ----------
+    name : object
+        The name (a task's or a sweep spec's ``name``).
+    field : str
+        Where it came from, for the message (``mine.toml: name``).
+
+    Returns
+    -------
+    str
+        ``name``: one non-empty path component of letters, digits and ``._+-``, not starting
+        with a dot.
+
+    Raises
+    ------
+    ConfigError
+        ``field`` names the file's field.
+    """
+    ok = isinstance(name, str) and 0 < len(name) <= 100 and not name.startswith(".") and all(
+        c.isalnum() or c in "._+-" for c in name) and name.isascii()
+    if not ok:
+        raise ConfigError(f"{name!r} cannot name a folder: give 1 to 100 letters, digits and "
+                          f"._+- (not starting with a dot)", field=field)
+    return name

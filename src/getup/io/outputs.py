@@ -18,7 +18,9 @@ kind of output it writes (:data:`RUN`, :data:`FIGURES`, :data:`REPORT` ...) and 
   folder, one of its parents, or a folder holding one of the command's inputs.
 
 A sweep folder is resumed, never replaced (:data:`SWEEP`). Names read from files (a
-task's, a sweep spec's) are checked with :func:`check_name` where they become a path.
+task's, a sweep spec's) are checked with :func:`getup.io.limits.check_name` where they
+become a path. This module uses the standard library only: the run-folder writer
+(:mod:`getup.io.runs`) and so ``getup check`` import it.
 """
 
 from __future__ import annotations
@@ -29,8 +31,6 @@ import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-
-from getup.io.records import ConfigError
 
 MARK = "made by getup"
 """The mark of a file getup wrote: found in its first or last :data:`MARK_SPAN` bytes."""
@@ -317,32 +317,3 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
-
-
-def check_name(name: object, field: str) -> str:
-    """Refuse a name read from a file where it becomes a folder name.
-
-    Parameters
-    ----------
-    name : object
-        The name (a task's or a sweep spec's ``name``).
-    field : str
-        Where it came from, for the message (``mine.toml: name``).
-
-    Returns
-    -------
-    str
-        ``name``: one non-empty path component of letters, digits and ``._+-``, not starting
-        with a dot.
-
-    Raises
-    ------
-    ConfigError
-        ``field`` names the file's field.
-    """
-    ok = isinstance(name, str) and 0 < len(name) <= 100 and not name.startswith(".") and all(
-        c.isalnum() or c in "._+-" for c in name) and name.isascii()
-    if not ok:
-        raise ConfigError(f"{name!r} cannot name a folder: give 1 to 100 letters, digits and "
-                          f"._+- (not starting with a dot)", field=field)
-    return name

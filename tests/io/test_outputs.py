@@ -115,3 +115,15 @@ def test_a_name_from_a_file_is_checked_where_it_becomes_a_folder(name):
     with pytest.raises(ConfigError, match="cannot name a folder"):
         check_name(name, "mine.toml: name")
     assert check_name("T1-mine_2.0+x", "name") == "T1-mine_2.0+x"
+
+
+def test_a_sweep_resumes_only_a_sweep_folder(tmp_path):
+    from getup.io.outputs import SWEEP
+
+    out = tmp_path / "s"
+    out.mkdir()
+    (out / "journal.jsonl").write_text("")
+    assert check_output(out, SWEEP) == out.resolve()  # resumed, no force needed
+    (out / "results.json").write_text('{"format": "getup.bench/1"}')
+    with pytest.raises(RunDestinationError, match="is a bench folder, not a sweep folder"):
+        check_output(out, SWEEP)

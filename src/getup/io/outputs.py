@@ -228,6 +228,9 @@ def _check_existing(path: str | Path, target: Path, kind: Kind, force: bool) -> 
         raise RunDestinationError(f"{path}: exists and is not a {kind.name}{what}; give a new "
                                   f"or empty folder")
     if kind.resume:
+        if is_kind(target, BENCH):  # a bench journals its cells too: not a sweep to resume
+            raise RunDestinationError(f"{path}: is a bench folder, not a {kind.name}; give a "
+                                      f"new or empty folder")
         return
     if not force:
         raise RunDestinationError(f"{path} exists (use {{force}} to replace it)")

@@ -29,7 +29,7 @@ def test_a_file_output_keeps_its_suffix_so_no_run_input_is_taken(tmp_path):
     for name in ("summary.json", "trajectory.npz", "warmstart.npz", "ipopt-stage1.log"):
         with pytest.raises(RunDestinationError, match=r"a report is written to a \.html file"):
             check_output(run / name, REPORT, force=True)
-        with pytest.raises(RunDestinationError, match=r"html animation is written to a \.html"):
+        with pytest.raises(RunDestinationError, match=r"an HTML animation is written to a \.html"):
             check_output(run / name, animation("html"), force=True)
     read_run(run)
 
@@ -127,3 +127,11 @@ def test_a_sweep_resumes_only_a_sweep_folder(tmp_path):
     (out / "results.json").write_text('{"format": "getup.bench/1"}')
     with pytest.raises(RunDestinationError, match="is a bench folder, not a sweep folder"):
         check_output(out, SWEEP)
+
+
+def test_no_run_folder_takes_the_place_of_a_runs_own_entry(tmp_path):
+    run = make_run(tmp_path / "run")
+    for name in ("figures", "sim", "report.html"):
+        with pytest.raises(RunDestinationError, match="name of a run folder's own entry"):
+            check_output(run / name, RUN)
+    assert check_output(run / "variant", RUN) == (run / "variant").resolve()

@@ -98,6 +98,12 @@ class Kind:
         """A folder output (else a file)."""
         return not self.suffixes
 
+    @property
+    def a(self) -> str:
+        """The name with its article ("a run folder", "an MP4 animation")."""
+        first = self.name.split()[0]
+        return f"{'an' if first[0] in 'aeiou' or first in ('MP4', 'HTML') else 'a'} {self.name}"
+
 
 VIEWS = ("figures", "animation.gif", "animation.mp4", "animation.html", "report.html")
 RUN = Kind("run folder", formats=(("summary.json", "getup.run/1"),),
@@ -119,7 +125,7 @@ IMAGE = Kind("image", suffixes=(".png", ".svg", ".pdf"))
 
 def animation(fmt: str) -> Kind:
     """The kind of an animation file of format ``fmt`` ('gif', 'mp4' or 'html')."""
-    return Kind(f"{fmt} animation", suffixes=(f".{fmt}",))
+    return Kind(f"{fmt.upper()} animation", suffixes=(f".{fmt}",))
 
 
 def marked(path: Path) -> bool:
@@ -212,11 +218,11 @@ def _check_existing(path: str | Path, target: Path, kind: Kind, force: bool) -> 
     """The rule of the module docstring for an existing ``target``."""
     if not kind.folder:
         if target.is_dir():
-            raise RunDestinationError(f"{path}: is a folder, not a {kind.name} file")
+            raise RunDestinationError(f"{path}: is a folder, not {kind.a} file")
         if not force:
             raise RunDestinationError(f"{path} exists (use {{force}} to replace it)")
         if not ours(target):
-            raise RunDestinationError(f"{path}: exists and is not a {kind.name} getup wrote; "
+            raise RunDestinationError(f"{path}: exists and is not {kind.a} getup wrote; "
                                       f"{{force}} replaces only those")
         return
     if not target.is_dir():
@@ -225,11 +231,11 @@ def _check_existing(path: str | Path, target: Path, kind: Kind, force: bool) -> 
         return
     if not is_kind(target, kind):
         what = f" (no {' or '.join(n for n, _ in kind.formats)})" if kind.formats else ""
-        raise RunDestinationError(f"{path}: exists and is not a {kind.name}{what}; give a new "
+        raise RunDestinationError(f"{path}: exists and is not {kind.a}{what}; give a new "
                                   f"or empty folder")
     if kind.resume:
         if is_kind(target, BENCH):  # a bench journals its cells too: not a sweep to resume
-            raise RunDestinationError(f"{path}: is a bench folder, not a {kind.name}; give a "
+            raise RunDestinationError(f"{path}: is a bench folder, not {kind.a}; give a "
                                       f"new or empty folder")
         return
     if not force:
@@ -280,8 +286,12 @@ def check_output(path: str | Path, kind: Kind, *, force: bool = False,
         raise RunDestinationError(f"{path}: is the current directory or one of its parents "
                                   f"(give a folder of its own)")
     if not kind.folder and target.suffix.lower() not in kind.suffixes:
-        raise RunDestinationError(f"{path}: a {kind.name} is written to a "
+        raise RunDestinationError(f"{path}: {kind.a} is written to a "
                                   f"{' or '.join(kind.suffixes)} file")
+    if kind in (RUN, BENCH, SWEEP) and is_kind(target.parent, RUN) and any(
+            fnmatch.fnmatchcase(target.name, p) for p in RUN.own):
+        raise RunDestinationError(f"{path}: {target.name} is the name of a run folder's own "
+                                  f"entry, not a place for {kind.a}")
     for item in inputs:
         real = Path(os.path.realpath(item))
         if real == target or target in real.parents:

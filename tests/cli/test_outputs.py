@@ -165,3 +165,13 @@ def test_solve_force_replaces_the_runs_own_files_and_keeps_the_users(tmp_path, c
     assert code == 0 and "report.html" in err and err.rstrip().endswith("kept: notes.txt"), err
     assert (run / "notes.txt").read_text() == "mine" and not (run / "report.html").exists()
     read_run(run)
+
+
+def test_bench_cells_have_a_ceiling(tmp_path, capsys):
+    strategies = ",".join(f"{f}:{c}:{s}" for f in ("E", "A") for c in ("F", "F+C")
+                          for s in ("1S", "2S", "3S-E", "4S-FM", "P-FM", "4S-R"))
+    code, _, err = run_cli(["bench", "--strategies", strategies, "--repeat", "53", "--out",
+                            str(tmp_path / "b")], capsys)
+    assert code == 2 and "4 tasks x 24 strategies x 53 repeats are 5,088 cells, more than 5,000" \
+        in err, err
+    assert not (tmp_path / "b").exists()

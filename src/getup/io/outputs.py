@@ -210,6 +210,11 @@ def _sims(path: Path) -> list[str]:
     return sorted(p.name for p in sim.iterdir()) if sim.is_dir() else []
 
 
+def _either(words: tuple[str, ...]) -> str:
+    """``.png, .svg or .pdf``."""
+    return " or ".join([", ".join(words[:-1]), words[-1]] if len(words) > 1 else words)
+
+
 def _listed(names: list[str], k: int = 3) -> str:
     return ", ".join(names[:k]) + (f" and {len(names) - k} more" if len(names) > k else "")
 
@@ -287,7 +292,7 @@ def check_output(path: str | Path, kind: Kind, *, force: bool = False,
                                   f"(give a folder of its own)")
     if not kind.folder and target.suffix.lower() not in kind.suffixes:
         raise RunDestinationError(f"{path}: {kind.a} is written to a "
-                                  f"{' or '.join(kind.suffixes)} file")
+                                  f"{_either(kind.suffixes)} file")
     if kind in (RUN, BENCH, SWEEP) and is_kind(target.parent, RUN) and any(
             fnmatch.fnmatchcase(target.name, p) for p in RUN.own):
         raise RunDestinationError(f"{path}: {target.name} is the name of a run folder's own "

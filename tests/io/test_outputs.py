@@ -135,3 +135,25 @@ def test_no_run_folder_takes_the_place_of_a_runs_own_entry(tmp_path):
         with pytest.raises(RunDestinationError, match="name of a run folder's own entry"):
             check_output(run / name, RUN)
     assert check_output(run / "variant", RUN) == (run / "variant").resolve()
+
+
+def test_poses_are_written_whole_or_not_at_all(tmp_path, monkeypatch):
+    from getup.io import outputs
+    from getup.io.records import data_path
+    from getup.io.task import write_poses
+
+    task = tmp_path / "mine.toml"
+    text = data_path("tasks", "T4.toml").read_text()
+    task.write_text(text)
+
+    def broken(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(outputs.os, "replace", broken)
+    with pytest.raises(OSError, match="disk full"):
+        write_poses(task, [0.1] * 5, [0.2] * 5)
+    assert task.read_text() == text and sorted(p.name for p in tmp_path.iterdir()) == [
+        "mine.toml"]
+    monkeypatch.undo()
+    write_poses(task, [0.1] * 5, [0.2] * 5)
+    assert "q_start = [0.100000, 0.100000" in task.read_text()

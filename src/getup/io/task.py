@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from getup.io.names import JOINT_NAMES, NLINK
+from getup.io.outputs import write_file
 from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec
 
 
@@ -298,7 +299,8 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
 
 
 def write_poses(path: str | Path, q_start, q_goal) -> None:
-    """Rewrite the ``q_start = [...]`` and ``q_goal = [...]`` lines of a task file in place.
+    """Rewrite the ``q_start = [...]`` and ``q_goal = [...]`` lines of a task file in place
+    (through a temporary sibling renamed over it: the rest of the file is kept as it is).
 
     Parameters
     ----------
@@ -314,4 +316,4 @@ def write_poses(path: str | Path, q_start, q_goal) -> None:
         text, n = re.subn(rf"^{key} = \[[^\]]*\]", line, text, count=1, flags=re.M)
         if n != 1:
             raise ConfigError(f"{path.name}: {key}: no line '{key} = [...]' to rewrite")
-    path.write_text(text)
+    write_file(path.resolve(), lambda tmp: tmp.write_text(text))  # never half a file

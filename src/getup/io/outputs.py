@@ -119,13 +119,14 @@ BENCH = Kind("bench folder", formats=(("results.json", "getup.bench/1"), ("cells
                   JOURNAL))
 SWEEP = Kind("sweep folder", formats=((JOURNAL, ""), ("sweep.json", "getup.sweep/1")),
              resume=True)
-REPORT = Kind("report", suffixes=(".html",))
+REPORT = Kind("report", suffixes=(".html", ".htm"))
 IMAGE = Kind("image", suffixes=(".png", ".svg", ".pdf"))
 
 
 def animation(fmt: str) -> Kind:
     """The kind of an animation file of format ``fmt`` ('gif', 'mp4' or 'html')."""
-    return Kind(f"{fmt.upper()} animation", suffixes=(f".{fmt}",))
+    return Kind(f"{fmt.upper()} animation", suffixes=(".html", ".htm") if fmt == "html" else
+                (f".{fmt}",))
 
 
 def marked(path: Path) -> bool:

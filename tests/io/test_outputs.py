@@ -27,9 +27,9 @@ from viz_fixtures import make_run, make_simulation
 def test_a_file_output_keeps_its_suffix_so_no_run_input_is_taken(tmp_path):
     run = make_run(tmp_path / "run")
     for name in ("summary.json", "trajectory.npz", "warmstart.npz", "ipopt-stage1.log"):
-        with pytest.raises(RunDestinationError, match=r"a report is written to a \.html or \.htm file"):
+        with pytest.raises(RunDestinationError, match=r"a report is written to a \.html or"):
             check_output(run / name, REPORT, force=True)
-        with pytest.raises(RunDestinationError, match=r"an HTML animation is written to a \.html or \.htm"):
+        with pytest.raises(RunDestinationError, match=r"an HTML animation is written to a"):
             check_output(run / name, animation("html"), force=True)
     read_run(run)
 

@@ -13,10 +13,12 @@ field (``robustness.toml: grid."contact.kappa"``).
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
+from getup.io.limits import ITEMS, SAMPLES, check_count
 from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec
 from getup.sim import DT
 from getup.solve.overrides import all_keys
@@ -271,6 +273,18 @@ def _record(cls: type[R], table: Any, field_: str, label: str) -> R:
     return dataclasses.replace(record, **written)
 
 
+def _count_items(lengths: list[int], samples: int, where: str) -> int:
+    """The items of a grid of axes of these lengths x ``samples`` (0: one), refused above
+    :data:`getup.io.limits.ITEMS` before any item is made."""
+    n = math.prod(lengths) * max(samples, 1)
+    if n > ITEMS:
+        grid = " x ".join(str(k) for k in lengths) or "1"
+        what = f"grid {grid} x {samples} samples" if samples else f"grid {grid}"
+        raise ConfigError(f"{n:,} items ({what}), more than {ITEMS:,}: split the sweep",
+                          field=f"{where}{'monte_carlo.samples' if samples else 'grid'}")
+    return n
+
+
 def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     """Check a parsed spec table and build the :class:`SweepSpec`.
 
@@ -327,6 +341,7 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
             raise ConfigError(f"an axis is a list of values, got {values!r}", field=field_)
         if not values:
             raise ConfigError("empty axis (give at least one value)", field=field_)
+        _count_items([*(len(a.values) for a in grid), len(values)], 0, where)
         if key == "task":
             values = [_task(v, folder, field_) for v in values]
         elif key == "strategy":
@@ -335,6 +350,7 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     mc = dict(table.get("monte_carlo", {}) or {})
     counts = {k: mc.pop(k) for k in tuple(Draws.__dataclass_fields__) if k in mc}
     draws = _record(Draws, counts, f"{where}monte_carlo", "[monte_carlo]")
+    _count_items([len(a.values) for a in grid], draws.samples, where)
     dists = []
     for key, value in flatten(mc, keys).items():
         field_ = f'{where}monte_carlo."{key}"'
@@ -349,6 +365,8 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     simulate = table.get("simulate")
     if simulate is not None:
         simulate = _record(Simulate, simulate, f"{where}simulate", "[simulate]")
+        if simulate.samples:
+            check_count(simulate.samples, f"{where}simulate.samples", SAMPLES)
     return SweepSpec(name, str(table.get("description", "")), path, task, strategy,
                      tuple(base_set.items()), model, tuple(grid), draws.samples, draws.seed,
                      tuple(dists), resources, simulate, table)

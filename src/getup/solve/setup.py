@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from getup.io.limits import check_name
 from getup.io.margins import Margins, load_margins
 from getup.io.records import ConfigError, data_path
 from getup.io.task import Task, load_task, task_path
@@ -48,8 +49,6 @@ class SolveSetup:
     inputs : tuple of Path
         The files the solve reads (task, stage plan, body, margin set, the neighbour's
         summary): a destination must not be one of them.
-    default_out : Path
-        ``runs/<task>-<forces>-<contacts>-<plan>`` ('+' left out).
     """
 
     task: Task
@@ -60,7 +59,22 @@ class SolveSetup:
     margins: Margins | None
     neighbour: Neighbour | None
     inputs: tuple[Path, ...]
-    default_out: Path
+
+    def default_out(self) -> Path:
+        """``runs/<task>-<forces>-<contacts>-<plan>`` ('+' left out), the folder
+        ``getup solve`` writes without ``--out``.
+
+        Raises
+        ------
+        ConfigError
+            The task's or the stage plan's ``name`` cannot name a folder
+            (:func:`getup.io.limits.check_name`), naming the file's field.
+        """
+        check_name(self.task.name, f"{self.inputs[0].name}: name")
+        check_name(self.strategy.plan.name, f"{self.inputs[1].name}: name")
+        s = self.strategy
+        return Path("runs") / (f"{self.task.name}-{s.forces}-{s.contacts.replace('+', '')}-"
+                               f"{s.plan.name}")
 
     def solve(self, *, progress: StageProgress | None = None,
               on_stage: Callable[[int, dict], None] | None = None) -> RunOutcome:
@@ -142,7 +156,5 @@ def setup_solve(task: str, *, forces: str = "A", contacts: str = "F+C",
         inputs.append(Path(margins))
     if warm_start is not None:
         inputs.append(Path(warm_start) / "summary.json")
-    out = Path("runs") / (f"{the_task.name}-{forces}-{contacts.replace('+', '')}-"
-                          f"{strategy.plan.name}")
     return SolveSetup(the_task, strategy, body, laws, tuple(split.contact), margin_set,
-                      neighbour, tuple(inputs), out)
+                      neighbour, tuple(inputs))

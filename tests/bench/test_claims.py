@@ -128,3 +128,17 @@ def test_the_claims_are_data_and_a_bad_value_is_named(tmp_path):
     bad.write_text(text.replace('columns = ["E:F:1S"', 'columns = [1, "E:F:1S"'))
     with pytest.raises(ConfigError, match=r"bench.toml: columns\[0\]: expected a string"):
         load_bench_data(bad)
+
+
+@pytest.mark.parametrize("wall, verdict", [(3.0, "met"), (4.4, "not met")])
+def test_where_one_stage_ends_in_a_worse_optimum_the_default_is_judged_at_quality(wall,
+                                                                                   verdict):
+    """1S 5 % above the default's objective: the default must end lower in at most 1S's
+    time (0.75 x passes, 1.1 x fails), not within 0.25 x."""
+    results = copy.deepcopy(_results())
+    _cell_of(results, "T2", "A:F+C:1S").update(objective=[10.5])
+    _cell_of(results, "T2", "A:F+C:4S-FM")["total_wall_s"] = {"median": wall, "min": wall,
+                                                              "max": wall}
+    rows = claim_rows(_refresh(results))
+    assert rows[7].verdict == verdict
+    assert f"T2 {wall / 4.0:.2f} x (at quality: A:F+C:1S ends +5.0 %)" in rows[7].measured

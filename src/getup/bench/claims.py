@@ -191,11 +191,17 @@ def _default_strategy(cells: Sequence[dict], data: BenchData) -> ClaimRow:
         ratio, rel = total_wall(ours) / total_wall(one), _relative(ours, best)
         fine = ours["iterations"][-1]
         of_best = "" if best is ours else f" of {best['column']}"
-        parts.append(f"{task} {ratio:.2f} x, {100 * rel:+.1f} %{of_best}, {fine} it")
-        if ratio > c.ours_time_ratio or rel > c.same_objective or fine > c.ours_fine_iterations:
+        worse = _relative(one, ours)  # > same_objective: the one-stage solve ends elsewhere
+        limit = 1.0 if worse > c.same_objective else c.ours_time_ratio
+        at_quality = (f" (at quality: {c.one_stage} ends {100 * worse:+.1f} %)"
+                      if limit == 1.0 else "")
+        parts.append(f"{task} {ratio:.2f} x{at_quality}, {100 * rel:+.1f} %{of_best}, {fine} it")
+        if ratio > limit or rel > c.same_objective or fine > c.ours_fine_iterations:
             bad.append(task)
     return ClaimRow(f"getup's default {c.ours} makes the claim on every task: at most "
-                    f"{c.ours_time_ratio:g} x the whole-run time of {c.one_stage}, an objective "
+                    f"{c.ours_time_ratio:g} x the whole-run time of {c.one_stage} (at quality "
+                    f"where {c.one_stage} ends more than {100 * c.same_objective:g} % above it: "
+                    f"lower, in at most its time), an objective "
                     f"at most {100 * c.same_objective:g} % above the best column's, at most "
                     f"{c.ours_fine_iterations} fine-grid iterations",
                     _join(parts, "; "),

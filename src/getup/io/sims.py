@@ -21,6 +21,9 @@ from getup.io.runs import RunFormatError, json_default, write_folder
 SIM_FORMAT = "getup.sim/1"
 MC_FORMAT = "getup.mc/1"
 ARRAYS = ("t", "q", "qd", "u", "u_ff", "q_ref", "fc", "foot")
+MUJOCO_ARRAYS = ("mj_qpos", "mj_qvel", "foot_pose")
+"""The further arrays of a MuJoCo simulation (``plant.engine`` "mujoco"), M + 1 rows each:
+MuJoCo's qpos and qvel, and the sole frame's [x, z, pitch]."""
 SUMMARY_KEYS = ("format", "run", "controller", "plant", "perturbation", "duration", "success",
                 "fall", "max_error", "final_error", "final_rate", "divergence_t", "saturated",
                 "touches_outside_F", "wall_s", "provenance")
@@ -64,8 +67,22 @@ def check_label(label: str | None) -> None:
         raise ConfigError(f"{label!r} is not a folder name", field="label")
 
 
-def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.ndarray]) -> Path:
+def _check_mujoco(M: int, arrays: dict[str, np.ndarray], error: type) -> None:
+    """The MuJoCo arrays present have M + 1 rows (foot_pose three columns)."""
+    for key in MUJOCO_ARRAYS:
+        if key in arrays:
+            shape = np.shape(arrays[key])
+            if len(shape) != 2 or shape[0] != M + 1 or (key == "foot_pose" and shape[1] != 3):
+                raise error(f"simulation.npz: {key} has shape {shape}, expected "
+                            f"({M + 1}, {'3' if key == 'foot_pose' else 'n'})")
+
+
+def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.ndarray],
+                     files: dict[str, str] | None = None) -> Path:
     """Write ``simulation.npz`` and ``summary.json`` into ``folder``, atomically.
+
+    A MuJoCo simulation also gives :data:`MUJOCO_ARRAYS` and, in ``files``, its
+    ``model.xml`` (file name -> text, written beside them).
 
     Parameters
     ----------
@@ -90,11 +107,15 @@ def write_simulation(folder: str | Path, summary: dict, arrays: dict[str, np.nda
         if np.shape(arrays[key]) != shape:
             raise ValueError(f"simulation.npz: {key} has shape {np.shape(arrays[key])}, "
                              f"expected {shape}")
+    _check_mujoco(M, arrays, ValueError)
+    keys = ARRAYS + tuple(k for k in MUJOCO_ARRAYS if k in arrays)
 
     def fill(tmp: Path) -> None:
         np.savez(tmp / "simulation.npz", **{k: np.asarray(arrays[k], dtype=float)
-                                            for k in ARRAYS})
+                                            for k in keys})
         (tmp / "summary.json").write_text(dumps(summary))
+        for name, text in (files or {}).items():
+            (tmp / name).write_text(text)
 
     return write_folder(Path(folder), fill)
 
@@ -159,12 +180,20 @@ def read_simulation(folder: str | Path) -> tuple[dict, dict[str, np.ndarray]]:
     try:
         with np.load(folder / "simulation.npz", allow_pickle=False) as data:
             arrays = {k: np.asarray(data[k], dtype=float) for k in ARRAYS}
+            arrays.update({k: np.asarray(data[k], dtype=float) for k in MUJOCO_ARRAYS
+                           if k in data})
     except (OSError, KeyError, ValueError) as exc:
         raise RunFormatError(f"{folder / 'simulation.npz'}: not readable ({exc})") from None
     for key, shape in shapes(len(arrays["u"])).items():
         if arrays[key].shape != shape:
             raise RunFormatError(f"{folder}: {key} has shape {arrays[key].shape}, "
                                  f"expected {shape}")
+    _check_mujoco(len(arrays["u"]), arrays, RunFormatError)
+    if (summary.get("plant") or {}).get("engine") == "mujoco":
+        missing = [k for k in MUJOCO_ARRAYS if k not in arrays]
+        if missing or not (folder / "model.xml").is_file():
+            raise RunFormatError(f"{folder}: a MuJoCo simulation without "
+                                 f"{', '.join(missing + ['model.xml'][:not missing or 1])}")
     return summary, arrays
 
 

@@ -40,6 +40,7 @@ from getup.sim.simulate import (
     METHOD,
     SUCCESS_ERROR,
     TOUCH_FORCE,
+    check_engine,
     load_setting,
     run_loop,
 )
@@ -149,13 +150,25 @@ def _init() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
 
 
-def _one(args: tuple[int, dict, str, str, dict]) -> dict:
-    index, pert, controller, contact, options = args
+def _loop_of(engine: str):
+    """The loop of an engine: getup's :func:`run_loop` or MuJoCo's (same keywords but
+    ``contact``, which MuJoCo does not take)."""
+    if engine == "getup":
+        return run_loop
+    from getup.sim.mujoco.loop import run_loop as mujoco_loop
+
+    def loop(setting, controller, contact, **kw):
+        return mujoco_loop(setting, controller, **kw)
+    return loop
+
+
+def _one(args: tuple[int, dict, str, str, dict, str]) -> dict:
+    index, pert, controller, contact, options, engine = args
     setting = _WORKER["setting"]
     plant = {k: v for k, v in pert.items() if k != "kick"}
     try:
-        res, _ = run_loop(setting, controller, contact, perturbation=plant, kick=pert["kick"],
-                          record=False, **options)
+        res, _ = _loop_of(engine)(setting, controller, contact, perturbation=plant,
+                                  kick=pert["kick"], record=False, **options)
     except Exception as exc:
         return {"index": index, "perturbation": pert, "success": False,
                 "fall": {"t": None, "kind": "diverged",
@@ -172,7 +185,7 @@ def _one(args: tuple[int, dict, str, str, dict]) -> dict:
 def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, seed: int = 0,
                    kick: float = 0.2, label: str | None = None, dt: float = DT,
                    method: str = METHOD, jobs: int = 2, contact: str = "nominal",
-                   **options) -> dict:
+                   engine: str = "getup", **options) -> dict:
     """Run n perturbed samples and write ``RUN/sim/mc-<label>/results.json``.
 
     Parameters
@@ -193,6 +206,10 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     contact : {'nominal', 'sharp'}
         The plant's contact law before each sample's perturbation: the run's, or sharpened
         (:func:`getup.sim.plant.sharp`); recorded in ``plant``.
+    engine : {'getup', 'mujoco'}
+        The plant (:func:`getup.sim.simulate.simulate`); MuJoCo's takes ``settings=`` and
+        ``sensors=`` among ``options`` and applies each sample's ``kappa_scale`` to its
+        contact stiffness (docs/mujoco.md).
     options
         weights= / settings= of the controller.
 
@@ -209,14 +226,15 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         raise ValueError(f"kick: {kick} rad/s must be a number >= 0")
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(f"seed: {seed!r} must be an integer >= 0")
+    check_engine(engine, contact)
     t0 = time.perf_counter()
     setting = load_setting(run_path, dt, method)
     _, law = perturbed(setting.model, setting.contact, contact)  # an unknown law: refused
     if controller != "open":  # the gains are the nominal model's: computed once, shared
-        run_loop(setting, controller, record=False, **options)
+        _loop_of(engine)(setting, controller, contact, record=False, **options)
     perts = draw_samples(n, seed, kick, setting.ref.T)
     rec = {i: recoverable(setting, p["kick"]) for i, p in enumerate(perts)}
-    tasks = [(i, p, controller, contact, options) for i, p in enumerate(perts)]
+    tasks = [(i, p, controller, contact, options, engine) for i, p in enumerate(perts)]
     rows, interrupted = [], False
     try:
         _WORKER["setting"] = setting  # forked workers inherit the compiled step
@@ -250,8 +268,7 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         "ci95_recoverable": wilson(ok_rec, len(rec_rows)), "recoverable": len(rec_rows),
         "perturbation_ranges": {"mass_inertia_rel": REL, "mu": list(MU_RANGE),
                                 "kappa_scale": list(KAPPA_RANGE), "kappa_draw": "log-uniform"},
-        "plant": {"integrator": method, "dt": dt, "contact": dataclasses.asdict(law),
-                  "contact_kind": contact},
+        "plant": _plant(engine, method, dt, law, contact, options),
         "falls": _fall_counts(rows),
         "samples": rows, "interrupted": interrupted,
         "wall_s": time.perf_counter() - t0, "jobs": jobs, "provenance": provenance(),
@@ -259,6 +276,16 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     folder = setting.run_path / "sim" / f"mc-{label or controller}"
     write_montecarlo(folder, results)
     return results
+
+
+def _plant(engine: str, method: str, dt: float, law, contact: str, options: dict) -> dict:
+    """The results' ``plant``: getup's integrator and law, or MuJoCo's settings."""
+    if engine == "getup":
+        return {"engine": "getup", "integrator": method, "dt": dt,
+                "contact": dataclasses.asdict(law), "contact_kind": contact}
+    from getup.sim.mujoco.loop import DEFAULT_SETTINGS, mc_plant_record
+
+    return mc_plant_record(options.get("settings", DEFAULT_SETTINGS), dt, law)
 
 
 def _fall_counts(rows: list[dict]) -> dict:

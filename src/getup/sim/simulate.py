@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label, write_simulation
 from getup.model.params import ContactParams, ModelParams
@@ -78,6 +79,26 @@ class Setting:
     run_path: Path = field(default_factory=Path)
     cache: dict = field(default_factory=dict)
     plan_fc: np.ndarray | None = None
+
+
+ENGINES = ("getup", "mujoco")
+"""The plants a simulation runs on (SPEC, Simulation, Engines)."""
+
+
+def check_engine(engine: str, contact: str = "nominal") -> None:
+    """Refuse an unknown engine, or a contact law MuJoCo has no counterpart of.
+
+    Raises
+    ------
+    ConfigError
+        ``field`` engine or contact.
+    """
+    if engine not in ENGINES:
+        raise ConfigError(f"engine: {engine!r} is not one of {', '.join(ENGINES)}",
+                          field="engine")
+    if engine == "mujoco" and contact != "nominal":
+        raise ConfigError(f"contact: {contact!r} is getup's law; MuJoCo's contact is its "
+                          f"own (only 'nominal')", field="contact")
 
 
 def load_setting(run_path: str | Path, dt: float = DT, method: str = METHOD,
@@ -305,7 +326,7 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
 def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
              contact: str = "nominal", perturbation: dict | None = None,
              label: str | None = None, method: str = METHOD, kick: dict | None = None,
-             setting: Setting | None = None, **options) -> dict:
+             setting: Setting | None = None, engine: str = "getup", **options) -> dict:
     """Simulate a run's plan and write ``RUN/sim/<label>/``; returns the summary dict.
 
     Parameters
@@ -325,14 +346,23 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
         See :func:`run_loop`.
     setting : Setting, optional
         Reuse a loaded run and compiled step.
+    engine : {'getup', 'mujoco'}
+        The plant: getup's (welded foot, the run's law) or MuJoCo's
+        (:func:`getup.sim.mujoco.loop.simulate`, which takes ``settings=`` and
+        ``sensors=`` among ``options``).
     """
     check_label(label)
+    check_engine(engine, contact)
     t0 = time.perf_counter()
     setting = setting or load_setting(run_path, dt, method)
+    if engine == "mujoco":
+        from getup.sim.mujoco.loop import simulate as simulate_mujoco
+
+        return simulate_mujoco(setting, controller, perturbation, label, kick, **options)
     result, arrays = run_loop(setting, controller, contact, perturbation, kick, **options)
     model_p, cp_p = result.pop("_plant")
     summary = {"run": str(setting.run_path), **result}
-    summary["plant"] = {"integrator": setting.method, "dt": setting.dt,
+    summary["plant"] = {"engine": "getup", "integrator": setting.method, "dt": setting.dt,
                         "contact": dataclasses.asdict(cp_p), "contact_kind": contact,
                         "model": {k: list(v) if isinstance(v, tuple) else v
                                   for k, v in dataclasses.asdict(model_p).items()},

@@ -17,7 +17,7 @@ from getup.cli.errors import UsageError, usage_text
 from getup.io.records import ConfigError
 
 COMMAND_MODULES = ("getup.cli.solve", "getup.cli.simulate", "getup.cli.viz", "getup.cli.bench",
-                   "getup.cli.cache", "getup.cli.sweep")
+                   "getup.cli.cache", "getup.cli.sweep", "getup.cli.export")
 """Modules that add sub-commands; every one must be importable (a missing one is a broken
 installation, reported as such, never a silently shorter command list)."""
 

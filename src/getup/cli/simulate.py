@@ -16,6 +16,8 @@ from getup.io.sims import check_label
 from getup.sim import DT
 
 CONTACTS = ("nominal", "sharp")
+ENGINES = ("getup", "mujoco")
+GEOMETRIES = ("points", "capsules")
 DT_RANGE = (0.0005, 0.02)
 """Allowed ``--dt``, s: the plant is stiff (its friction mode is about -3.4e3 1/s), so an
 L-stable scheme is needed below 1 ms, and beyond 20 ms the control period is too slow for
@@ -39,11 +41,42 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--seed: {args.seed} must be an integer >= 0")
     if args.jobs < 1:
         raise UsageError(f"--jobs: {args.jobs} must be at least 1")
+    if args.engine not in ENGINES:
+        raise UsageError(f"--engine: {args.engine!r} is not one of {', '.join(ENGINES)}")
+    if args.engine != "mujoco" and args.geometry is not None:
+        raise UsageError("--geometry: only with --engine mujoco")
+    if args.engine == "mujoco" and args.contact != "nominal":
+        raise UsageError(f"--contact: {args.contact!r} is getup's law; with --engine mujoco "
+                         f"the contact is MuJoCo's own (only 'nominal')")
+    if args.geometry is not None and args.geometry not in GEOMETRIES:
+        raise UsageError(f"--geometry: {args.geometry!r} is not one of {', '.join(GEOMETRIES)}")
     check_label(args.label)
     try:
-        read_run(args.run)
+        run = read_run(args.run)
     except RunFormatError as exc:
         raise UsageError(str(exc)) from None
+    if args.engine == "mujoco":
+        mujoco_model(run.summary, args.geometry, where=args.run)  # a body MuJoCo refuses
+
+
+def mujoco_model(summary: dict, geometry: str | None, where) -> str:
+    """The run's MJCF (the default MuJoCo settings, ``geometry`` if given); a body MuJoCo
+    cannot take is a UsageError naming the run."""
+    from getup.io.records import ConfigError
+    from getup.sim.mujoco.mjcf import compile_mjcf, mjcf_from_summary
+
+    try:
+        xml = mjcf_from_summary(summary, _settings(geometry))
+        compile_mjcf(xml)
+    except ConfigError as exc:
+        raise UsageError(f"{where}: {exc}") from None
+    return xml
+
+
+def _settings(geometry: str | None):
+    from getup.sim.mujoco.settings import MujocoSettings
+
+    return MujocoSettings() if geometry is None else MujocoSettings(geometry=geometry)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -53,9 +86,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.samples:
         from getup.sim.montecarlo import run_montecarlo
 
+        extra = ({"engine": "mujoco", "settings": _settings(args.geometry)}
+                 if args.engine == "mujoco" else {})
         r = run_montecarlo(args.run, args.controller, n=args.samples, seed=args.seed,
                            kick=args.kick, label=args.label, dt=args.dt, jobs=args.jobs,
-                           contact=args.contact)
+                           contact=args.contact, **extra)
         rec = r["success_rate_recoverable"]
         print(f"{r['done']}/{r['n']} samples, success {r['success_rate']:.3f} (95 % CI "
               f"{r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}); recoverable kicks {r['recoverable']}: "
@@ -69,9 +104,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         if r["interrupted"]:
             return 130
         return 0 if r["success_rate"] == 1 else 1
-    from getup.sim.simulate import simulate
+    if args.engine == "mujoco":
+        from getup.sim.mujoco.loop import simulate as simulate_mujoco
 
-    s = simulate(args.run, args.controller, dt=args.dt, contact=args.contact, label=args.label)
+        s = simulate_mujoco(args.run, args.controller, dt=args.dt, label=args.label,
+                            settings=_settings(args.geometry))
+    else:
+        from getup.sim.simulate import simulate
+
+        s = simulate(args.run, args.controller, dt=args.dt, contact=args.contact,
+                     label=args.label)
     fall = s["fall"]
     what = "no fall" if fall is None else f"fall ({fall['kind']}) at {fall['t']:.3f} s"
     div = s["divergence_t"]
@@ -92,8 +134,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "simulate", help="play a run's plan on a simulated plant (and Monte Carlo)",
         description="Play the plan of run folder RUN on the simulated plant (the same body, "
-                    "all five contact points live, a fixed-step Radau IIA integrator) under a "
-                    "controller, and write RUN/sim/<label>/ (docs/conventions.md); with "
+                    "all five contact points live, a fixed-step Radau IIA integrator; or "
+                    "MuJoCo's, --engine mujoco) under a controller, and write "
+                    "RUN/sim/<label>/ (docs/conventions.md); with "
                     "--samples, a Monte Carlo of perturbed plants written to "
                     "RUN/sim/mc-<label>/results.json. Exit 0 success, 1 a fall or a failed "
                     "sample, 2 bad input, 130 interrupted.")
@@ -107,7 +150,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                         f"(default {DT:g})")
     p.add_argument("--contact", choices=CONTACTS, default="nominal",
                    help="the plant's contact law: the run's, or a sharper one (kappa x4, "
-                        "xdot_hat / 2); with --samples, the law each sample perturbs")
+                        "xdot_hat / 2); with --samples, the law each sample perturbs "
+                        "(getup's engine only)")
+    p.add_argument("--engine", default="getup",
+                   help="the plant: getup (the planner's body on a welded foot, the run's "
+                        "contact law; default) or mujoco (the body built from the run's "
+                        "summary.json on a free foot; docs/mujoco.md)")
+    p.add_argument("--geometry", default=None,
+                   help="with --engine mujoco: the contact geometry, points (spheres at "
+                        "the five contact points; default) or capsules (each link a "
+                        "capsule)")
     p.add_argument("--samples", type=int, help="Monte Carlo: the number of perturbed samples")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     p.add_argument("--kick", type=float, default=0.2,

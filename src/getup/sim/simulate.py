@@ -326,8 +326,11 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
 def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
              contact: str = "nominal", perturbation: dict | None = None,
              label: str | None = None, method: str = METHOD, kick: dict | None = None,
-             setting: Setting | None = None, engine: str = "getup", **options) -> dict:
+             setting: Setting | None = None, **options) -> dict:
     """Simulate a run's plan and write ``RUN/sim/<label>/``; returns the summary dict.
+
+    The plant is getup's (``plant.engine`` "getup"); MuJoCo's is
+    :func:`getup.sim.mujoco.loop.simulate`.
 
     Parameters
     ----------
@@ -346,19 +349,10 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
         See :func:`run_loop`.
     setting : Setting, optional
         Reuse a loaded run and compiled step.
-    engine : {'getup', 'mujoco'}
-        The plant: getup's (welded foot, the run's law) or MuJoCo's
-        (:func:`getup.sim.mujoco.loop.simulate`, which takes ``settings=`` and
-        ``sensors=`` among ``options``).
     """
     check_label(label)
-    check_engine(engine, contact)
     t0 = time.perf_counter()
     setting = setting or load_setting(run_path, dt, method)
-    if engine == "mujoco":
-        from getup.sim.mujoco.loop import simulate as simulate_mujoco
-
-        return simulate_mujoco(setting, controller, perturbation, label, kick, **options)
     result, arrays = run_loop(setting, controller, contact, perturbation, kick, **options)
     model_p, cp_p = result.pop("_plant")
     summary = {"run": str(setting.run_path), **result}

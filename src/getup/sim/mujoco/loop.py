@@ -203,18 +203,24 @@ def mc_plant_record(settings: MujocoSettings, dt: float, law) -> dict:
             "fall_rules": footfalls.rules()}
 
 
-def simulate(setting, controller: str = "qp", perturbation: dict | None = None,
-             label: str | None = None, kick: dict | None = None,
+def simulate(run_path, controller: str = "qp", dt: float | None = None,
+             perturbation: dict | None = None, label: str | None = None,
+             kick: dict | None = None, setting=None,
              settings: MujocoSettings = DEFAULT_SETTINGS, sensors: Sensors = DEFAULT_SENSORS,
              **options) -> dict:
-    """Simulate a loaded run in MuJoCo and write ``RUN/sim/<label>/`` (with model.xml).
+    """Simulate a run's plan in MuJoCo and write ``RUN/sim/<label>/`` (with model.xml).
 
     Parameters
     ----------
-    setting : getup.sim.simulate.Setting
-        The loaded run (its dt is the control period).
-    controller, perturbation, label, kick, options
+    run_path : str or Path
+        The run folder.
+    controller : {'open', 'tvlqr', 'qp'}
+    dt : float, optional
+        Control period, s (default :data:`getup.sim.DT`).
+    perturbation, label, kick, options
         As :func:`getup.sim.simulate.simulate` takes them.
+    setting : getup.sim.simulate.Setting, optional
+        Reuse a loaded run and compiled step.
     settings : MujocoSettings
     sensors : Sensors
 
@@ -223,10 +229,14 @@ def simulate(setting, controller: str = "qp", perturbation: dict | None = None,
     dict
         The summary written.
     """
-    from getup.io.sims import write_simulation
+    from getup.io.sims import check_label, write_simulation
+    from getup.sim import DT
     from getup.sim.provenance import provenance
+    from getup.sim.simulate import load_setting
 
+    check_label(label)
     t0 = time.perf_counter()
+    setting = setting or load_setting(run_path, DT if dt is None else dt)
     result, arrays = run_loop(setting, controller, perturbation, kick, settings=settings,
                               sensors=sensors, **options)
     info = result.pop("_plant")

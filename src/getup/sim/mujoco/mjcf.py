@@ -88,7 +88,7 @@ def _inertia_ok(model: ModelParams) -> None:
     for i in range(NLINK):
         if not model.I[i] > 0:
             raise ConfigError(f"model.I[{i}]: {model.I[i]:g} kg m^2: MuJoCo needs a positive "
-                              f"inertia for a moving body", field="model")
+                              f"inertia for a moving body")
 
 
 def _link_geoms(model: ModelParams, i: int, s: MujocoSettings, friction: str) -> list[str]:
@@ -222,7 +222,7 @@ def compile_mjcf(xml: str):
         return mujoco.MjModel.from_xml_string(xml)
     except ValueError as exc:
         msg = " ".join(str(exc).split())
-        raise ConfigError(f"MuJoCo cannot take this body: {msg}", field="model") from None
+        raise ConfigError(f"MuJoCo cannot take this body: {msg}") from None
 
 
 def write_mjcf(path: str | Path, xml: str, force: bool = False) -> Path:

@@ -53,3 +53,11 @@ def test_a_body_mujoco_cannot_take(synthetic_run_dir, tmp_path, capsys):
         code, _, err = run_cli(args, capsys)
         assert code == 2 and "I[2]" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "m.xml").exists() and not (bad / "sim").exists()
+
+
+def test_sensor_flags_need_mujoco(synthetic_run_dir, capsys):
+    run = str(synthetic_run_dir)
+    for args, flag in ((["--noise"], "--noise"), (["--delay", "1"], "--delay"),
+                       (["--engine", "mujoco", "--delay", "3"], "--delay")):
+        code, _, err = run_cli(["simulate", run, *args], capsys)
+        assert code == 2 and flag in err and len(err.strip().splitlines()) == 1

@@ -137,3 +137,27 @@ def test_small_mujoco_monte_carlo_end_to_end(small_run):
                                                               "diverged")
     with pytest.raises(ValueError, match="engine"):
         run_montecarlo(small_run, "qp", n=1, engine="bullet")
+
+
+def test_observer_noise_is_seeded_and_the_delay_one_period():
+    from getup.sim.mujoco.sensors import Observer, Sensors
+
+    x = [np.full(10, float(k)) for k in range(4)]
+    f = [np.array([k, 10.0 * k]) for k in range(4)]
+    late = Observer(Sensors(delay=1))
+    seen = [late(xk, fk) for xk, fk in zip(x, f)]
+    assert np.array_equal(seen[0][0], x[0])            # nothing before t = 0
+    assert all(np.array_equal(seen[k][0], x[k - 1]) and np.array_equal(seen[k][1], f[k - 1])
+               for k in range(1, 4))
+    noisy = Sensors(encoder_noise=1e-3, rate_noise=0.1, force_noise=2.0)
+    a, b = Observer(noisy, seed=(0, 1)), Observer(noisy, seed=(0, 1))
+    xa, fa = a(x[1], f[1])
+    xb, fb = b(x[1], f[1])
+    assert np.array_equal(xa, xb) and np.array_equal(fa, fb) and not np.array_equal(xa, x[1])
+    assert np.max(np.abs(xa[:5] - x[1][:5])) < 6e-3 and np.array_equal(x[1], np.ones(10))
+    xc, _ = Observer(noisy, seed=(0, 2))(x[1], f[1])
+    assert not np.array_equal(xa, xc)
+    with pytest.raises(ValueError, match="delay"):
+        Sensors(delay=2)
+    with pytest.raises(ValueError, match="rate_noise"):
+        Sensors(rate_noise=-1.0)

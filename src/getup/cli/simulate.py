@@ -48,6 +48,10 @@ def _check(args: argparse.Namespace) -> None:
     if args.engine == "mujoco" and args.contact != "nominal":
         raise UsageError(f"--contact: {args.contact!r} is getup's law; with --engine mujoco "
                          f"the contact is MuJoCo's own (only 'nominal')")
+    if args.engine != "mujoco" and (args.noise or args.delay):
+        raise UsageError(f"{'--noise' if args.noise else '--delay'}: only with --engine mujoco")
+    if args.delay not in (0, 1):
+        raise UsageError(f"--delay: {args.delay} is not 0 or 1 control period")
     if args.geometry is not None and args.geometry not in GEOMETRIES:
         raise UsageError(f"--geometry: {args.geometry!r} is not one of {', '.join(GEOMETRIES)}")
     check_label(args.label)
@@ -73,6 +77,12 @@ def mujoco_model(summary: dict, geometry: str | None, where) -> str:
     return xml
 
 
+def _sensors(args: argparse.Namespace):
+    from getup.sim.mujoco.sensors import NOISE, Sensors
+
+    return Sensors(**(NOISE if args.noise else {}), delay=args.delay)
+
+
 def _settings(geometry: str | None):
     from getup.sim.mujoco.settings import MujocoSettings
 
@@ -86,8 +96,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.samples:
         from getup.sim.montecarlo import run_montecarlo
 
-        extra = ({"engine": "mujoco", "settings": _settings(args.geometry)}
-                 if args.engine == "mujoco" else {})
+        extra = ({"engine": "mujoco", "settings": _settings(args.geometry),
+                  "sensors": _sensors(args)} if args.engine == "mujoco" else {})
         r = run_montecarlo(args.run, args.controller, n=args.samples, seed=args.seed,
                            kick=args.kick, label=args.label, dt=args.dt, jobs=args.jobs,
                            contact=args.contact, **extra)
@@ -108,7 +118,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from getup.sim.mujoco.loop import simulate as simulate_mujoco
 
         s = simulate_mujoco(args.run, args.controller, dt=args.dt, label=args.label,
-                            settings=_settings(args.geometry))
+                            settings=_settings(args.geometry), sensors=_sensors(args))
     else:
         from getup.sim.simulate import simulate
 
@@ -160,6 +170,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --engine mujoco: the contact geometry, points (spheres at "
                         "the five contact points; default) or capsules (each link a "
                         "capsule)")
+    p.add_argument("--noise", action="store_true",
+                   help="with --engine mujoco: the controller's sensors are noisy (encoders "
+                        "1e-4 rad, rates 0.02 rad/s, foot force 2 N; docs/mujoco.md)")
+    p.add_argument("--delay", type=int, default=0,
+                   help="with --engine mujoco: control periods between a measurement and "
+                        "its torque, 0 or 1 (default 0)")
     p.add_argument("--samples", type=int, help="Monte Carlo: the number of perturbed samples")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     p.add_argument("--kick", type=float, default=0.2,

@@ -162,13 +162,14 @@ def _loop_of(engine: str):
     return loop
 
 
-def _one(args: tuple[int, dict, str, str, dict, str]) -> dict:
-    index, pert, controller, contact, options, engine = args
+def _one(args: tuple[int, dict, str, str, dict, str, int]) -> dict:
+    index, pert, controller, contact, options, engine, seed = args
     setting = _WORKER["setting"]
     plant = {k: v for k, v in pert.items() if k != "kick"}
+    own = {"noise_seed": (seed, index)} if engine == "mujoco" else {}  # the sensors' noise
     try:
         res, _ = _loop_of(engine)(setting, controller, contact, perturbation=plant,
-                                  kick=pert["kick"], record=False, **options)
+                                  kick=pert["kick"], record=False, **own, **options)
     except Exception as exc:
         return {"index": index, "perturbation": pert, "success": False,
                 "fall": {"t": None, "kind": "diverged",
@@ -234,7 +235,7 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
         _loop_of(engine)(setting, controller, contact, record=False, **options)
     perts = draw_samples(n, seed, kick, setting.ref.T)
     rec = {i: recoverable(setting, p["kick"]) for i, p in enumerate(perts)}
-    tasks = [(i, p, controller, contact, options, engine) for i, p in enumerate(perts)]
+    tasks = [(i, p, controller, contact, options, engine, seed) for i, p in enumerate(perts)]
     rows, interrupted = [], False
     try:
         _WORKER["setting"] = setting  # forked workers inherit the compiled step
@@ -261,7 +262,8 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     ok_rec = sum(r["success"] for r in rec_rows)
     results = {
         "run": str(setting.run_path),
-        "controller": {"kind": controller, **{k: repr(v) for k, v in options.items()}},
+        "controller": {"kind": controller, **{k: v.record() if hasattr(v, "record") else repr(v)
+                                              for k, v in options.items()}},
         "n": n, "done": done, "seed": seed, "kick": kick,
         "success_rate": ok / done if done else None, "ci95": wilson(ok, done),
         "success_rate_recoverable": ok_rec / len(rec_rows) if rec_rows else None,

@@ -18,7 +18,7 @@ import numpy as np
 from getup.sim import falls
 from getup.sim.mujoco import footfalls
 from getup.sim.mujoco.engine import FEEDS, MjPlant, plant_for
-from getup.sim.mujoco.sensors import Sensors
+from getup.sim.mujoco.sensors import Observer, Sensors
 from getup.sim.mujoco.settings import MujocoSettings
 from getup.sim.perturb import check_kick
 
@@ -29,8 +29,10 @@ DEFAULT_SENSORS = Sensors()
 def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
              kick: dict | None = None, record: bool = True, stop_on_fall: bool | None = None,
              settings: MujocoSettings = DEFAULT_SETTINGS, sensors: Sensors = DEFAULT_SENSORS,
-             **options) -> tuple[dict, dict]:
+             noise_seed=0, **options) -> tuple[dict, dict]:
     """Simulate one controller in MuJoCo; no files (as :func:`getup.sim.simulate.run_loop`).
+
+    ``noise_seed`` seeds the sensors' noise (:class:`~getup.sim.mujoco.sensors.Observer`).
 
     Returns
     -------
@@ -58,7 +60,7 @@ def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
     settle = plant.settle(ref.q[0], s.settle)
     t_loop = time.perf_counter()
     stop = stop_on_fall if stop_on_fall is not None else controller != "open"
-    loop = _loop(plant, ctrl, setting, M, kick, stop, model_p, sensors)
+    loop = _loop(plant, ctrl, setting, M, kick, stop, model_p, Observer(sensors, noise_seed))
     result = _result(setting, ctrl, loop, M, t_start, t_loop)
     result["controller"]["sensors"] = sensors.record()
     result["start_shift"] = float(np.max(np.abs(loop["X"][0, :5] - ref.q[0])))
@@ -75,7 +77,7 @@ def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
 
 
 def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall: bool,
-          model_p, sensors: Sensors) -> dict:
+          model_p, observer: Observer) -> dict:
     """The control loop proper; returns the recorded arrays (cut at the end) and events."""
     from getup.sim.simulate import TOUCH_FORCE
 
@@ -93,10 +95,11 @@ def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall
     for k in range(M):
         if k == kick_k:
             d.qvel[idx.joint_qvel] += np.asarray(kick["dqd"], dtype=float)
-        u = ctrl(k, plant.observed(sensors.joint_state), measured)
+        x_seen, f_seen = observer(plant.observed(observer.s.joint_state), measured)
+        u = ctrl(k, x_seen, f_seen)
         meas = plant.period(u)
         sole, points, warn = meas.sole, meas.points, meas.warning
-        measured = FEEDS[sensors.foot](meas)
+        measured = FEEDS[observer.s.foot](meas)
         U[k], FC[k], FOOT[k] = u, points, (sole[0], sole[1], meas.xp)
         QPOS[k + 1], QVEL[k + 1] = d.qpos, d.qvel
         for i in outside:

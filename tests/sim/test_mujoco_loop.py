@@ -161,3 +161,30 @@ def test_observer_noise_is_seeded_and_the_delay_one_period():
         Sensors(delay=2)
     with pytest.raises(ValueError, match="rate_noise"):
         Sensors(rate_noise=-1.0)
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_predictor_is_exact_on_its_own_model(setting, delay):
+    """Fed late measurements of its own model's motion, the estimate is the present state
+    (the prediction over the delay uses the torques applied since)."""
+    from getup.sim.mujoco.estimator import Predictor
+    from getup.sim.plant import Plant
+
+    model = Plant(setting.model, setting.contact, setting.dt, setting.method,
+                  setting.functions)
+    truth = Plant(setting.model, setting.contact, setting.dt, setting.method,
+                  setting.functions)
+    est = Predictor(model, delay, rate_gain=0.3)
+    x, z = np.r_[setting.ref.q[0], setting.ref.qd[0]], truth.guess()
+    xs, worst = [x], 0.0
+    for k in range(40):
+        y = xs[max(0, k - delay)]
+        x_hat = est(y)
+        if k > delay + 1:
+            worst = max(worst, float(np.max(np.abs(x_hat - xs[k]))))
+        u = setting.ref.u[0] + 5.0 * np.sin(0.3 * k)
+        est.applied_torque(u)
+        st = truth.step(xs[k], u, z)
+        z = st.z
+        xs.append(st.x1)
+    assert worst < 1e-9

@@ -48,8 +48,12 @@ def _check(args: argparse.Namespace) -> None:
     if args.engine == "mujoco" and args.contact != "nominal":
         raise UsageError(f"--contact: {args.contact!r} is getup's law; with --engine mujoco "
                          f"the contact is MuJoCo's own (only 'nominal')")
-    if args.engine != "mujoco" and (args.noise or args.delay):
-        raise UsageError(f"{'--noise' if args.noise else '--delay'}: only with --engine mujoco")
+    for flag, given in (("--noise", args.noise), ("--delay", args.delay),
+                        ("--estimator", args.estimator is not None)):
+        if given and args.engine != "mujoco":
+            raise UsageError(f"{flag}: only with --engine mujoco")
+    if args.estimator not in (None, "none", "predict"):
+        raise UsageError(f"--estimator: {args.estimator!r} is not one of none, predict")
     if args.delay not in (0, 1):
         raise UsageError(f"--delay: {args.delay} is not 0 or 1 control period")
     if args.geometry is not None and args.geometry not in GEOMETRIES:
@@ -80,7 +84,8 @@ def mujoco_model(summary: dict, geometry: str | None, where) -> str:
 def _sensors(args: argparse.Namespace):
     from getup.sim.mujoco.sensors import NOISE, Sensors
 
-    return Sensors(**(NOISE if args.noise else {}), delay=args.delay)
+    return Sensors(**(NOISE if args.noise else {}), delay=args.delay,
+                   estimator=args.estimator or "none")
 
 
 def _settings(geometry: str | None):
@@ -176,6 +181,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--delay", type=int, default=0,
                    help="with --engine mujoco: control periods between a measurement and "
                         "its torque, 0 or 1 (default 0)")
+    p.add_argument("--estimator", default=None,
+                   help="with --engine mujoco: none (the controller uses its measurements as "
+                        "they come; default) or predict (its own model's one-step prediction "
+                        "corrected by them, carried over the delay)")
     p.add_argument("--samples", type=int, help="Monte Carlo: the number of perturbed samples")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     p.add_argument("--kick", type=float, default=0.2,

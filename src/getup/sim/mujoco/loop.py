@@ -18,6 +18,7 @@ import numpy as np
 from getup.sim import falls
 from getup.sim.mujoco import footfalls
 from getup.sim.mujoco.engine import FEEDS, MjPlant, plant_for
+from getup.sim.mujoco.estimator import Predictor
 from getup.sim.mujoco.sensors import Observer, Sensors
 from getup.sim.mujoco.settings import MujocoSettings
 from getup.sim.perturb import check_kick
@@ -60,7 +61,11 @@ def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
     settle = plant.settle(ref.q[0], s.settle)
     t_loop = time.perf_counter()
     stop = stop_on_fall if stop_on_fall is not None else controller != "open"
-    loop = _loop(plant, ctrl, setting, M, kick, stop, model_p, Observer(sensors, noise_seed))
+    predictor = None if sensors.estimator == "none" else Predictor(
+        Plant(setting.model, setting.contact, dt, setting.method, setting.functions),
+        sensors.delay, rate_gain=sensors.rate_gain)
+    loop = _loop(plant, ctrl, setting, M, kick, stop, model_p, Observer(sensors, noise_seed),
+                 predictor)
     result = _result(setting, ctrl, loop, M, t_start, t_loop)
     result["controller"]["sensors"] = sensors.record()
     result["start_shift"] = float(np.max(np.abs(loop["X"][0, :5] - ref.q[0])))
@@ -77,7 +82,7 @@ def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
 
 
 def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall: bool,
-          model_p, observer: Observer) -> dict:
+          model_p, observer: Observer, predictor: Predictor | None) -> dict:
     """The control loop proper; returns the recorded arrays (cut at the end) and events."""
     from getup.sim.simulate import TOUCH_FORCE
 
@@ -96,7 +101,11 @@ def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall
         if k == kick_k:
             d.qvel[idx.joint_qvel] += np.asarray(kick["dqd"], dtype=float)
         x_seen, f_seen = observer(plant.observed(observer.s.joint_state), measured)
+        if predictor is not None:
+            x_seen = predictor(x_seen)
         u = ctrl(k, x_seen, f_seen)
+        if predictor is not None:
+            predictor.applied_torque(u)
         meas = plant.period(u)
         sole, points, warn = meas.sole, meas.points, meas.warning
         measured = FEEDS[observer.s.foot](meas)

@@ -33,6 +33,10 @@ NOISE = {"encoder_noise": 1e-4, "rate_noise": 0.02, "force_noise": 2.0}
 absolute encoder's step is 9.6e-5 rad; with the play of a geared joint); the rate estimate
 0.02 rad/s (such an encoder differenced at 400 Hz: sqrt(2) 2.8e-5 rad / 2.5 ms =
 0.016 rad/s); the foot's force sensor 2 N on each component (0.2 % of a 1 kN range)."""
+ESTIMATORS = ("none", "predict")
+"""What the controller makes of its measurements: ``none``, uses them as they come;
+``predict``, :class:`getup.sim.mujoco.estimator.Predictor` (its own model's one-step
+prediction corrected by them, then carried over the delay)."""
 DELAY = 1
 """The delay of ``--delay``: one control period (2.5 ms), the sensor read while the last
 torque is applied."""
@@ -56,6 +60,10 @@ class Sensors:
         Standard deviation of the foot force's noise, N (each of ft, fn).
     delay : int
         Control periods between a measurement and the torque computed from it (0 or 1).
+    estimator : str
+        See :data:`ESTIMATORS`.
+    rate_gain : float
+        The ``predict`` estimator's correction gain on the rates, in [0, 1].
     """
 
     joint_state: str = "ground"
@@ -64,13 +72,17 @@ class Sensors:
     rate_noise: float = 0.0
     force_noise: float = 0.0
     delay: int = 0
+    estimator: str = "none"
+    rate_gain: float = 0.3
 
     def __post_init__(self) -> None:
-        for name, allowed in (("joint_state", JOINT_STATES), ("foot", FOOT_FEEDS)):
+        for name, allowed in (("joint_state", JOINT_STATES), ("foot", FOOT_FEEDS),
+                              ("estimator", ESTIMATORS)):
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"sensors.{name}: {getattr(self, name)!r} is not one of "
                                   f"{', '.join(allowed)}", field=name)
-        for name, hi in (("encoder_noise", 0.1), ("rate_noise", 10.0), ("force_noise", 200.0)):
+        for name, hi in (("encoder_noise", 0.1), ("rate_noise", 10.0), ("force_noise", 200.0),
+                         ("rate_gain", 1.0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) \
                     or not 0 <= v <= hi:

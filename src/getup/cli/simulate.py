@@ -13,11 +13,10 @@ from pathlib import Path
 from getup.cli.errors import UsageError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label
-from getup.sim import DT
+from getup.sim import DT, ENGINES
+from getup.sim.mujoco.settings import GEOMETRIES
 
 CONTACTS = ("nominal", "sharp")
-ENGINES = ("getup", "mujoco")
-GEOMETRIES = ("points", "capsules")
 DT_RANGE = (0.0005, 0.02)
 """Allowed ``--dt``, s: the plant is stiff (its friction mode is about -3.4e3 1/s), so an
 L-stable scheme is needed below 1 ms, and beyond 20 ms the control period is too slow for

@@ -20,7 +20,7 @@ from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label, write_simulation
 from getup.model.params import ContactParams, ModelParams
-from getup.sim import DT, falls
+from getup.sim import DT, ENGINES, falls
 from getup.sim.controllers import KINDS, Controller, Tvlqr
 from getup.sim.foot_qp import FootQp
 from getup.sim.perturb import check_kick, perturbed
@@ -79,10 +79,6 @@ class Setting:
     run_path: Path = field(default_factory=Path)
     cache: dict = field(default_factory=dict)
     plan_fc: np.ndarray | None = None
-
-
-ENGINES = ("getup", "mujoco")
-"""The plants a simulation runs on (SPEC, Simulation, Engines)."""
 
 
 def check_engine(engine: str, contact: str = "nominal") -> None:

@@ -52,6 +52,7 @@ class MjPlant:
         self.idx = measure.index(self.model)
         self._warn = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
                       mujoco.mjtWarning.mjWARN_BADQVEL)
+        self._warn_idx = np.array([int(w) for w in self._warn])
 
     @property
     def timestep(self) -> float:
@@ -118,8 +119,9 @@ class MjPlant:
             ankle += a
         sole, moment, points, ankle = (v / self.n for v in (sole, moment, points, ankle))
         xp = measure.centre_of_pressure(sole, moment, self.pose())
-        why = next((f"MuJoCo warning {w.name}" for w in self._warn
-                    if d.warning[w].number > 0), None)
+        why = None
+        if np.any(d.warning.number[self._warn_idx] > 0):
+            why = next(f"MuJoCo warning {w.name}" for w in self._warn if d.warning[w].number)
         return Measured(sole, xp, points, ankle, why)
 
 

@@ -32,6 +32,9 @@ class Index:
         sensordata addresses of the contact geoms' forces (3 each).
     ankle_site, ankle : int
         The ankle site's id and its force sensor's address.
+    gather : ndarray (22,)
+        sensordata indices read each step: the sole's 9, (x, z) of each point's force,
+        the ankle's 3.
     """
 
     foot_qpos: np.ndarray
@@ -42,6 +45,7 @@ class Index:
     points: np.ndarray
     ankle_site: int
     ankle: int
+    gather: np.ndarray
 
 
 def index(model) -> Index:
@@ -60,10 +64,13 @@ def index(model) -> Index:
     points = [adr(n) for n in names if n and (n.startswith("point") or n.startswith("link"))]
     if len(points) != NLINK:
         raise ValueError(f"the model has {len(points)} contact-geom sensors, not {NLINK}")
+    sole, ankle = adr("sole"), adr("ankle_force")
+    gather = np.r_[sole + np.arange(9), (np.array(points)[:, None] + [0, 2]).ravel(),
+                   ankle + np.arange(3)]
     return Index(foot_qpos=qpos[:3], foot_qvel=qvel[:3], joint_qpos=qpos[3:],
-                 joint_qvel=qvel[3:], sole=adr("sole"), points=np.array(points),
+                 joint_qvel=qvel[3:], sole=sole, points=np.array(points),
                  ankle_site=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "ankle"),
-                 ankle=adr("ankle_force"))
+                 ankle=ankle, gather=gather)
 
 
 def read(data, idx: Index) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
@@ -82,14 +89,12 @@ def read(data, idx: Index) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
     ankle : ndarray (2,)
         The foot's force on the shank (ft, fn), N, in the world frame.
     """
-    sd = data.sensordata
-    f, tau, p = sd[idx.sole:idx.sole + 3], sd[idx.sole + 3:idx.sole + 6], \
-        sd[idx.sole + 6:idx.sole + 9]
+    v = data.sensordata[idx.gather]
+    fx, fz, tau_y, px, pz = v[0], v[2], v[4], v[6], v[8]
     # about MuJoCo's -y (SPEC's counter-clockwise): -(tau_y + (p x f)_y)
-    moment = -(tau[1] + p[2] * f[0] - p[0] * f[2])
-    pts = sd[idx.points[:, None] + np.array([0, 2])]
-    fa = data.site_xmat[idx.ankle_site].reshape(3, 3) @ sd[idx.ankle:idx.ankle + 3]
-    return np.array([f[0], f[2]]), float(moment), pts, np.array([fa[0], fa[2]])
+    moment = -(tau_y + pz * fx - px * fz)
+    fa = data.site_xmat[idx.ankle_site].reshape(3, 3) @ v[19:22]
+    return v[[0, 2]], float(moment), v[9:19].reshape(NLINK, 2), fa[[0, 2]]
 
 
 def centre_of_pressure(sole: np.ndarray, moment: float, foot_pose: np.ndarray) -> float:

@@ -16,7 +16,8 @@ from getup.io.outputs import MONTECARLO, SIMULATION, RunDestinationError, check_
 from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label
-from getup.sim import DT
+from getup.sim import DT, ENGINES
+from getup.sim.mujoco.settings import GEOMETRIES
 
 CONTACTS = ("nominal", "sharp")
 DT_RANGE = (0.0005, 0.02)
@@ -44,9 +45,26 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--kick: {args.kick:g} rad/s must be a number >= 0")
     if args.seed < 0:
         raise UsageError(f"--seed: {args.seed} must be an integer >= 0")
+    if args.engine not in ENGINES:
+        raise UsageError(f"--engine: {args.engine!r} is not one of {', '.join(ENGINES)}")
+    if args.engine != "mujoco" and args.geometry is not None:
+        raise UsageError("--geometry: only with --engine mujoco")
+    if args.engine == "mujoco" and args.contact != "nominal":
+        raise UsageError(f"--contact: {args.contact!r} is getup's law; with --engine mujoco "
+                         f"the contact is MuJoCo's own (only 'nominal')")
+    for flag, given in (("--noise", args.noise), ("--delay", args.delay),
+                        ("--estimator", args.estimator is not None)):
+        if given and args.engine != "mujoco":
+            raise UsageError(f"{flag}: only with --engine mujoco")
+    if args.estimator not in (None, "none", "predict"):
+        raise UsageError(f"--estimator: {args.estimator!r} is not one of none, predict")
+    if args.delay not in (0, 1):
+        raise UsageError(f"--delay: {args.delay} is not 0 or 1 control period")
+    if args.geometry is not None and args.geometry not in GEOMETRIES:
+        raise UsageError(f"--geometry: {args.geometry!r} is not one of {', '.join(GEOMETRIES)}")
     check_label(args.label)
     try:
-        read_run(args.run)
+        run = read_run(args.run)
     except RunFormatError as exc:
         raise UsageError(str(exc)) from None
     label = args.label or args.controller
@@ -56,6 +74,35 @@ def _check(args: argparse.Namespace) -> None:
         check_output(folder, kind, force=args.force)
     except RunDestinationError as exc:
         raise UsageError(f"--label: {exc.say('--force')}") from None
+    if args.engine == "mujoco":
+        mujoco_model(run.summary, args.geometry, where=args.run)  # a body MuJoCo refuses
+
+
+def mujoco_model(summary: dict, geometry: str | None, where) -> str:
+    """The run's MJCF (the default MuJoCo settings, ``geometry`` if given); a body MuJoCo
+    cannot take is a UsageError naming the run."""
+    from getup.io.records import ConfigError
+    from getup.sim.mujoco.mjcf import compile_mjcf, mjcf_from_summary
+
+    try:
+        xml = mjcf_from_summary(summary, _settings(geometry))
+        compile_mjcf(xml)
+    except ConfigError as exc:
+        raise UsageError(f"{where}: {exc}") from None
+    return xml
+
+
+def _sensors(args: argparse.Namespace):
+    from getup.sim.mujoco.sensors import NOISE, Sensors
+
+    return Sensors(**(NOISE if args.noise else {}), delay=args.delay,
+                   estimator=args.estimator or "none")
+
+
+def _settings(geometry: str | None):
+    from getup.sim.mujoco.settings import MujocoSettings
+
+    return MujocoSettings() if geometry is None else MujocoSettings(geometry=geometry)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -65,9 +112,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.samples:
         from getup.sim.montecarlo import run_montecarlo
 
+        extra = ({"engine": "mujoco", "settings": _settings(args.geometry),
+                  "sensors": _sensors(args)} if args.engine == "mujoco" else {})
         r = run_montecarlo(args.run, args.controller, n=args.samples, seed=args.seed,
                            kick=args.kick, label=args.label, dt=args.dt, jobs=args.jobs,
-                           contact=args.contact, force=args.force)
+                           contact=args.contact, force=args.force, **extra)
         rec = r["success_rate_recoverable"]
         print(f"{r['done']}/{r['n']} samples, success {r['success_rate']:.3f} (95 % CI "
               f"{r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}); recoverable kicks {r['recoverable']}: "
@@ -81,10 +130,17 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         if r["interrupted"]:
             return 130
         return 0 if r["success_rate"] == 1 else 1
-    from getup.sim.simulate import simulate
+    if args.engine == "mujoco":
+        from getup.sim.mujoco.loop import simulate as simulate_mujoco
 
-    s = simulate(args.run, args.controller, dt=args.dt, contact=args.contact, label=args.label,
-                 force=args.force)
+        s = simulate_mujoco(args.run, args.controller, dt=args.dt, label=args.label,
+                            settings=_settings(args.geometry), sensors=_sensors(args),
+                            force=args.force)
+    else:
+        from getup.sim.simulate import simulate
+
+        s = simulate(args.run, args.controller, dt=args.dt, contact=args.contact,
+                     label=args.label, force=args.force)
     fall = s["fall"]
     what = "no fall" if fall is None else f"fall ({fall['kind']}) at {fall['t']:.3f} s"
     div = s["divergence_t"]
@@ -105,8 +161,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "simulate", help="play a run's plan on a simulated plant (and Monte Carlo)",
         description="Play the plan of run folder RUN on the simulated plant (the same body, "
-                    "all five contact points live, a fixed-step Radau IIA integrator) under a "
-                    "controller, and write RUN/sim/<label>/ (docs/conventions.md); with "
+                    "all five contact points live, a fixed-step Radau IIA integrator; or "
+                    "MuJoCo's, --engine mujoco) under a controller, and write "
+                    "RUN/sim/<label>/ (docs/conventions.md); with "
                     "--samples, a Monte Carlo of perturbed plants written to "
                     "RUN/sim/mc-<label>/results.json. Exit 0 success, 1 a fall or a failed "
                     "sample, 2 bad input, 130 interrupted.")
@@ -124,7 +181,26 @@ def register(sub: argparse._SubParsersAction) -> None:
                         f"(default {DT:g})")
     p.add_argument("--contact", choices=CONTACTS, default="nominal",
                    help="the plant's contact law: the run's, or a sharper one (kappa x4, "
-                        "xdot_hat / 2); with --samples, the law each sample perturbs")
+                        "xdot_hat / 2); with --samples, the law each sample perturbs "
+                        "(getup's engine only)")
+    p.add_argument("--engine", default="getup",
+                   help="the plant: getup (the planner's body on a welded foot, the run's "
+                        "contact law; default) or mujoco (the body built from the run's "
+                        "summary.json on a free foot; docs/mujoco.md)")
+    p.add_argument("--geometry", default=None,
+                   help="with --engine mujoco: the contact geometry, points (spheres at "
+                        "the five contact points; default) or capsules (each link a "
+                        "capsule)")
+    p.add_argument("--noise", action="store_true",
+                   help="with --engine mujoco: the controller's sensors are noisy (encoders "
+                        "1e-4 rad, rates 0.02 rad/s, foot force 2 N; docs/mujoco.md)")
+    p.add_argument("--delay", type=int, default=0,
+                   help="with --engine mujoco: control periods between a measurement and "
+                        "its torque, 0 or 1 (default 0)")
+    p.add_argument("--estimator", default=None,
+                   help="with --engine mujoco: none (the controller uses its measurements as "
+                        "they come; default) or predict (its own model's one-step prediction "
+                        "corrected by them, carried over the delay)")
     p.add_argument("--samples", type=int,
                    help=f"Monte Carlo: the number of perturbed samples (1 to {SAMPLES:,})")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")

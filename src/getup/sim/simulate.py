@@ -17,10 +17,11 @@ from pathlib import Path
 import numpy as np
 
 from getup.io.outputs import SIMULATION, check_output
+from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label, write_simulation
 from getup.model.params import ContactParams, ModelParams
-from getup.sim import DT, falls
+from getup.sim import DT, ENGINES, falls
 from getup.sim.controllers import KINDS, Controller, Tvlqr
 from getup.sim.foot_qp import FootQp
 from getup.sim.perturb import check_kick, perturbed
@@ -79,6 +80,22 @@ class Setting:
     run_path: Path = field(default_factory=Path)
     cache: dict = field(default_factory=dict)
     plan_fc: np.ndarray | None = None
+
+
+def check_engine(engine: str, contact: str = "nominal") -> None:
+    """Refuse an unknown engine, or a contact law MuJoCo has no counterpart of.
+
+    Raises
+    ------
+    ConfigError
+        ``field`` engine or contact.
+    """
+    if engine not in ENGINES:
+        raise ConfigError(f"engine: {engine!r} is not one of {', '.join(ENGINES)}",
+                          field="engine")
+    if engine == "mujoco" and contact != "nominal":
+        raise ConfigError(f"contact: {contact!r} is getup's law; MuJoCo's contact is its "
+                          f"own (only 'nominal')", field="contact")
 
 
 def load_setting(run_path: str | Path, dt: float = DT, method: str = METHOD,
@@ -309,6 +326,9 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
              setting: Setting | None = None, force: bool = False, **options) -> dict:
     """Simulate a run's plan and write ``RUN/sim/<label>/``; returns the summary dict.
 
+    The plant is getup's (``plant.engine`` "getup"); MuJoCo's is
+    :func:`getup.sim.mujoco.loop.simulate`.
+
     Parameters
     ----------
     run_path : str or Path
@@ -337,7 +357,7 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
     result, arrays = run_loop(setting, controller, contact, perturbation, kick, **options)
     model_p, cp_p = result.pop("_plant")
     summary = {"run": str(setting.run_path), **result}
-    summary["plant"] = {"integrator": setting.method, "dt": setting.dt,
+    summary["plant"] = {"engine": "getup", "integrator": setting.method, "dt": setting.dt,
                         "contact": dataclasses.asdict(cp_p), "contact_kind": contact,
                         "model": {k: list(v) if isinstance(v, tuple) else v
                                   for k, v in dataclasses.asdict(model_p).items()},

@@ -22,12 +22,12 @@ import time
 from pathlib import Path
 
 
-def _run(args: list[str], native: bool) -> float:
+def _run(args: list[str], native: bool, check: bool = True) -> float:
     env = {k: v for k, v in os.environ.items() if k != "GETUP_NUMERICS"}
     if native:
         env["GETUP_NUMERICS"] = "native"
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "getup", *args], env=env, check=True,
+    subprocess.run([sys.executable, "-m", "getup", *args], env=env, check=check,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return time.perf_counter() - t0
 
@@ -50,7 +50,7 @@ def main() -> int:
             _run(["solve", args.task, "--stages", "1S", "--out", str(run), "--quiet"], native)
             s = json.loads((run / "summary.json").read_text())
             rows[mode]["per_it"].append(s["wall_s"] / max(s["iterations"], 1))
-            _run(["simulate", str(run), "--label", f"cost-{k}"], native)
+            _run(["simulate", str(run), "--label", f"cost-{k}"], native, check=False)  # a fall: 1
             sim = json.loads((run / "sim" / f"cost-{k}" / "summary.json").read_text())
             rows[mode]["sim"].append(sim["wall_s"])
     print(f"| {args.task}, medians of {args.repeat} | pinned | native | pinned / native |")

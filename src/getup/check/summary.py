@@ -93,6 +93,12 @@ class Margins:
         N: the bound is contact_friction mu fn_i + (1 - contact_friction) mu floor.
     N : float
         The margin set's own grid (0: the task's); information, not judged.
+    goal_box : float
+        rad: the plan's final pose within this of q_goal (0: goal_tol); the goal-box row
+        judges goal_tol.
+    rest_gap, rest_fn_min, rest_cop_margin : float
+        m, N, m: how the set chose the run's start and goal poses (rest states on a rigid
+        floor); information, the poses are the summary's.
     """
 
     name: str
@@ -107,6 +113,10 @@ class Margins:
     N: float = 0.0
     contact_friction: float = 1.0
     contact_friction_floor: float = 0.0
+    goal_box: float = 0.0
+    rest_gap: float = 0.0
+    rest_fn_min: float = 0.0
+    rest_cop_margin: float = 0.0
 
 
 PAPER = Margins(name="paper", cop="paper", cop_margin=0.0, friction=1.0, fn_min=0.0,
@@ -125,9 +135,13 @@ _MARGIN_RANGES = {"cop_margin": (0.0, 0.5, False, None), "friction": (0.0, 1.0, 
                   "approach_speed": (0.0, 100.0, False, None),
                   "approach_height": (0.0, 10.0, True, None), "torque": (0.0, 1.0, True, None),
                   "N": (0.0, 1e6, False, None), "contact_friction": (0.0, 1.0, True, None),
-                  "contact_friction_floor": (0.0, 1e5, False, None)}
+                  "contact_friction_floor": (0.0, 1e5, False, None),
+                  "goal_box": (0.0, 10.0, False, None), "rest_gap": (0.0, 1.0, False, None),
+                  "rest_fn_min": (0.0, 1e5, False, None),
+                  "rest_cop_margin": (0.0, 0.5, False, None)}
 _MARGIN_DEFAULTS = {"approach_speed": 0.0, "approach_height": 0.05, "torque": 1.0, "N": 0.0,
-                    "contact_friction": 1.0, "contact_friction_floor": 0.0}
+                    "contact_friction": 1.0, "contact_friction_floor": 0.0, "goal_box": 0.0,
+                    "rest_gap": 0.0, "rest_fn_min": 0.0, "rest_cop_margin": 0.0}
 """Margin fields a set may leave out (no landing-speed limit, the full torque limits)."""
 
 

@@ -158,6 +158,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
             raise
         raise ConfigError(f"{margins}: stages: {exc.args[0]}", field="margins") from None
     laws = plan_laws(strategy.plan, split.contact)
+    if margin_set is not None and margin_set.rest_gap > 0:
+        task = _rest_task(model, laws[-1], task, margin_set, contacts)
     folder = Path(out) if out else Path("runs") / (
         f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
     try:
@@ -202,6 +204,27 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     if outcome.interrupted:
         return 130
     return 0 if outcome.success else 1
+
+
+def _rest_task(model, law, task, margin_set, contacts: str):
+    """The task with its lying poses replaced by rest states on a rigid floor (the margin
+    set's ``rest_gap``, :func:`getup.solve.poses.rest_poses`), saying which changed."""
+    import dataclasses
+
+    from getup.solve.poses import rest_poses
+    from getup.solve.runner import active_contacts_of
+
+    on = dataclasses.replace(task, active_contacts=tuple(active_contacts_of(task, contacts)))
+    try:
+        q_start, q_goal = rest_poses(model, law, on, margin_set)
+    except RuntimeError as exc:
+        raise ConfigError(f"margins {margin_set.name}: rest_gap: {exc}",
+                          field="margins") from None
+    for key, q in (("q_start", q_start), ("q_goal", q_goal)):
+        if tuple(q) != tuple(getattr(task, key)):
+            print(f"{key}: a rest state on a rigid floor (margins {margin_set.name}): "
+                  f"{[round(v, 6) for v in q]}", flush=True)
+    return dataclasses.replace(task, q_start=tuple(q_start), q_goal=tuple(q_goal))
 
 
 def _input_files(task_arg: str, stages: str, model_path: str | None, margins: str | None,

@@ -25,6 +25,14 @@ the start pose's holding torques, which satisfy the paper's rows only):
                                             at full friction while fn_i <= floor);
                                             contact_friction = 1: off
 
+``goal_box`` (rad, 0: the task's goal_tol) bounds the plan's final pose to that half-width
+around q_goal instead (the plan ends where it is a rest state; a simulation is still judged
+against goal_tol). ``rest_gap`` (m, 0: off) makes ``getup solve --margins`` replace the
+task's lying start and goal poses by rest states on a rigid floor
+(:func:`getup.solve.poses.rest_poses`): the points of F that touch within ``rest_gap`` of
+the ground, the others ``clearance`` above it, the foot carrying at least ``rest_fn_min``
+with its centre of pressure ``rest_cop_margin`` inside the sole.
+
 ``torque`` plans with that fraction of the task's torque limits (the controller keeps the
 full limits for its feedback). ``N`` (0: the task's) sets a finer final grid. ``stages``
 ('': none) names the stage plan ``getup solve --margins`` uses when ``--stages`` is not given:
@@ -56,6 +64,10 @@ class Margins:
     torque: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
     contact_friction: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
     contact_friction_floor: float = spec(0.0, 1e4, unit="N", default=0.0)
+    goal_box: float = spec(0.0, 1.0, unit="rad", default=0.0)
+    rest_gap: float = spec(0.0, 0.01, unit="m", default=0.0)
+    rest_fn_min: float = spec(0.0, 1e4, unit="N", default=0.0)
+    rest_cop_margin: float = spec(0.0, 0.1, unit="m", default=0.0)
     N: int = spec(0, 2000, default=0)
     stages: str = spec(default="")
 

@@ -279,6 +279,8 @@ class Problem:
         qlo = np.tile(np.asarray(b.q_min)[:, None], (1, N))
         qhi = np.tile(np.asarray(b.q_max)[:, None], (1, N))
         goal, tol = np.asarray(self.task.q_goal), self.task.goal_tol
+        if self.form.margins is not None and self.form.margins.goal_box > 0:
+            tol = min(tol, self.form.margins.goal_box)
         qlo[:, -1] = np.maximum(goal - tol, b.q_min)
         qhi[:, -1] = np.minimum(goal + tol, b.q_max)
         lo = {"q": qlo, "qd": np.full((5, N - 2), -b.qd_max),

@@ -26,7 +26,8 @@ DEFAULT_MARGINS = PoseMargins()
 def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
                      active_contacts: tuple[int, ...], q_nominal: np.ndarray, q_min: np.ndarray,
                      q_max: np.ndarray, u_max: np.ndarray,
-                     margins: PoseMargins = DEFAULT_MARGINS) -> np.ndarray:
+                     margins: PoseMargins = DEFAULT_MARGINS,
+                     gap: float | None = None) -> np.ndarray:
     """The static equilibrium pose nearest to ``q_nominal``, solved with IPOPT.
 
     Minimises |q - q_nominal|^2 + torque_weight |u / 100 N m|^2 (the torque term once per
@@ -36,7 +37,9 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     (scheme F) changes little; modelled joints that touch the ground in the nominal pose
     (|y| < 1 cm under ``contacts[0]``) keep touching, each with fn >= ``fc_min``; and
     q_min <= q <= q_max, |q - q_nominal| <= ``reach``, so that a pose far from the
-    intended one is an error, not an answer.
+    intended one is an error, not an answer. With ``gap``, the touching joints also lie
+    within ``gap`` of the ground (|y| <= gap), so that the pose rests on a rigid floor as it
+    rests on the law (:func:`rest_poses`).
 
     Parameters
     ----------
@@ -54,6 +57,8 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     margins : PoseMargins
         fn_min (N), cop_margin (m), clearance (m), fc_min (N), reach (rad) and
         torque_weight of the constraints above (a task's ``[poses]`` table).
+    gap : float, optional
+        Largest |height| of the touching joints, m; None: no such bound.
 
     Returns
     -------
@@ -87,6 +92,10 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
         g += [fq[1, i - 1] for i in touching]
         lbg += [margins.fc_min] * len(touching)
         ubg += [np.inf] * len(touching)
+        if gap is not None:
+            g += [yq[i - 1] for i in touching]
+            lbg += [-gap] * len(touching)
+            ubg += [gap] * len(touching)
     nlp = {"x": q, "f": cost, "g": ca.vertcat(*g)}
     bounds = {"lbx": np.maximum(q_min, q_nominal - margins.reach),
               "ubx": np.minimum(q_max, q_nominal + margins.reach), "lbg": np.array(lbg),
@@ -150,3 +159,62 @@ def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray,
     goal = equilibrium_pose(model, [cp], task.active_contacts, task.q_goal_nominal, *args,
                             task.poses)
     return start, goal
+
+
+def touching_points(model: ModelParams, cp: ContactParams, active_contacts: tuple[int, ...],
+                    q: np.ndarray) -> list[int]:
+    """The points of F within 1 cm of the ground in pose q (1-based), as
+    :func:`equilibrium_pose` keeps them touching."""
+    y = balance(model, cp, active_contacts, np.asarray(q, dtype=float)).heights
+    return [i for i in active_contacts if abs(y[i - 1]) < 0.01]
+
+
+def rest_poses(model: ModelParams, cp: ContactParams, task, margins) -> tuple:
+    """The task's start and goal poses as rest states on a rigid floor (a margin set's
+    ``rest_gap``, :mod:`getup.io.margins`).
+
+    Under the penalty law a lying pose shares its load by millimetres of penetration and
+    holds force at points millimetres above the ground (35 N at 6 mm); on a rigid floor
+    (MuJoCo's) the same pose rests on fewer points and its foot hangs (measured 3.8 mm on
+    T1, 7.8 mm on T3). A rest pose has its touching points of F within ``rest_gap`` of the
+    ground, the others ``clearance`` above it, and the foot loaded with ``rest_fn_min`` and
+    its centre of pressure ``rest_cop_margin`` inside the sole, so that a redistribution of
+    the load among the supports leaves the foot flat. A pose with no touching point (a
+    standing one) is the task's, unchanged.
+
+    Parameters
+    ----------
+    model : ModelParams
+    cp : ContactParams
+        The final stage's law.
+    task : Task
+        Its ``q_start`` and ``q_goal`` (the touching points; each rest pose is the nearest
+        to it), bounds and ``poses`` margins (fc_min, reach, torque_weight).
+    margins : getup.io.margins.Margins
+        ``rest_gap`` (> 0), ``rest_fn_min``, ``rest_cop_margin`` and ``clearance``.
+
+    Returns
+    -------
+    q_start, q_goal : tuple of 5 floats
+        rad.
+
+    Raises
+    ------
+    RuntimeError
+        If no such pose is found near the nominal one.
+    """
+    import dataclasses
+
+    b = task.bounds
+    pm = dataclasses.replace(task.poses, fn_min=margins.rest_fn_min,
+                             cop_margin=margins.rest_cop_margin,
+                             clearance=max(margins.clearance, task.poses.clearance))
+    out = []
+    for pose in (task.q_start, task.q_goal):
+        if not touching_points(model, cp, task.active_contacts, pose):
+            out.append(tuple(pose))
+            continue
+        q = equilibrium_pose(model, [cp], task.active_contacts, np.asarray(pose), np.asarray(
+            b.q_min), np.asarray(b.q_max), np.asarray(b.u_max), pm, gap=margins.rest_gap)
+        out.append(tuple(float(v) for v in q))
+    return out[0], out[1]

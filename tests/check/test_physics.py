@@ -223,3 +223,34 @@ def test_margins_are_judged_from_interval_1_as_they_are_planned():
     off = x_p.copy()
     off[0] = 0.21                    # past the toe on interval 0: the paper's row fails
     assert not judged(off, reaction)["exact centre of pressure"]
+
+
+def test_the_force_off_the_ground_sums_the_points_of_f_above_1_mm_over_the_weight():
+    """A hand-made trace: three intervals, points 1 and 5 in F at heights chosen around
+    1 mm; the row is the largest sum of fn over the points of F higher than 1 mm, / M g."""
+    from types import SimpleNamespace
+
+    from getup.check.rows import hover_rows
+
+    y = np.zeros((3, 6, 2))
+    y[:, 1, 1] = (0.0005, 0.002, 0.006)   # O1 in F: on, up, up
+    y[:, 5, 1] = (0.003, 0.0009, 0.004)   # O5 in F: up, on, up
+    y[:, 3, 1] = (0.5, 0.5, 0.5)          # O3 outside F: its force is not the plan's
+    fc = np.zeros((3, 5, 2))
+    fc[:, 0, 1] = (300.0, 120.0, 35.0)
+    fc[:, 4, 1] = (80.0, 250.0, 60.0)
+    fc[:, 2, 1] = 999.0
+    weight = sum(BODY.m) * BODY.g
+    sums = [80.0, 120.0, 95.0]  # by hand: interval 0 O5 only, 1 O1 only, 2 both
+    (row,) = hover_rows(SimpleNamespace(points=y), fc, BODY, (1, 5))
+    name, worst, unit, info, detail = row
+    assert (name, unit, info) == ("force off the ground", "M g", True)
+    assert worst == pytest.approx(max(sums) / weight)
+    assert "interval 1" in detail and "point 1" in detail
+    (row,) = hover_rows(SimpleNamespace(points=y), fc, BODY, (1,))
+    assert row[1] == pytest.approx(120.0 / weight)
+
+
+def test_the_check_reports_the_force_off_the_ground_as_information(solve_small):
+    rows = _rows(read_run(solve_small("T1", "A", "F+C", "2S", N=30)[1]))
+    assert rows["force off the ground"].info and rows["force off the ground"].unit == "M g"

@@ -137,6 +137,48 @@ def contact_rows(ev: Evaluation, fc: np.ndarray, law: Law, active: tuple[int, ..
     return rows
 
 
+HOVER_HEIGHT = 0.001
+"""m: a point of F higher than this above the ground is off a rigid floor."""
+
+
+def hover_rows(ev: Evaluation, fc: np.ndarray, body: Body, active: tuple[int, ...]) -> list[Row]:
+    """The force the plan carries at points of F more than :data:`HOVER_HEIGHT` above the
+    ground (information): the penalty law's force at a distance, which a rigid floor does
+    not give (the law's 35 N at 6 mm), as a fraction of the body's weight M g.
+
+    Parameters
+    ----------
+    ev : Evaluation
+        Heights ``points[:, 1:, 1]`` of O1..O5 at the midpoints, m.
+    fc : ndarray (N, 5, 2)
+        Stored [ft, fn] at O1..O5, N.
+    body : Body
+        Uses m (kg) and g (m/s^2).
+    active : tuple of int
+        The set F (1-based).
+
+    Returns
+    -------
+    list of Row
+        One row: the largest sum over the points of F above HOVER_HEIGHT of fn_i, over the
+        intervals, / (M g).
+    """
+    weight = float(np.sum(body.m)) * body.g
+    inside = [i - 1 for i in active]
+    y, fn = ev.points[:, 1:, 1][:, inside], fc[:, inside, 1]
+    off = np.where(y > HOVER_HEIGHT, fn, 0.0)
+    total = off.sum(axis=1)
+    k = int(np.argmax(total)) if total.size else 0
+    worst = float(total[k]) if total.size else 0.0
+    detail = "no point of F" if not inside else (
+        f"{worst:.1f} N on interval {k}" + (
+            f" in all, most at point {inside[int(np.argmax(off[k]))] + 1}, "
+            f"{1e3 * y[k, int(np.argmax(off[k]))]:.1f} mm up" if worst > 0 else "")
+        + f", mean {total.mean() / weight:.3f} M g")
+    return [("force off the ground", worst / weight if weight > 0 else 0.0, "M g", True,
+             detail)]
+
+
 def _margin_intervals(n: int, margins: Margins | None) -> np.ndarray:
     """Where a margin set's rows hold: intervals 1..N-1 (bool (N,)). Interval 0 has the start
     pose's holding torques, fixed, so it is judged by the paper's rows (as it is planned)."""
@@ -227,6 +269,7 @@ def physics_rows(body: Body, law: Law, margins: Margins | None, traj: dict[str, 
     rows = dynamics_rows(ev, traj["u"], traj["foot"], mid, dynamic)
     rows += contact_rows(ev, traj["fc"], law, active, margins)
     rows += foot_rows(ev.reaction, traj["u"][:, 0], body, law, margins)
+    rows += hover_rows(ev, traj["fc"], body, active)
     P = pb.positions(traj["q"])
     rows.append(("joint positions P", float(np.abs(P - traj["P"]).max()), "m", False, ""))
     return rows

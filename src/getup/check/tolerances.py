@@ -22,6 +22,7 @@ TOL = {
     "non-penetration": 1e-5,            # m, below 0 (or the clearance) outside F
     "approach speed": 1e-4,             # m/s, a margin set's landing-speed limit in F
     "contact friction": 0.5,            # N, |ft_i| - contact_friction mu fn_i in F
+    "force off the ground": 0.01,       # M g at points of F > 1 mm up (information)
     "joint positions P": 1e-9,          # m, stored P against forward kinematics
     "start pose": 1e-9,                 # rad
     "rest at start and end": 1e-9,      # rad/s

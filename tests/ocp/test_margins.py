@@ -74,3 +74,32 @@ def test_contact_friction_rows_only_below_one(tmp_path):
     f.write_text("contact_friction = 1.5\n")
     with pytest.raises(ConfigError, match="contact_friction"):
         load_margins(f, "T1")
+
+
+def test_goal_box_bounds_the_final_pose_only_where_margins_hold():
+    import dataclasses
+
+    task = load_task("T1")
+    m = dataclasses.replace(load_margins("robust", "T1"), goal_box=0.002)
+    plain, boxed = _problem(None), _problem(m)
+    q_lo_p, q_hi_p = plain.layout.split(plain.lbx)["q"], plain.layout.split(plain.ubx)["q"]
+    q_lo, q_hi = boxed.layout.split(boxed.lbx)["q"], boxed.layout.split(boxed.ubx)["q"]
+    goal = np.asarray(task.q_goal)
+    np.testing.assert_allclose(q_hi[:, -1], np.minimum(goal + 0.002, task.bounds.q_max))
+    np.testing.assert_allclose(q_lo[:, -1], np.maximum(goal - 0.002, task.bounds.q_min))
+    np.testing.assert_allclose(q_hi_p[:, -1], np.minimum(goal + task.goal_tol,
+                                                         task.bounds.q_max))
+    np.testing.assert_array_equal(q_lo[:, :-1], q_lo_p[:, :-1])  # the other nodes unchanged
+    wide = dataclasses.replace(m, goal_box=0.5)  # wider than goal_tol: goal_tol holds
+    np.testing.assert_array_equal(_problem(wide).layout.split(_problem(wide).ubx)["q"], q_hi_p)
+
+
+def test_hard_floor_set_is_robust_with_rest_poses_and_slow_landings():
+    for t in ("T1", "T2", "T3", "T4"):
+        r, h = load_margins("robust", t), load_margins("hard-floor", t)
+        assert (h.cop_margin, h.friction, h.fn_min, h.torque, h.stages) == (
+            r.cop_margin, r.friction, r.fn_min, r.torque, r.stages)
+        assert h.rest_gap > 0 and h.goal_box > 0 and r.rest_gap == 0 and r.goal_box == 0
+    # the hand (T2) and the hip (T4) land: slower than robust's 0.3 m/s
+    assert [load_margins("hard-floor", t).approach_speed for t in ("T1", "T2", "T3", "T4")] == [
+        0.3, 0.1, 0.3, 0.1]

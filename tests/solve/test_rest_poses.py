@@ -65,6 +65,7 @@ def test_a_lying_goal_becomes_a_rest_state_and_a_standing_start_stays():
     y, fn0, xp = _foot(model, cp, task.active_contacts, np.asarray(q_goal))
     assert fn0 >= m.rest_fn_min - 1e-3
     assert max(abs(y[1]), abs(y[4])) <= m.rest_gap + 1e-6  # hip and hand rest on the floor
+    assert -model.a0b + m.rest_cop_margin - 1e-6 <= xp <= model.a0f - m.rest_cop_margin + 1e-6
 
 
 def test_an_impossible_rest_pose_is_an_error():

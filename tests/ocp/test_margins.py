@@ -99,7 +99,9 @@ def test_hard_floor_set_is_robust_with_rest_poses_and_slow_landings():
         r, h = load_margins("robust", t), load_margins("hard-floor", t)
         assert (h.cop_margin, h.friction, h.fn_min, h.torque, h.stages) == (
             r.cop_margin, r.friction, r.fn_min, r.torque, r.stages)
-        assert h.rest_gap > 0 and h.goal_box > 0 and r.rest_gap == 0 and r.goal_box == 0
-    # the hand (T2) and the hip (T4) land: slower than robust's 0.3 m/s
-    assert [load_margins("hard-floor", t).approach_speed for t in ("T1", "T2", "T3", "T4")] == [
-        0.3, 0.1, 0.3, 0.1]
+        assert h.rest_gap > 0 and r.rest_gap == 0 and r.goal_box == 0
+    # the hand (T2) and the hip (T4) land: slower than robust's 0.3 m/s, and their lying
+    # goals are rest states the plan ends at
+    hard = [load_margins("hard-floor", t) for t in ("T1", "T2", "T3", "T4")]
+    assert [m.approach_speed for m in hard] == [0.3, 0.1, 0.3, 0.1]
+    assert [m.goal_box > 0 for m in hard] == [False, True, False, True]

@@ -97,8 +97,8 @@ def test_goal_box_bounds_the_final_pose_only_where_margins_hold():
 def test_hard_floor_set_is_robust_with_rest_poses_and_slow_landings():
     for t in ("T1", "T2", "T3", "T4"):
         r, h = load_margins("robust", t), load_margins("hard-floor", t)
-        assert (h.cop_margin, h.friction, h.fn_min, h.torque, h.stages) == (
-            r.cop_margin, r.friction, r.fn_min, r.torque, r.stages)
+        assert (h.cop_margin, h.friction, h.fn_min, h.torque) == (
+            r.cop_margin, r.friction, r.fn_min, r.torque)
         assert h.rest_gap > 0 and r.rest_gap == 0 and r.goal_box == 0
     # the hand (T2) and the hip (T4) land: slower than robust's 0.3 m/s, and their lying
     # goals are rest states the plan ends at

@@ -1,5 +1,6 @@
 """Rest poses on a rigid floor (a margin set's rest_gap), judged with the test's own
-kinematics and the contact law's formula (docs/conventions.md), not the planner's."""
+kinematics and the contact law's formula (docs/conventions.md), not the planner's. The poses
+are rounded to 1e-6 rad, which moves a height by about 1 um and the foot's load by 0.1 N."""
 
 import dataclasses
 
@@ -50,10 +51,10 @@ def test_a_lying_start_becomes_a_rest_state_on_a_rigid_floor(task_name):
     y0, fn0_task, _ = _foot(model, cp, task.active_contacts, np.asarray(task.q_start))
     touching = [i for i in task.active_contacts if abs(y0[i - 1]) < 0.01]
     y, fn0, xp = _foot(model, cp, task.active_contacts, np.asarray(q_start))
-    assert touching and all(abs(y[i - 1]) <= m.rest_gap + 1e-6 for i in touching)
-    assert all(y[i - 1] >= m.clearance - 1e-6 for i in range(1, 6) if i not in touching)
-    assert fn0 >= m.rest_fn_min - 1e-3 > fn0_task  # the task's foot held 70 N
-    assert -model.a0b + m.rest_cop_margin - 1e-6 <= xp <= model.a0f - m.rest_cop_margin + 1e-6
+    assert touching and all(abs(y[i - 1]) <= m.rest_gap + 5e-6 for i in touching)
+    assert all(y[i - 1] >= m.clearance - 5e-6 for i in range(1, 6) if i not in touching)
+    assert fn0 >= m.rest_fn_min - 0.5 > fn0_task  # the task's foot held 70 N
+    assert -model.a0b + m.rest_cop_margin - 1e-5 <= xp <= model.a0f - m.rest_cop_margin + 1e-5
     assert np.max(np.abs(np.subtract(q_start, task.q_start))) <= task.poses.reach
 
 
@@ -63,9 +64,9 @@ def test_a_lying_goal_becomes_a_rest_state_and_a_standing_start_stays():
     q_start, q_goal = rest_poses(model, cp, task, m)
     assert q_start == tuple(task.q_start)
     y, fn0, xp = _foot(model, cp, task.active_contacts, np.asarray(q_goal))
-    assert fn0 >= m.rest_fn_min - 1e-3
-    assert max(abs(y[1]), abs(y[4])) <= m.rest_gap + 1e-6  # hip and hand rest on the floor
-    assert -model.a0b + m.rest_cop_margin - 1e-6 <= xp <= model.a0f - m.rest_cop_margin + 1e-6
+    assert fn0 >= m.rest_fn_min - 0.5
+    assert max(abs(y[1]), abs(y[4])) <= m.rest_gap + 5e-6  # hip and hand rest on the floor
+    assert -model.a0b + m.rest_cop_margin - 1e-5 <= xp <= model.a0f - m.rest_cop_margin + 1e-5
 
 
 def test_an_impossible_rest_pose_is_an_error():

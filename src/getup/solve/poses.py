@@ -161,6 +161,10 @@ def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray,
     return start, goal
 
 
+POSE_DECIMALS = 6
+"""Decimals of a rest pose, rad (as :func:`getup.io.task.write_poses` writes a task's)."""
+
+
 def touching_points(model: ModelParams, cp: ContactParams, active_contacts: tuple[int, ...],
                     q: np.ndarray) -> list[int]:
     """The points of F within 1 cm of the ground in pose q (1-based), as
@@ -180,7 +184,10 @@ def rest_poses(model: ModelParams, cp: ContactParams, task, margins) -> tuple:
     ground, the others ``clearance`` above it, and the foot loaded with ``rest_fn_min`` and
     its centre of pressure ``rest_cop_margin`` inside the sole, so that a redistribution of
     the load among the supports leaves the foot flat. A pose with no touching point (a
-    standing one) is the task's, unchanged.
+    standing one) is the task's, unchanged. The poses are rounded to
+    :data:`POSE_DECIMALS` like a task file's (``getup poses --write``): the plans from them
+    are chaotic in the start pose (T1 from the unrounded pose: objective 21.80 against
+    11.17, docs/notes.md).
 
     Parameters
     ----------
@@ -216,5 +223,5 @@ def rest_poses(model: ModelParams, cp: ContactParams, task, margins) -> tuple:
             continue
         q = equilibrium_pose(model, [cp], task.active_contacts, np.asarray(pose), np.asarray(
             b.q_min), np.asarray(b.q_max), np.asarray(b.u_max), pm, gap=margins.rest_gap)
-        out.append(tuple(float(v) for v in q))
+        out.append(tuple(round(float(v), POSE_DECIMALS) for v in q))
     return out[0], out[1]

@@ -88,3 +88,40 @@ def landing_ratios(plan_t: np.ndarray, plan_fn: np.ndarray, t: np.ndarray, fn: n
                         "mean_ratio": float(sim.mean() / max(plan.mean(), 1.0)),
                         "peak_ratio": float(sim.max() / max(plan.max(), 1.0))})
     return sorted(out, key=lambda d: d["t"])
+
+
+def simulation_landings(run_path, label: str, window: float = WINDOW) -> list[dict]:
+    """:func:`landing_ratios` of the simulation ``RUN/sim/<label>`` against its run's plan.
+
+    Parameters
+    ----------
+    run_path : str or Path
+        The run folder.
+    label : str
+        The simulation's folder name under ``RUN/sim``.
+    window : float
+        s.
+
+    Returns
+    -------
+    list of dict
+    """
+    from pathlib import Path
+
+    from getup.io.runs import read_run
+    from getup.io.sims import read_simulation
+
+    run = read_run(run_path)
+    _, arrays = read_simulation(Path(run_path) / "sim" / label)
+    t = arrays["t"][:-1]
+    return landing_ratios(run.traj["t"], run.traj["fc"][:, :, 1], t, arrays["fc"][:, :, 1],
+                          tuple(run.summary["active_contacts"]), window)
+
+
+def landings_line(landings: list[dict], window: float = WINDOW) -> str:
+    """One line for the terminal: each touchdown's mean (and peak) force ratio."""
+    if not landings:
+        return "landings: none (no point of F touches down)"
+    parts = [f"point {d['point']} at {d['t']:.3f} s {d['mean_ratio']:.1f}x "
+             f"(peak {d['peak_ratio']:.1f}x)" for d in landings]
+    return (f"landings, force over {1e3 * window:.0f} ms / the plan's: " + ", ".join(parts))

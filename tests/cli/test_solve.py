@@ -375,3 +375,36 @@ def test_poses_take_the_law_a_solve_was_warned_about(tmp_path, capsys):
     assert code == 2 and "--set N: getup poses takes model.* and contact.* keys only" in err
     code, _, err = run_cli(["poses", "T1", "--set", "contact.kappa=3e5", "--write"], capsys)
     assert code == 2 and "copy it to a .toml of yours" in err
+
+
+def test_a_rest_margin_set_replaces_the_lying_pose_and_says_so(tmp_path, capsys):
+    """``rest_gap``: `getup solve --margins` plans from the rest pose of
+    :func:`getup.solve.poses.rest_poses` (recorded as the run's q_goal) and prints it; the
+    standing start stays the task's; an impossible rest pose is one line, exit 2, nothing
+    written."""
+    from getup.io.margins import load_margins
+    from getup.io.task import load_task
+    from getup.model.params import load_contact, load_model
+    from getup.solve.poses import rest_poses
+
+    margins = tmp_path / "m.toml"
+    margins.write_text("rest_gap = 0.001\nrest_fn_min = 200.0\nrest_cop_margin = 0.03\n"
+                       "clearance = 0.015\n")
+    out = tmp_path / "run"
+    code, said, _ = run_cli(["solve", "T4", "--N", "30", "--stages", "2S", "--margins",
+                             str(margins), "--out", str(out), "--quiet"], capsys)
+    task = load_task("T4", ["N=30"])
+    _, q_goal = rest_poses(load_model(), load_contact("nominal"), task,
+                           load_margins(margins, "T4"))
+    summary = json.loads((out / "summary.json").read_text())
+    assert "q_goal: a rest state on a rigid floor (margins m)" in said
+    assert "q_start: a rest state" not in said
+    assert summary["q_goal"] == list(q_goal) != list(task.q_goal)
+    assert summary["q_start"] == list(task.q_start)
+    assert summary["margins"]["rest_gap"] == 0.001
+    margins.write_text("rest_gap = 0.001\nrest_fn_min = 690.0\n")
+    code, _, err = run_cli(["solve", "T4", "--N", "30", "--margins", str(margins), "--out",
+                            str(tmp_path / "other")], capsys)
+    assert code == 2 and "margins hard-floor" not in err and "margins m: rest_gap" in err
+    assert "rest_gap" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "other").exists()

@@ -254,3 +254,22 @@ def test_the_force_off_the_ground_sums_the_points_of_f_above_1_mm_over_the_weigh
 def test_the_check_reports_the_force_off_the_ground_as_information(solve_small):
     rows = _rows(read_run(solve_small("T1", "A", "F+C", "2S", N=30)[1]))
     assert rows["force off the ground"].info and rows["force off the ground"].unit == "M g"
+
+
+def test_the_check_judges_the_centre_of_pressure_at_cop_load_of_the_load():
+    """x_p = 0.12 m at fn0 = 200 N: 5 cm inside the toe (0.2 - 0.03 = 0.17) at the full load,
+    but against half the load the moment 24 N m exceeds 0.17 x 100 N: the judged row fails
+    by 7 N m (intervals 1..N-1; interval 0 is the paper's)."""
+    from getup.check.rows import foot_rows
+    from getup.check.summary import Margins
+
+    reaction = np.tile([0.0, 200.0], (4, 1))
+    u1 = np.full(4, 24.0)
+    m = Margins(name="m", cop="exact", cop_margin=0.03, friction=1.0, fn_min=0.0,
+                clearance=0.0)
+    rows = {r[0]: r for r in foot_rows(reaction, u1, BODY, NOMINAL, m)}
+    assert rows["exact centre of pressure"][1] <= 0.0
+    half = dataclasses.replace(m, cop_load=0.5)
+    rows = {r[0]: r for r in foot_rows(reaction, u1, BODY, NOMINAL, half)}
+    assert rows["exact centre of pressure"][1] == pytest.approx(24.0 - 0.17 * 100.0)
+    assert "at 0.5 fn0" in rows["exact centre of pressure"][4]

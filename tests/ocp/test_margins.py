@@ -105,3 +105,38 @@ def test_hard_floor_set_is_robust_with_rest_poses_and_slow_landings():
     hard = [load_margins("hard-floor", t) for t in ("T1", "T2", "T3", "T4")]
     assert [m.approach_speed for m in hard] == [0.3, 0.1, 0.3, 0.1]
     assert [m.goal_box > 0 for m in hard] == [False, True, False, True]
+
+
+def test_cop_load_rows_hold_the_centre_of_pressure_at_a_fraction_of_the_load():
+    """The toe and heel rows with cop_load = 0.5 against the formula evaluated here from the
+    stage's own reaction output: (moment + (a0b - m) 0.5 fn0), ((a0f - m) 0.5 fn0 - moment),
+    moment = u_1 - h0 ft0, in units of M g / FOOT_UNITS; cop_load = 1 gives the rows of a
+    set without the field."""
+    import dataclasses
+
+    from getup.ocp.scaling import FOOT_UNITS
+    from getup.ocp.stage import stage_function
+
+    model, cp, task = load_model(), load_contact("nominal"), load_task("T1")
+    base = load_margins("robust", "T1")
+    rng = np.random.default_rng(3)
+    args = {k: rng.normal(scale=0.3, size=5) for k in ("q0", "qd0", "q1", "qd1")}
+    args["u"] = rng.normal(scale=30.0, size=5)
+    args["fc"] = rng.uniform(0.0, 200.0, size=6)
+    rows = {}
+    for load in (1.0, 0.5):
+        m = dataclasses.replace(base, cop_load=load)
+        u0 = tuple(static_torques(model, cp, (1, 4, 5), np.asarray(task.q_start)))
+        f = stage_function(model, task, Formulation("A", (1, 4, 5), True, 8, cp, u0, m))
+        out = f(**args)
+        rows[load] = np.asarray(out["margin"]).ravel()
+        ft0, fn0 = np.asarray(out["reaction"]).ravel()
+        moment = args["u"][0] - model.h0 * ft0
+        scale = FOOT_UNITS / model.weight
+        expect = [(moment + (model.a0b - m.cop_margin) * load * fn0) * scale,
+                  ((model.a0f - m.cop_margin) * load * fn0 - moment) * scale]
+        np.testing.assert_allclose(rows[load][3:5], expect, rtol=1e-12, atol=1e-12)
+    plain = np.asarray(stage_function(model, task, Formulation(
+        "A", (1, 4, 5), True, 8, cp, u0, base))(**args)["margin"]).ravel()
+    np.testing.assert_array_equal(rows[1.0], plain)
+    np.testing.assert_array_equal(rows[0.5][:3], rows[1.0][:3])  # the other rows unchanged

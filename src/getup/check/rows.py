@@ -227,9 +227,10 @@ def foot_rows(reaction: np.ndarray, u1: np.ndarray, body: Body, law: Law,
              f"min fn0 {fn0.min():.1f} N" + (f" >= {m.fn_min:g} N{named}" if margins else ""))]
     inset = np.where(held, m.cop_margin, 0.0)
     toe, heel = body.a0f - inset, body.a0b - inset
+    load = np.where(held, m.cop_load, 1.0) * fn0  # inside even at cop_load of the load
     for name, moment, kind in (("centre of pressure", u1, "paper"),
                                ("exact centre of pressure", u1 - body.h0 * ft0, "exact")):
-        worst = float(max(np.max(moment - toe * fn0), np.max(-heel * fn0 - moment)))
+        worst = float(max(np.max(moment - toe * load), np.max(-heel * load - moment)))
         loaded = fn0 > 0
         x = moment[loaded] / fn0[loaded]
         where = "u_1/fn0" if kind == "paper" else "x_p"
@@ -237,6 +238,8 @@ def foot_rows(reaction: np.ndarray, u1: np.ndarray, body: Body, law: Law,
                   f"{body.a0f:+.3f}] m" if x.size else "fn0 <= 0 everywhere")
         if margins is not None and kind == m.cop:
             detail += f", margin {m.cop_margin:g} m{named}"
+            if m.cop_load < 1.0:
+                detail += f" at {m.cop_load:g} fn0"
         rows.append((name, worst, "N m", kind != m.cop, detail))
     return rows
 

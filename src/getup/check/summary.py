@@ -75,6 +75,9 @@ class Margins:
         the exact x_p = (u_1 - h0 ft0) / fn0.
     cop_margin : float
         Distance kept from the heel and the toe, m.
+    cop_load : float
+        The centre of pressure is judged against cop_load fn0 (1: the load itself): inside
+        the sole even if the foot carried only that fraction of its load.
     friction : float
         Fraction of mu allowed to the foot: |ft0| <= friction mu fn0.
     fn_min : float
@@ -117,6 +120,7 @@ class Margins:
     rest_gap: float = 0.0
     rest_fn_min: float = 0.0
     rest_cop_margin: float = 0.0
+    cop_load: float = 1.0
 
 
 PAPER = Margins(name="paper", cop="paper", cop_margin=0.0, friction=1.0, fn_min=0.0,
@@ -138,10 +142,12 @@ _MARGIN_RANGES = {"cop_margin": (0.0, 0.5, False, None), "friction": (0.0, 1.0, 
                   "contact_friction_floor": (0.0, 1e5, False, None),
                   "goal_box": (0.0, 10.0, False, None), "rest_gap": (0.0, 1.0, False, None),
                   "rest_fn_min": (0.0, 1e5, False, None),
-                  "rest_cop_margin": (0.0, 0.5, False, None)}
+                  "rest_cop_margin": (0.0, 0.5, False, None),
+                  "cop_load": (0.0, 1.0, True, None)}
 _MARGIN_DEFAULTS = {"approach_speed": 0.0, "approach_height": 0.05, "torque": 1.0, "N": 0.0,
                     "contact_friction": 1.0, "contact_friction_floor": 0.0, "goal_box": 0.0,
-                    "rest_gap": 0.0, "rest_fn_min": 0.0, "rest_cop_margin": 0.0}
+                    "rest_gap": 0.0, "rest_fn_min": 0.0, "rest_cop_margin": 0.0,
+                    "cop_load": 1.0}
 """Margin fields a set may leave out (no landing-speed limit, the full torque limits)."""
 
 

@@ -10,7 +10,9 @@ the start pose's holding torques, which satisfy the paper's rows only):
     fn0 >= fn_min
     friction * mu fn0 -+ ft0 >= 0
     centre of pressure (``cop = "exact"``: x_p = (u_1 - h0 ft0) / fn0, ``"paper"``: u_1 / fn0)
-        at least cop_margin inside the sole, multiplied by fn0
+        at least cop_margin inside the sole, multiplied by fn0; with cop_load < 1 it stays
+        inside even if the foot carried only cop_load fn0 (the moment against
+        cop_load fn0: a landing's impact or another load share unloads the foot)
     y_i >= clearance                       for the contact points outside F
     ydot_i + approach_speed (1 + y_i / approach_height) >= 0
                                             for the points in F (a soft landing:
@@ -56,6 +58,7 @@ class Margins:
     name: str = spec()
     cop: str = spec(choices=("paper", "exact"), default="exact")
     cop_margin: float = spec(0.0, 0.1, unit="m", default=0.0)
+    cop_load: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
     friction: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
     fn_min: float = spec(0.0, 1e4, unit="N", default=0.0)
     clearance: float = spec(0.0, 0.2, unit="m", default=0.0)

@@ -205,7 +205,8 @@ def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.S
     """The execution-margin rows of one interval, >= 0 (see :mod:`getup.io.margins`).
 
     Rows: fn0 - fn_min; friction mu fn0 -+ ft0; the centre of pressure's toe and heel rows
-    (all in units of M g / FOOT_UNITS, like the foot rows); y_i - clearance for the points
+    against the load cop_load fn0 (all in units of M g / FOOT_UNITS, like the foot rows);
+    y_i - clearance for the points
     outside F (m); ydot_i + v (1 + y_i / y_band) for the points in F (m/s), when
     approach_speed v > 0; mu (s fn_i + (1 - s) floor) -+ ft_i for the points of F
     (M g / FOOT_UNITS), when s = contact_friction < 1.
@@ -233,9 +234,10 @@ def margin_rows(model: ModelParams, form: Formulation, reaction: ca.SX, u1: ca.S
     ft0, fn0 = reaction[0], reaction[1]
     fm = mg.friction * form.contact.mu
     moment = u1 - model.h0 * ft0 if mg.cop == "exact" else u1
+    held = fn0 if mg.cop_load == 1.0 else mg.cop_load * fn0  # the paper's rows bit for bit
     foot = ca.vertcat(fn0 - mg.fn_min, fm * fn0 - ft0, fm * fn0 + ft0,
-                      moment + (model.a0b - mg.cop_margin) * fn0,
-                      (model.a0f - mg.cop_margin) * fn0 - moment) * (FOOT_UNITS / model.weight)
+                      moment + (model.a0b - mg.cop_margin) * held,
+                      (model.a0f - mg.cop_margin) * held - moment) * (FOOT_UNITS / model.weight)
     y = joint_positions(model, qb)[1, 1:].T
     rows = [foot] + [y[i - 1] - mg.clearance for i in form.outside_contacts]
     if mg.approach_speed > 0:

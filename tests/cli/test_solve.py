@@ -206,7 +206,8 @@ def test_failed_first_stage_is_reported_and_handled_as_the_plan_says(tmp_path, c
     assert code == 0 and [s["status"] for s in summary["stages"]] == [
         "Maximum_Iterations_Exceeded", "Solve_Succeeded"]
     assert summary["strategy"]["fallback"] == [
-        "stage pseudo-static failed (Maximum_Iterations_Exceeded): restart"]
+        "stage pseudo-static failed (Maximum_Iterations_Exceeded): the next stage restarted "
+        "from the initial guess"]
     # The dynamic stage started from the initial guess, and warmstart.npz says so.
     from getup.io.task import load_task
     from getup.ocp.guess import linear_guess

@@ -7,9 +7,8 @@ import sys
 from pathlib import Path
 
 from getup.cli.errors import UsageError
-from getup.io.limits import check_name
 from getup.io.outputs import RUN, RunDestinationError, check_output, replaced_entries
-from getup.io.records import ConfigError, data_path
+from getup.io.records import data_path
 from getup.io.runs import RunFormatError, read_run
 from getup.io.task import load_task, override_keys, task_names
 from getup.solve.plan import (
@@ -17,9 +16,7 @@ from getup.solve.plan import (
     DEFAULT_PLAN,
     FORCES,
     load_plan,
-    load_strategy,
     plan_names,
-    plan_path,
 )
 
 MODEL_HELP = ("body model: a TOML file with the fields of src/getup/data/model.toml (Table I, "
@@ -128,58 +125,26 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     """
     from rich.console import Console
 
-    from getup.model.params import load_model
-    from getup.solve.overrides import (
-        CONTACT_PREFIX,
-        MODEL_PREFIX,
-        apply_model,
-        plan_laws,
-        split_overrides,
-    )
-    from getup.solve.runner import solve_task
+    from getup.solve.overrides import CONTACT_PREFIX, MODEL_PREFIX
+    from getup.solve.setup import setup_solve
 
-    split = split_overrides(overrides or [])
-    model = apply_model(load_model(model_path, field="model"), split.model)
-    task = load_task(task_arg, list(split.task))
-    margin_set = None
-    if margins is not None:
-        from getup.io.margins import load_margins
-
-        margin_set = load_margins(margins, task.name)
-        if margin_set.N and not any(o.split("=")[0].strip() == "N" for o in split.task):
-            task = load_task(task_arg, [*split.task, f"N={margin_set.N}"])
-    from_margins = stages is None and margin_set is not None and bool(margin_set.stages)
-    stages = margin_set.stages if from_margins else (stages or DEFAULT_PLAN)
+    setup = setup_solve(task_arg, forces=forces, contacts=contacts, stages=stages,
+                        overrides=overrides or [], model=model_path, margins=margins,
+                        warm_start=warm_start)
+    task, strategy, model = setup.task, setup.strategy, setup.model
+    margin_set, neighbour = setup.margins, setup.neighbour
+    folder = Path(out) if out else setup.default_out()
+    for note in setup.notes:
+        print(note, flush=True)
     try:
-        strategy = load_strategy(forces, contacts, stages)
-    except ConfigError as exc:
-        if not from_margins:
-            raise
-        raise ConfigError(f"{margins}: stages: {exc.args[0]}", field="margins") from None
-    laws = plan_laws(strategy.plan, split.contact)
-    if out is None:  # the task's and the plan's names become the folder's name
-        check_name(task.name, f"{_task_file(task_arg)}: name")
-        check_name(strategy.plan.name, f"{plan_path(stages).name}: name")
-    if margin_set is not None and margin_set.rest_gap > 0:
-        task = _rest_task(model, laws[-1], task, margin_set, contacts)
-    folder = Path(out) if out else Path("runs") / (
-        f"{task.name}-{forces}-{contacts.replace('+', '')}-{strategy.plan.name}")
-    try:
-        inputs = _input_files(task_arg, stages, model_path, margins, warm_start)
-        target = check_output(folder, RUN, force=force, inputs=inputs)
+        target = check_output(folder, RUN, force=force, inputs=setup.inputs)
     except RunDestinationError as exc:
         raise UsageError(f"--out: {exc.say('--force')}") from None
     _say_replaced(folder, target)
-    neighbour = None
-    if warm_start is not None:
-        from getup.solve.runner import active_contacts_of
-        from getup.solve.warm import load_neighbour
-
-        neighbour = load_neighbour(warm_start, task, model, forces,
-                                   active_contacts_of(task, contacts))
     body_sets = tuple(o for o in overrides or [] if o.split("=")[0].strip().startswith(
         (MODEL_PREFIX, CONTACT_PREFIX)))
-    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, laws[-1], body_sets)
+    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, setup.laws[-1],
+                           body_sets)
     console = Console(stderr=True, quiet=quiet)
     with_margins = f", margins {margin_set.name}" if margin_set is not None else ""
     print(f"getup solve {task.name} ({task.description}) with {strategy.label()}"
@@ -189,10 +154,8 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
               + (f" (looser: {'; '.join(neighbour.looser)})" if neighbour.looser else ""),
               flush=True)
     with console.status("building the problem ...") as status:
-        outcome = solve_task(task, strategy, model, progress=_progress_printer(status),
-                             on_stage=lambda i, s: print(_stage_line(i, s), flush=True),
-                             contact_overrides=split.contact, margins=margin_set,
-                             neighbour=neighbour)
+        outcome = setup.solve(progress=_progress_printer(status),
+                              on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
     summary = outcome.summary
     try:
         outcome.write(folder, force=force)
@@ -211,13 +174,6 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     return 0 if outcome.success else 1
 
 
-def _task_file(task_arg: str) -> str:
-    """The task file's name, as messages say it."""
-    from getup.io.task import task_path
-
-    return task_path(task_arg).name
-
-
 def _say_replaced(folder: Path, target: Path) -> None:
     """One line on stderr when ``--force`` is about to replace an existing run folder."""
     if not target.is_dir() or not any(target.iterdir()):
@@ -225,42 +181,6 @@ def _say_replaced(folder: Path, target: Path) -> None:
     own, kept = replaced_entries(target)
     print(f"getup: --force: {folder} will be replaced ({', '.join(own) or 'nothing'})"
           + (f"; kept: {', '.join(kept)}" if kept else ""), file=sys.stderr)
-
-
-def _rest_task(model, law, task, margin_set, contacts: str):
-    """The task with its lying poses replaced by rest states on a rigid floor (the margin
-    set's ``rest_gap``, :func:`getup.solve.poses.rest_poses`), saying which changed."""
-    import dataclasses
-
-    from getup.solve.poses import rest_poses
-    from getup.solve.runner import active_contacts_of
-
-    on = dataclasses.replace(task, active_contacts=tuple(active_contacts_of(task, contacts)))
-    try:
-        q_start, q_goal = rest_poses(model, law, on, margin_set)
-    except RuntimeError as exc:
-        raise ConfigError(f"margins {margin_set.name}: rest_gap: {exc}",
-                          field="margins") from None
-    for key, q in (("q_start", q_start), ("q_goal", q_goal)):
-        if tuple(q) != tuple(getattr(task, key)):
-            print(f"{key}: a rest state on a rigid floor (margins {margin_set.name}): "
-                  f"{[round(v, 6) for v in q]}", flush=True)
-    return dataclasses.replace(task, q_start=tuple(q_start), q_goal=tuple(q_goal))
-
-
-def _input_files(task_arg: str, stages: str, model_path: str | None, margins: str | None,
-                 warm_start: str | None) -> tuple[Path, ...]:
-    """The files a solve reads: its task, stage plan, model and margin set (shipped or the
-    user's), and the warm-start run's summary (so that its folder is an input too)."""
-    from getup.io.task import task_path
-
-    files = [task_path(task_arg), plan_path(stages),
-             Path(model_path) if model_path else data_path("model.toml")]
-    if margins is not None and Path(margins).suffix == ".toml":
-        files.append(Path(margins))
-    if warm_start is not None:
-        files.append(Path(warm_start) / "summary.json")
-    return tuple(files)
 
 
 def _save_elsewhere(folder: Path, outcome) -> Path:

@@ -13,6 +13,7 @@ bit for bit::
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,6 +50,9 @@ class SolveSetup:
     inputs : tuple of Path
         The files the solve reads (task, stage plan, body, margin set, the neighbour's
         summary): a destination must not be one of them.
+    notes : tuple of str
+        What the setup changed that a user should be told (a pose replaced by a rest state
+        on a rigid floor, for a margin set with ``rest_gap``).
     """
 
     task: Task
@@ -59,6 +63,7 @@ class SolveSetup:
     margins: Margins | None
     neighbour: Neighbour | None
     inputs: tuple[Path, ...]
+    notes: tuple[str, ...] = ()
 
     def default_out(self) -> Path:
         """``runs/<task>-<forces>-<contacts>-<plan>`` ('+' left out), the folder
@@ -146,6 +151,9 @@ def setup_solve(task: str, *, forces: str = "A", contacts: str = "F+C",
             raise
         raise ConfigError(f"{margins}: stages: {exc.args[0]}", field="margins") from None
     laws = tuple(plan_laws(strategy.plan, split.contact))
+    notes: tuple[str, ...] = ()
+    if margin_set is not None and margin_set.rest_gap > 0:
+        the_task, notes = _rest_task(body, laws[-1], the_task, margin_set, contacts)
     neighbour = None
     if warm_start is not None:
         neighbour = load_neighbour(warm_start, the_task, body, forces,
@@ -157,4 +165,30 @@ def setup_solve(task: str, *, forces: str = "A", contacts: str = "F+C",
     if warm_start is not None:
         inputs.append(Path(warm_start) / "summary.json")
     return SolveSetup(the_task, strategy, body, laws, tuple(split.contact), margin_set,
-                      neighbour, tuple(inputs))
+                      neighbour, tuple(inputs), notes)
+
+
+def _rest_task(body: ModelParams, law: ContactParams, task: Task, margin_set: Margins,
+               contacts: str) -> tuple[Task, tuple[str, ...]]:
+    """The task with its lying poses replaced by rest states on a rigid floor (the margin
+    set's ``rest_gap``, :func:`getup.solve.poses.rest_poses`), and a note for each pose
+    that changed.
+
+    Raises
+    ------
+    ConfigError
+        ``field="margins"``: no rest state near the task's pose.
+    """
+    from getup.solve.poses import rest_poses
+
+    on = dataclasses.replace(task, active_contacts=tuple(active_contacts_of(task, contacts)))
+    try:
+        q_start, q_goal = rest_poses(body, law, on, margin_set)
+    except RuntimeError as exc:
+        raise ConfigError(f"margins {margin_set.name}: rest_gap: {exc}",
+                          field="margins") from None
+    notes = tuple(f"{key}: a rest state on a rigid floor (margins {margin_set.name}): "
+                  f"{[round(v, 6) for v in q]}"
+                  for key, q in (("q_start", q_start), ("q_goal", q_goal))
+                  if tuple(q) != tuple(getattr(task, key)))
+    return dataclasses.replace(task, q_start=tuple(q_start), q_goal=tuple(q_goal)), notes

@@ -16,7 +16,8 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 CHECKER = "getup.check"
-READERS = {"getup.io", "getup.io.runs", "getup.io.names", "getup._version"}
+READERS = {"getup.io", "getup.io.runs", "getup.io.run_fields", "getup.io.names",
+           "getup._version"}
 """What the checker may use besides itself: the run-folder reader, the format's names, and
 the packages that holding them runs (``getup`` itself loads its API lazily)."""
 THIRD_PARTY = {"numpy", "pinocchio"}

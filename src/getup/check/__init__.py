@@ -14,56 +14,27 @@ Each row reports its worst value against a stated tolerance (:data:`TOL`); infor
 
 from __future__ import annotations
 
-import math
+from pathlib import Path
 
 from getup.check.data_rows import data_rows, read_bounds
 from getup.check.result import CheckResult
 from getup.check.rows import physics_rows
 from getup.check.summary import SummaryError, read_body, read_law, read_margins
 from getup.check.tolerances import TOL, bound_tolerances
+from getup.io.run_fields import active_contacts, final_dynamic, horizon
+from getup.io.runs import Run, as_run
 
 __all__ = ["TOL", "CheckResult", "SummaryError", "check_run"]
 
 
-def _active(value) -> tuple[int, ...]:
-    """The set F of ``summary["active_contacts"]``: distinct integers in 1..5."""
-    if not isinstance(value, list) or any(isinstance(i, bool) or not isinstance(i, int)
-                                          or not 1 <= i <= 5 for i in value) \
-            or len(set(value)) != len(value):
-        raise SummaryError(f"summary.json: active_contacts: expected distinct contact "
-                           f"numbers in 1..5, got {value!r}")
-    return tuple(value)
-
-
-def _horizon(value) -> float:
-    """The horizon T of ``summary["T"]``, s: a finite positive number."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) \
-            or not (math.isfinite(value) and value > 0):
-        raise SummaryError(f"summary.json: T: {value!r} is not a positive number of seconds")
-    return float(value)
-
-
-def _dynamic(stages) -> bool:
-    """True when the final stage modelled the full dynamics, False when pseudo-static."""
-    if stages is not None and not isinstance(stages, list):
-        raise SummaryError(f"summary.json: stages: expected a list, got {stages!r}")
-    last = (stages or [{}])[-1]
-    model = last.get("model", "dynamic") if isinstance(last, dict) else None
-    if model not in ("dynamic", "static"):
-        raise SummaryError(f"summary.json: stages[-1].model: expected 'dynamic' or 'static', "
-                           f"got {model!r}")
-    return model == "dynamic"
-
-
-def check_run(run) -> list[CheckResult]:
+def check_run(run: Run | str | Path) -> list[CheckResult]:
     """All rows of a run folder (see :data:`TOL`).
 
     Parameters
     ----------
-    run : getup.io.runs.Run
-        A run folder as read by the run-folder reader: ``summary`` (dict), ``traj`` (the
-        ``trajectory.npz`` arrays, shapes of docs/conventions.md), ``warm`` (None without
-        ``warmstart.npz``) and ``N``.
+    run : getup.io.runs.Run, str or Path
+        A run folder's path, or a run as read by the run-folder reader (``summary``,
+        ``traj``, ``warm``, ``N``), checked again by it (:func:`getup.io.runs.as_run`).
 
     Returns
     -------
@@ -74,16 +45,18 @@ def check_run(run) -> list[CheckResult]:
 
     Raises
     ------
-    SummaryError
-        A ``summary.json`` entry is missing, unknown or out of range (a RunFormatError).
+    RunFormatError
+        What the run-folder reader refuses (:func:`getup.io.runs.read_run`), e.g. a
+        :class:`SummaryError` for a ``summary.json`` entry missing, unknown or out of range.
     """
+    run = as_run(run)
     s, traj = run.summary, run.traj
     body, law = read_body(s.get("model")), read_law(s.get("contact"))
     margins = read_margins(s.get("margins"))
-    h = _horizon(s.get("T")) / run.N
+    h = horizon(s.get("T")) / run.N
     bounds = read_bounds(s.get("bounds", {}))
-    rows = physics_rows(body, law, margins, traj, h, _active(s.get("active_contacts")),
-                        _dynamic(s.get("stages")))
+    rows = physics_rows(body, law, margins, traj, h, active_contacts(s.get("active_contacts")),
+                        final_dynamic(s.get("stages")))
     rows += data_rows(s, traj, bounds, run.warm is not None, margins)
     tols = {**TOL, **bound_tolerances(bounds)}
     return [CheckResult(name, worst, tols[name], unit, info, detail)

@@ -11,33 +11,17 @@ from typing import Any
 import numpy as np
 
 from getup.check.rows import Row
-from getup.check.summary import NLINK, Margins, SummaryError, number, numbers
+from getup.check.summary import NLINK, Margins, number, numbers
+from getup.io.run_fields import bound_fields
 
 
 def read_bounds(value: Any) -> dict[str, Any]:
     """``summary["bounds"]`` validated: q_min, q_max (5, rad), qd_max (rad/s), u_max (5, N m).
 
     Each key is optional (a row is made for the bounds that are given); other keys are
-    refused.
+    refused (:func:`getup.io.run_fields.bound_fields`).
     """
-    if not isinstance(value, dict):
-        raise SummaryError(f"summary.json: bounds: expected an object, got {value!r}")
-    known = ("q_min", "q_max", "qd_max", "u_max")
-    for key in value:
-        if key not in known:
-            raise SummaryError(f"summary.json: bounds.{key}: unknown field "
-                               f"(known: {', '.join(known)})")
-    if ("q_min" in value) != ("q_max" in value):
-        raise SummaryError("summary.json: bounds: q_min and q_max come together")
-    out: dict[str, Any] = {}
-    for key in ("q_min", "q_max"):
-        if key in value:
-            out[key] = np.asarray(numbers(f"bounds.{key}", value[key], NLINK))
-    if "qd_max" in value:
-        out["qd_max"] = number("bounds.qd_max", value["qd_max"], 0.0, 1e3, strict_lo=True)
-    if "u_max" in value:
-        out["u_max"] = np.asarray(numbers("bounds.u_max", value["u_max"], NLINK, 0.0, 1e5, True))
-    return out
+    return {k: v if k == "qd_max" else np.asarray(v) for k, v in bound_fields(value).items()}
 
 
 def data_rows(summary: dict, traj: dict[str, np.ndarray], bounds: dict[str, Any],

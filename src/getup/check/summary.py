@@ -1,21 +1,28 @@
-"""What the checker reads from ``summary.json``, validated on its own (the run folder).
+"""What the checker reads from ``summary.json``: the body, the law and the margins as records.
 
-Every field is checked here, with the planner's code out of the loop: a tampered or
-foreign summary is refused with a :class:`SummaryError` that names the field.
+Every field is checked by the run-folder reader (:mod:`getup.io.run_fields`, which every
+reader shares, the planner's code out of the loop): a tampered or foreign summary is
+refused with a :class:`SummaryError` that names the field.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 from getup.io.names import NLINK
-from getup.io.runs import RunFormatError
+from getup.io.run_fields import (
+    LAW_RANGES,
+    SummaryError,
+    body_fields,
+    margin_fields,
+    number,
+    numbers,
+    table,
+)
 
-
-class SummaryError(RunFormatError):
-    """A ``summary.json`` entry the checker cannot judge a run by; the message names it."""
+__all__ = ["NLINK", "PAPER", "Body", "Law", "Margins", "SummaryError", "number", "numbers",
+           "read_body", "read_law", "read_margins"]
 
 
 @dataclass(frozen=True)
@@ -113,123 +120,17 @@ PAPER = Margins(name="paper", cop="paper", cop_margin=0.0, friction=1.0, fn_min=
                 clearance=0.0)
 """The paper's problem: no margins (what ``margins`` absent or null means)."""
 
-_BODY_RANGES = {  # field: (low, high, low is strict, length or None)
-    "a": (0.0, 5.0, True, NLINK), "c": (0.0, 5.0, False, NLINK), "m": (0.0, 1000.0, True, NLINK),
-    "I": (0.0, 100.0, False, NLINK), "h0": (0.0, 0.5, True, None), "a0f": (0.0, 1.0, True, None),
-    "a0b": (0.0, 1.0, True, None), "g": (0.0, 100.0, False, None),
-}
-_LAW_RANGES = {"kappa": (0.0, 1e9, True, None), "f0": (0.0, 1e6, True, None),
-               "xdot_hat": (0.0, 100.0, True, None), "mu": (0.0, 10.0, False, None)}
-_MARGIN_RANGES = {"cop_margin": (0.0, 0.5, False, None), "friction": (0.0, 1.0, True, None),
-                  "fn_min": (0.0, 1e5, False, None), "clearance": (0.0, 1.0, False, None),
-                  "approach_speed": (0.0, 100.0, False, None),
-                  "approach_height": (0.0, 10.0, True, None), "torque": (0.0, 1.0, True, None),
-                  "N": (0.0, 1e6, False, None), "contact_friction": (0.0, 1.0, True, None),
-                  "contact_friction_floor": (0.0, 1e5, False, None)}
-_MARGIN_DEFAULTS = {"approach_speed": 0.0, "approach_height": 0.05, "torque": 1.0, "N": 0.0,
-                    "contact_friction": 1.0, "contact_friction_floor": 0.0}
-"""Margin fields a set may leave out (no landing-speed limit, the full torque limits)."""
-
-
-def number(where: str, value: Any, lo: float | None = None, hi: float | None = None,
-           strict_lo: bool = False) -> float:
-    """A finite number in [lo, hi] (or (lo, hi] with ``strict_lo``), else :class:`SummaryError`.
-
-    ``where`` names the field in the message (e.g. ``"model.h0"``).
-
-    Parameters
-    ----------
-    where : str
-        The field, for the message.
-    value : Any
-        The value read from summary.json; a bool is refused.
-    lo, hi : float, optional
-        Bounds; None: unbounded on that side.
-    strict_lo : bool
-        Exclude ``lo`` itself.
-    """
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise SummaryError(f"summary.json: {where}: expected a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise SummaryError(f"summary.json: {where}: must be finite, got {value!r}")
-    low = lo is not None and (value <= lo if strict_lo else value < lo)
-    if low or (hi is not None and value > hi):
-        left = "(" if strict_lo else "["
-        lo_s, hi_s = ("-inf" if lo is None else f"{lo:g}"), ("inf" if hi is None else f"{hi:g}")
-        raise SummaryError(f"summary.json: {where}: {value:g} is outside the allowed range "
-                           f"{left}{lo_s}, {hi_s}]")
-    return value
-
-
-def numbers(where: str, value: Any, length: int, lo: float | None = None,
-            hi: float | None = None, strict_lo: bool = False) -> tuple[float, ...]:
-    """A list of ``length`` numbers, each as :func:`number`.
-
-    Parameters
-    ----------
-    where : str
-        The field, for the message (entry i is named ``where[i]``).
-    value : Any
-        The value read from summary.json: a list or tuple.
-    length : int
-        The required number of entries.
-    lo, hi : float, optional
-        Bounds of every entry; None: unbounded on that side.
-    strict_lo : bool
-        Exclude ``lo`` itself.
-    """
-    if not isinstance(value, (list, tuple)) or len(value) != length:
-        raise SummaryError(f"summary.json: {where}: expected a list of {length} numbers, "
-                           f"got {value!r}")
-    return tuple(number(f"{where}[{i}]", v, lo, hi, strict_lo) for i, v in enumerate(value))
-
-
-def _table(section: str, value: Any, ranges: dict) -> dict[str, Any]:
-    """The fields of a table with exactly the keys of ``ranges``, each range-checked."""
-    if not isinstance(value, dict):
-        raise SummaryError(f"summary.json: {section}: expected an object, got {value!r}")
-    for key in value:
-        if key not in ranges:
-            raise SummaryError(f"summary.json: {section}.{key}: unknown field "
-                               f"(known: {', '.join(ranges)})")
-    out = {}
-    for key, (lo, hi, strict, length) in ranges.items():
-        if key not in value:
-            raise SummaryError(f"summary.json: {section}.{key}: missing")
-        where = f"{section}.{key}"
-        out[key] = (numbers(where, value[key], length, lo, hi, strict) if length
-                    else number(where, value[key], lo, hi, strict))
-    return out
-
-
 def read_body(value: Any) -> Body:
     """:class:`Body` of ``summary["model"]``; each COM must lie on its link (c_i <= a_i)."""
-    body = Body(**_table("model", value, _BODY_RANGES))
-    for i, (ai, ci) in enumerate(zip(body.a, body.c)):
-        if ci > ai:
-            raise SummaryError(f"summary.json: model.c[{i}]: {ci:g} m exceeds the link length "
-                               f"a[{i}] = {ai:g} m")
-    return body
+    return Body(**body_fields(value))
 
 
 def read_law(value: Any) -> Law:
     """:class:`Law` of ``summary["contact"]``."""
-    return Law(**_table("contact", value, _LAW_RANGES))
+    return Law(**table("contact", value, LAW_RANGES))
 
 
 def read_margins(value: Any) -> Margins | None:
     """:class:`Margins` of ``summary["margins"]``, or None when it is absent or null."""
-    if value is None:
-        return None
-    if not isinstance(value, dict):
-        raise SummaryError(f"summary.json: margins: expected an object or null, got {value!r}")
-    rest = {**_MARGIN_DEFAULTS, **{k: v for k, v in value.items() if k not in ("name", "cop")}}
-    fields = _table("margins", rest, _MARGIN_RANGES)
-    name, cop = value.get("name"), value.get("cop")
-    if not isinstance(name, str):
-        raise SummaryError(f"summary.json: margins.name: expected a string, got {name!r}")
-    if cop not in ("paper", "exact"):
-        raise SummaryError(f"summary.json: margins.cop: expected 'paper' or 'exact', "
-                           f"got {cop!r}")
-    return Margins(name=name, cop=cop, **fields)
+    fields = margin_fields(value)
+    return None if fields is None else Margins(**fields)

@@ -1,8 +1,11 @@
 """The run folder: ``trajectory.npz``, ``summary.json`` and ``warmstart.npz`` (docs/conventions.md).
 
 Writers go through :func:`write_run` (atomic: a temporary sibling folder renamed at the
-end); every reader (check, plots, animation, report, bench) goes through :func:`read_run`,
-which refuses unknown formats and wrong shapes with a :class:`RunFormatError`.
+end); every reader (check, plots, animation, report, simulate, a warm start, bench) goes
+through :func:`read_run` (or :func:`as_run`, which takes a folder or a :class:`Run`), which
+refuses unknown formats, wrong shapes, non-finite arrays, a time axis that does not
+increase, a truncated file and summary entries out of range (:mod:`getup.io.run_fields`)
+with a :class:`RunFormatError`.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import os
 import shutil
 import tempfile
 import zipfile
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +25,12 @@ from typing import Any
 import numpy as np
 
 from getup.io.names import NLINK
+from getup.io.run_fields import (
+    RunFormatError,
+    check_multipliers,
+    check_summary,
+    check_times,
+)
 
 FORMAT = "getup.run/1"
 
@@ -29,10 +39,6 @@ WARMSTART_KEYS = ("t", "q", "qd", "u", "P")
 SUMMARY_KEYS = ("format", "task", "q_start", "q_goal", "T", "N", "strategy", "active_contacts",
                 "contact", "model", "weights", "stages", "success", "iterations", "wall_s",
                 "provenance")
-
-
-class RunFormatError(ValueError):
-    """A run folder that is missing, corrupted or of a format this reader does not know."""
 
 
 class RunDestinationError(ValueError):
@@ -133,12 +139,16 @@ class Run:
         fc (N, 5, 2), foot (N, 3); SI units.
     warm : dict of str to ndarray or None
         ``warmstart.npz`` (t, q, qd, u, P) for two-stage runs, else None.
+    multipliers : dict of str to ndarray or None
+        ``multipliers.npz`` (the final stage's multipliers, :mod:`getup.solve.warm`), None
+        without that file.
     """
 
     path: Path
     summary: dict[str, Any]
     traj: dict[str, np.ndarray]
     warm: dict[str, np.ndarray] | None
+    multipliers: dict[str, np.ndarray] | None = None
 
     @property
     def N(self) -> int:
@@ -146,27 +156,58 @@ class Run:
         return int(self.summary["N"])
 
 
-def _check_arrays(name: str, arrays: dict[str, np.ndarray], keys: tuple[str, ...], N: int) -> None:
+def _check_arrays(name: str, arrays: dict[str, np.ndarray], keys: tuple[str, ...], N: int,
+                  T: float | None = None) -> None:
     shapes = expected_shapes(N)
     for key in keys:
         if key not in arrays:
             raise RunFormatError(f"{name}: array {key!r} is missing")
         arr = arrays[key]
+        if not isinstance(arr, np.ndarray) or arr.dtype.kind not in "iuf":
+            raise RunFormatError(f"{name}: array {key!r} is not an array of numbers")
         if arr.shape != shapes[key]:
             raise RunFormatError(f"{name}: array {key!r} has shape {arr.shape}, "
                                  f"expected {shapes[key]} for N = {N}")
         if not np.all(np.isfinite(arr)):
             raise RunFormatError(f"{name}: array {key!r} holds non-finite values")
+    check_times(f"{name}: t", arrays["t"], T)
 
 
-def _load_npz(path: Path, keys: tuple[str, ...], N: int) -> dict[str, np.ndarray]:
+def load_npz(path: Path, numeric: bool = True) -> dict[str, np.ndarray]:
+    """The arrays of an ``.npz`` file (as floats when ``numeric``), or RunFormatError for a
+    missing, truncated, pickled or otherwise unreadable one (a folder in its place too)."""
     try:
         with np.load(path, allow_pickle=False) as data:
-            arrays = {k: np.asarray(data[k], dtype=float) for k in data.files}
-    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+            return {k: np.asarray(data[k], dtype=float) if numeric else np.asarray(data[k])
+                    for k in data.files}
+    except FileNotFoundError:
+        raise RunFormatError(f"{path.parent}: no {path.name}") from None
+    except IsADirectoryError:
+        raise RunFormatError(f"{path}: is a folder, not a .npz file") from None
+    except (OSError, ValueError, EOFError, KeyError, TypeError, zipfile.BadZipFile,
+            zlib.error) as exc:
         raise RunFormatError(f"{path}: not a readable .npz file ({exc})") from None
-    _check_arrays(path.name, arrays, keys, N)
+
+
+def _load_npz(path: Path, keys: tuple[str, ...], N: int, T: float) -> dict[str, np.ndarray]:
+    arrays = load_npz(path)
+    _check_arrays(path.name, arrays, keys, N, T)
     return arrays
+
+
+def read_json(path: Path) -> Any:
+    """The JSON of ``path``, or RunFormatError naming it: missing, a folder, unreadable,
+    not UTF-8, or not JSON."""
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise RunFormatError(f"{path.parent}: no {path.name}") from None
+    except IsADirectoryError:
+        raise RunFormatError(f"{path}: is a folder, not a JSON file") from None
+    except OSError as exc:
+        raise RunFormatError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as exc:
+        raise RunFormatError(f"{path}: corrupted JSON ({exc})") from None
 
 
 def read_run(path: str | Path) -> Run:
@@ -185,30 +226,67 @@ def read_run(path: str | Path) -> Run:
     Raises
     ------
     RunFormatError
-        Missing folder or file, unreadable JSON/NPZ, unknown ``format``, missing keys,
-        or arrays whose shapes do not match ``N``.
+        Missing folder or file, unreadable or truncated JSON/NPZ, unknown ``format``,
+        missing keys, summary entries out of range (:func:`getup.io.run_fields.check_summary`),
+        arrays whose shapes do not match ``N`` or that hold non-finite values, a time axis
+        that does not run from 0 to T strictly increasing, or a ``multipliers.npz`` a warm
+        start could not use.
     """
+    if not isinstance(path, str | os.PathLike):
+        raise RunFormatError(f"{path!r}: not a run folder (give its path, or a Run)")
     path = Path(path)
     if not path.is_dir():
         why = "a file, not a folder" if path.exists() else "no such directory"
         raise RunFormatError(f"{path}: not a run folder ({why})")
     spath = path / "summary.json"
-    try:
-        summary = json.loads(spath.read_text())
-    except FileNotFoundError:
-        raise RunFormatError(f"{path}: not a run folder (no summary.json)") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise RunFormatError(f"{spath}: corrupted JSON ({exc})") from None
+    if not spath.exists():
+        raise RunFormatError(f"{path}: not a run folder (no summary.json)")
+    summary = read_json(spath)
     if not isinstance(summary, dict):
         raise RunFormatError(f"{spath}: expected a JSON object")
     fmt = summary.get("format")
     if fmt != FORMAT:
         raise RunFormatError(f"{spath}: unknown run format {fmt!r} (this getup reads {FORMAT!r})")
     N = _checked_summary(summary, spath)
-    traj = _load_npz(path / "trajectory.npz", TRAJECTORY_KEYS, N)
+    T = float(summary["T"])
+    traj = _load_npz(path / "trajectory.npz", TRAJECTORY_KEYS, N, T)
     wpath = path / "warmstart.npz"
-    warm = _load_npz(wpath, WARMSTART_KEYS, N) if wpath.exists() else None
-    return Run(path=path, summary=summary, traj=traj, warm=warm)
+    warm = _load_npz(wpath, WARMSTART_KEYS, N, T) if wpath.exists() else None
+    mpath = path / "multipliers.npz"
+    mult = None
+    if mpath.exists():
+        mult = load_npz(mpath, numeric=False)
+        check_multipliers(str(mpath), mult, N)
+    return Run(path=path, summary=summary, traj=traj, warm=warm, multipliers=mult)
+
+
+def as_run(run: Run | str | Path) -> Run:
+    """A run folder read (a path) or a :class:`Run` checked as :func:`read_run` checks one.
+
+    Parameters
+    ----------
+    run : Run, str or Path
+        A run folder's path, or a run already in memory (perhaps changed since it was read).
+
+    Raises
+    ------
+    RunFormatError
+        What :func:`read_run` refuses, of the folder or of the run's contents.
+    """
+    if not isinstance(run, Run):
+        return read_run(run)
+    if not isinstance(run.summary, dict):
+        raise RunFormatError(f"{run.path}: summary: expected a dict, got {run.summary!r}")
+    if run.summary.get("format", FORMAT) != FORMAT:
+        raise RunFormatError(f"{run.path}: unknown run format {run.summary['format']!r}")
+    N = _checked_summary(run.summary, f"{run.path}/summary.json")
+    T = float(run.summary["T"])
+    _check_arrays("trajectory", run.traj, TRAJECTORY_KEYS, N, T)
+    if run.warm is not None:
+        _check_arrays("warmstart", run.warm, WARMSTART_KEYS, N, T)
+    if run.multipliers is not None:
+        check_multipliers("multipliers", run.multipliers, N)
+    return run
 
 
 def _checked_summary(summary: dict, where: str | Path) -> int:
@@ -221,6 +299,7 @@ def _checked_summary(summary: dict, where: str | Path) -> int:
     N = summary["N"]
     if isinstance(N, bool) or not isinstance(N, numbers.Integral) or N < 1:
         raise RunFormatError(f"{where}: N must be a positive integer, got {N!r}")
+    check_summary(summary)
     return int(N)
 
 
@@ -289,15 +368,16 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
     if summary.get("format", FORMAT) != FORMAT:
         raise RunFormatError(f"summary format {summary['format']!r}: only {FORMAT} is written")
     summary = {**summary, "format": FORMAT}
-    N = _checked_summary(summary, "summary")
+    N = _checked_summary(json.loads(json.dumps(summary, default=json_default)), "summary")
     for name in [*(texts or {}), *(arrays or {})]:
         if Path(name).name != name or name in ("", ".", "..") or name in OWN_FILES:
             raise RunFormatError(f"{name!r}: not a file name of its own in a run folder")
     traj = _as_arrays("trajectory", traj, TRAJECTORY_KEYS)
-    _check_arrays("trajectory", traj, TRAJECTORY_KEYS, N)
+    T = float(summary["T"])
+    _check_arrays("trajectory", traj, TRAJECTORY_KEYS, N, T)
     if warm is not None:
         warm = _as_arrays("warmstart", warm, WARMSTART_KEYS)
-        _check_arrays("warmstart", warm, WARMSTART_KEYS, N)
+        _check_arrays("warmstart", warm, WARMSTART_KEYS, N, T)
     path = check_destination(path, force=force)
 
     def fill(tmp: Path) -> None:

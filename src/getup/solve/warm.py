@@ -30,13 +30,14 @@ import numpy as np
 
 from getup.io.grid import resample
 from getup.io.records import ConfigError
+from getup.io.run_fields import MULTIPLIERS_FORMAT as FORMAT
+from getup.io.run_fields import finite_multipliers
 from getup.io.runs import RunFormatError, read_run
 from getup.io.task import Task
 from getup.model.params import ModelParams
 from getup.ocp.problem import Problem
 from getup.solve.plan import FORCES
 
-FORMAT = "getup.multipliers/1"
 MU_INIT = 1e-4
 """IPOPT's initial barrier parameter for a re-plan (unless the stage sets its own): the
 neighbour's optimum is not this problem's, and 1e-4 re-planned T1-T4 in 3-7 % of the cold
@@ -177,16 +178,12 @@ def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str
     if shift > START_TOL:
         looser.append(f"start pose {shift:.3g} rad away: the difference is faded out along "
                       f"the motion")
-    mult = None
-    mpath = run.path / "multipliers.npz"
-    if mpath.exists():
-        with np.load(mpath) as data:
-            mult = {k: data[k] for k in data.files}
-        if str(mult.get("format", "")) != FORMAT:
-            looser.append(f"multipliers.npz of unknown format {mult.get('format')}: not used")
-            mult = None
-    else:
+    mult = run.multipliers  # read and checked with the run (getup.io.run_fields)
+    if mult is None:
         looser.append("no multipliers.npz: primal start only")
+    elif not finite_multipliers(mult):
+        looser.append("multipliers.npz holds non-finite values: primal start only")
+        mult = None
     if s["strategy"]["forces"] != forces:
         looser.append(f"forces {s['strategy']['forces']} -> {forces}: contact forces from "
                       f"the run's trajectory, no multipliers")

@@ -18,7 +18,9 @@ FLAGS = {"forces": "--forces", "contacts": "--contacts", "stages": "--stages",
          "strategies": "--strategies", "jobs": "--jobs", "repeat": "--repeat",
          "timeout": "--timeout", "margins": "--margins", "scheduler": "--scheduler",
          "workers": "--workers", "out": "--out", "spec": "SPEC",
-         "warm_start": "--warm-start", "neighbour": "--warm-start", "label": "--label"}
+         "warm_start": "--warm-start", "neighbour": "--warm-start", "label": "--label",
+         "dt": "--dt", "controller": "--controller", "contact": "--contact",
+         "samples": "--samples", "seed": "--seed", "kick": "--kick"}
 """The flag of each library argument the command line passes on; other fields (a task's
 ``task``, a file's field path) are named as the library names them."""
 

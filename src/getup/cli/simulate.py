@@ -13,13 +13,9 @@ from pathlib import Path
 from getup.cli.errors import UsageError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label
-from getup.sim import DT
+from getup.sim import DT, DT_RANGE
 
 CONTACTS = ("nominal", "sharp")
-DT_RANGE = (0.0005, 0.02)
-"""Allowed ``--dt``, s: the plant is stiff (its friction mode is about -3.4e3 1/s), so an
-L-stable scheme is needed below 1 ms, and beyond 20 ms the control period is too slow for
-the foot (an unstable mode doubles in 35-55 ms)."""
 
 
 def _check(args: argparse.Namespace) -> None:
@@ -75,7 +71,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     fall = s["fall"]
     what = "no fall" if fall is None else f"fall ({fall['kind']}) at {fall['t']:.3f} s"
     div = s["divergence_t"]
-    print(f"{s['controller']['kind']}: {'success' if s['success'] else 'FAILED'}, {what}, "
+    verdict = "success" if s["success"] else "FAILED"
+    if s["failed_rules"]:
+        verdict += f" ({'; '.join(s['failed_rules'])})"
+    print(f"{s['controller']['kind']}: {verdict}, {what}, "
           f"max error {s['max_error']:.4f} rad, error > 0.1 rad "
           f"{'never' if div is None else f'from {div:.3f} s'}, {s['wall_s']:.2f} s "
           f"-> {Path(args.run) / 'sim' / label}")

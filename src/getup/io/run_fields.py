@@ -1,5 +1,6 @@
 """What a run folder's files must hold, checked once for every reader (docs/conventions.md).
 
+:func:`read_json` and :func:`load_npz` read a file or say in one line why they cannot.
 :func:`check_summary` judges the entries of ``summary.json`` that any reader uses (the
 horizon, the poses, the body, the contact law, the set F, the stages, the bounds and
 margins), :func:`check_times` a time axis, :func:`check_multipliers` the arrays of
@@ -10,7 +11,11 @@ records from the same checks (it shares this reader, not the planner's code).
 
 from __future__ import annotations
 
+import json
 import math
+import zipfile
+import zlib
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -24,6 +29,37 @@ class RunFormatError(ValueError):
 
 class SummaryError(RunFormatError):
     """A ``summary.json`` entry a reader cannot use; the message names it."""
+
+
+def load_npz(path: Path, numeric: bool = True) -> dict[str, np.ndarray]:
+    """The arrays of an ``.npz`` file (as floats when ``numeric``), or RunFormatError for a
+    missing, truncated, pickled or otherwise unreadable one (a folder in its place too)."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {k: np.asarray(data[k], dtype=float) if numeric else np.asarray(data[k])
+                    for k in data.files}
+    except FileNotFoundError:
+        raise RunFormatError(f"{path.parent}: no {path.name}") from None
+    except IsADirectoryError:
+        raise RunFormatError(f"{path}: is a folder, not a .npz file") from None
+    except (OSError, ValueError, EOFError, KeyError, TypeError, zipfile.BadZipFile,
+            zlib.error) as exc:
+        raise RunFormatError(f"{path}: not a readable .npz file ({exc})") from None
+
+
+def read_json(path: Path) -> Any:
+    """The JSON of ``path``, or RunFormatError naming it: missing, a folder, unreadable,
+    not UTF-8, or not JSON."""
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise RunFormatError(f"{path.parent}: no {path.name}") from None
+    except IsADirectoryError:
+        raise RunFormatError(f"{path}: is a folder, not a JSON file") from None
+    except OSError as exc:
+        raise RunFormatError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as exc:
+        raise RunFormatError(f"{path}: corrupted JSON ({exc})") from None
 
 
 BODY_RANGES = {  # field: (low, high, low is strict, length or None)

@@ -15,8 +15,6 @@ import numbers
 import os
 import shutil
 import tempfile
-import zipfile
-import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +28,8 @@ from getup.io.run_fields import (
     check_multipliers,
     check_summary,
     check_times,
+    load_npz,
+    read_json,
 )
 
 FORMAT = "getup.run/1"
@@ -173,41 +173,10 @@ def _check_arrays(name: str, arrays: dict[str, np.ndarray], keys: tuple[str, ...
     check_times(f"{name}: t", arrays["t"], T)
 
 
-def load_npz(path: Path, numeric: bool = True) -> dict[str, np.ndarray]:
-    """The arrays of an ``.npz`` file (as floats when ``numeric``), or RunFormatError for a
-    missing, truncated, pickled or otherwise unreadable one (a folder in its place too)."""
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            return {k: np.asarray(data[k], dtype=float) if numeric else np.asarray(data[k])
-                    for k in data.files}
-    except FileNotFoundError:
-        raise RunFormatError(f"{path.parent}: no {path.name}") from None
-    except IsADirectoryError:
-        raise RunFormatError(f"{path}: is a folder, not a .npz file") from None
-    except (OSError, ValueError, EOFError, KeyError, TypeError, zipfile.BadZipFile,
-            zlib.error) as exc:
-        raise RunFormatError(f"{path}: not a readable .npz file ({exc})") from None
-
-
 def _load_npz(path: Path, keys: tuple[str, ...], N: int, T: float) -> dict[str, np.ndarray]:
     arrays = load_npz(path)
     _check_arrays(path.name, arrays, keys, N, T)
     return arrays
-
-
-def read_json(path: Path) -> Any:
-    """The JSON of ``path``, or RunFormatError naming it: missing, a folder, unreadable,
-    not UTF-8, or not JSON."""
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        raise RunFormatError(f"{path.parent}: no {path.name}") from None
-    except IsADirectoryError:
-        raise RunFormatError(f"{path}: is a folder, not a JSON file") from None
-    except OSError as exc:
-        raise RunFormatError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as exc:
-        raise RunFormatError(f"{path}: corrupted JSON ({exc})") from None
 
 
 def read_run(path: str | Path) -> Run:

@@ -16,7 +16,19 @@ import numpy as np
 
 from getup.io.names import NLINK
 from getup.io.records import ConfigError
-from getup.io.runs import RunFormatError, json_default, write_folder
+from getup.io.run_fields import (
+    LAW_RANGES,
+    RunFormatError,
+    SummaryError,
+    body_fields,
+    check_times,
+    load_npz,
+    number,
+    numbers,
+    read_json,
+    table,
+)
+from getup.io.runs import json_default, write_folder
 
 SIM_FORMAT = "getup.sim/1"
 MC_FORMAT = "getup.mc/1"
@@ -134,16 +146,57 @@ def write_montecarlo(folder: str | Path, results: dict,
 
 
 def _json(path: Path, fmt: str) -> dict:
-    try:
-        data = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise RunFormatError(f"{path.parent}: no {path.name}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise RunFormatError(f"{path}: corrupted JSON ({exc})") from None
+    data = read_json(path)
     if not isinstance(data, dict) or data.get("format") != fmt:
         found = data.get("format") if isinstance(data, dict) else None
         raise RunFormatError(f"{path}: unknown format {found!r} (this getup reads {fmt!r})")
+    missing = [k for k in (SUMMARY_KEYS if fmt == SIM_FORMAT else MC_KEYS) if k not in data]
+    if missing:
+        raise RunFormatError(f"{path}: missing keys {', '.join(missing)}")
     return data
+
+
+def _optional(where: str, value: Any, lo: float | None = None) -> None:
+    """A number (>= lo) or null (a quantity a simulation that ended early may lack)."""
+    if value is not None:
+        number(where, value, lo)
+
+
+def _fall(where: str, value: Any) -> None:
+    if value is None:
+        return
+    if not isinstance(value, dict) or not isinstance(value.get("kind"), str):
+        raise SummaryError(f"summary.json: {where}: expected null or an object with a kind, "
+                           f"got {value!r}")
+    _optional(f"{where}.t", value.get("t"), 0.0)
+
+
+def _check_sim_summary(s: dict) -> None:
+    """Refuse a ``getup.sim/1`` summary whose entries a reader cannot use (naming the field)."""
+    if not isinstance(s["run"], str) or not s["run"]:
+        raise SummaryError(f"summary.json: run: expected the run folder's path, got {s['run']!r}")
+    for key in ("controller", "plant"):
+        if not isinstance(s[key], dict):
+            raise SummaryError(f"summary.json: {key}: expected an object, got {s[key]!r}")
+    if not isinstance(s["controller"].get("kind"), str):
+        raise SummaryError(f"summary.json: controller.kind: expected a string, got "
+                           f"{s['controller'].get('kind')!r}")
+    plant = s["plant"]
+    number("plant.dt", plant.get("dt"), 0.0, strict_lo=True)
+    if plant.get("engine", "getup") == "getup":
+        body_fields(plant.get("model"), "plant.model")
+        table("plant.contact", plant.get("contact"), LAW_RANGES)
+    number("duration", s["duration"], 0.0)
+    if not isinstance(s["success"], bool):
+        raise SummaryError(f"summary.json: success: expected true or false, got {s['success']!r}")
+    _fall("fall", s["fall"])
+    for key in ("max_error", "final_error", "final_rate", "divergence_t", "saturated"):
+        _optional(key, s[key], 0.0)
+    touches = s["touches_outside_F"]
+    if not isinstance(touches, list) or any(isinstance(i, bool) or not isinstance(i, int)
+                                            for i in touches):
+        raise SummaryError(f"summary.json: touches_outside_F: expected a list of contact "
+                           f"numbers, got {touches!r}")
 
 
 def read_simulation(folder: str | Path) -> tuple[dict, dict[str, np.ndarray]]:
@@ -152,22 +205,77 @@ def read_simulation(folder: str | Path) -> tuple[dict, dict[str, np.ndarray]]:
     Raises
     ------
     RunFormatError
-        A missing or corrupted file, an unknown format or wrongly shaped arrays.
+        A missing, truncated or corrupted file (or a folder in its place), an unknown
+        format, a summary entry out of range (naming it), wrongly shaped or non-numeric
+        arrays, a time axis that does not start at 0 and strictly increase.
     """
     folder = Path(folder)
     summary = _json(folder / "summary.json", SIM_FORMAT)
-    try:
-        with np.load(folder / "simulation.npz", allow_pickle=False) as data:
-            arrays = {k: np.asarray(data[k], dtype=float) for k in ARRAYS}
-    except (OSError, KeyError, ValueError) as exc:
-        raise RunFormatError(f"{folder / 'simulation.npz'}: not readable ({exc})") from None
-    for key, shape in shapes(len(arrays["u"])).items():
+    _check_sim_summary(summary)
+    npz = folder / "simulation.npz"
+    arrays = load_npz(npz)
+    for key in ARRAYS:
+        if key not in arrays:
+            raise RunFormatError(f"{npz}: array {key!r} is missing")
+    M = len(arrays["u"])
+    for key, shape in shapes(M).items():
         if arrays[key].shape != shape:
             raise RunFormatError(f"{folder}: {key} has shape {arrays[key].shape}, "
                                  f"expected {shape}")
+    if not np.all(np.isfinite(arrays["t"])):
+        raise RunFormatError(f"{npz}: array 't' holds non-finite values")
+    check_times(f"{npz.name}: t", arrays["t"])
     return summary, arrays
 
 
 def read_montecarlo(folder: str | Path) -> dict:
-    """A Monte Carlo folder's ``results.json`` (raises :class:`RunFormatError` like above)."""
-    return _json(Path(folder) / "results.json", MC_FORMAT)
+    """A Monte Carlo folder's ``results.json``.
+
+    Raises
+    ------
+    RunFormatError
+        As :func:`read_simulation`: a missing or corrupted file, an unknown format, an
+        entry a reader cannot use (the samples, rates, intervals), naming it.
+    """
+    path = Path(folder) / "results.json"
+    r = _json(path, MC_FORMAT)
+    try:
+        if not isinstance(r["controller"], dict) or not isinstance(r["controller"].get("kind"),
+                                                                   str):
+            raise SummaryError("controller: expected an object with a kind")
+        for key in ("n", "seed"):
+            if isinstance(r[key], bool) or not isinstance(r[key], int) or r[key] < 0:
+                raise SummaryError(f"{key}: expected an integer >= 0, got {r[key]!r}")
+        number("kick", r["kick"], 0.0)
+        for key in ("success_rate", "success_rate_recoverable"):
+            _optional(key, r[key], 0.0)
+        numbers("ci95", r["ci95"], 2, 0.0, 1.0)
+        if not isinstance(r["samples"], list):
+            raise SummaryError(f"samples: expected a list, got {r['samples']!r}")
+        for i, sample in enumerate(r["samples"]):
+            _check_sample(f"samples[{i}]", sample)
+    except SummaryError as exc:
+        text = str(exc).removeprefix("summary.json: ")
+        raise RunFormatError(f"{path}: {text}") from None
+    return r
+
+
+def _check_sample(where: str, sample: Any) -> None:
+    if not isinstance(sample, dict) or not isinstance(sample.get("success"), bool):
+        raise SummaryError(f"{where}: expected an object with success true or false")
+    _fall(f"{where}.fall", sample.get("fall"))
+    for key in ("max_error", "final_error"):
+        _optional(f"{where}.{key}", sample.get(key), 0.0)
+    pert = sample.get("perturbation")
+    if not isinstance(pert, dict):
+        raise SummaryError(f"{where}.perturbation: expected an object, got {pert!r}")
+    trace = sample.get("error_trace")
+    if trace is not None:
+        if not isinstance(trace, dict):
+            raise SummaryError(f"{where}.error_trace: expected an object, got {trace!r}")
+        number(f"{where}.error_trace.dt", trace.get("dt"), 0.0, strict_lo=True)
+        values = trace.get("max_error")
+        if not isinstance(values, list) or any(v is not None and (isinstance(v, bool) or
+                                                                  not isinstance(v, int | float))
+                                                for v in values):
+            raise SummaryError(f"{where}.error_trace.max_error: expected a list of numbers")

@@ -5,3 +5,7 @@ solver."""
 DT = 0.0025
 """Default step of plant and controller, s (400 Hz; why, in docs/simulation.md). Here, where
 importing it loads no CasADi: the CLI's help and a sweep spec's ``[simulate]`` read it."""
+DT_RANGE = (0.0005, 0.02)
+"""Allowed step, s (``simulate(dt=...)``, ``--dt``): the plant is stiff (its friction mode is
+about -3.4e3 1/s), so an L-stable scheme is needed below 1 ms, and beyond 20 ms the control
+period is too slow for the foot (an unstable mode doubles in 35-55 ms)."""

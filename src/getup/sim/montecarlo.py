@@ -31,15 +31,19 @@ import casadi as ca
 import numpy as np
 
 from getup.io.names import NLINK
+from getup.io.records import ConfigError
+from getup.io.runs import Run
 from getup.io.sims import check_label, write_montecarlo
 from getup.model.kinematics import capture_point
 from getup.sim import DT
-from getup.sim.perturb import perturbed
+from getup.sim.perturb import check_contact, perturbed
 from getup.sim.provenance import provenance
 from getup.sim.simulate import (
     METHOD,
     SUCCESS_ERROR,
     TOUCH_FORCE,
+    check_controller,
+    check_step,
     load_setting,
     run_loop,
 )
@@ -169,7 +173,24 @@ def _one(args: tuple[int, dict, str, str, dict]) -> dict:
             "wall_s": res["timing"]["loop_s"] + res["timing"]["setup_s"]}
 
 
-def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, seed: int = 0,
+def check_montecarlo(n: int, seed: int, kick: float, jobs: int) -> None:
+    """Refuse a Monte Carlo's counts and kick before any work (``getup simulate`` too).
+
+    Raises
+    ------
+    ConfigError
+        ``field`` ``samples`` (n: an integer >= 1), ``seed`` (an integer >= 0), ``kick``
+        (a finite number >= 0, rad/s) or ``jobs`` (an integer >= 1).
+    """
+    for field, value, low in (("samples", n, 1), ("seed", seed, 0), ("jobs", jobs, 1)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+            raise ConfigError(f"{value!r} must be an integer >= {low}", field=field)
+    if isinstance(kick, bool) or not isinstance(kick, numbers.Real) \
+            or not (math.isfinite(kick) and kick >= 0):
+        raise ConfigError(f"{kick!r} rad/s must be a finite number >= 0", field="kick")
+
+
+def run_montecarlo(run_path: Run | str | Path, controller: str = "qp", n: int = 100, seed: int = 0,
                    kick: float = 0.2, label: str | None = None, dt: float = DT,
                    method: str = METHOD, jobs: int = 2, contact: str = "nominal",
                    **options) -> dict:
@@ -177,7 +198,8 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
 
     Parameters
     ----------
-    run_path : str or Path
+    run_path : Run, str or Path
+        The run folder, or a run read from one (as :func:`simulate` takes it).
     controller : {'open', 'tvlqr', 'qp'}
     n : int
         Samples (>= 1).
@@ -189,7 +211,7 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     dt, method
         Plant step (s) and integrator.
     jobs : int
-        Worker processes (1: in this process).
+        Worker processes (>= 1; 1: in this process).
     contact : {'nominal', 'sharp'}
         The plant's contact law before each sample's perturbation: the run's, or sharpened
         (:func:`getup.sim.plant.sharp`); recorded in ``plant``.
@@ -201,14 +223,20 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     dict
         The results.json contents. A Ctrl-C ends the run early; the samples done are kept
         and ``interrupted`` is true.
+
+    Raises
+    ------
+    ConfigError
+        An argument not allowed, naming it (:func:`check_montecarlo`, and ``label``,
+        ``controller``, ``contact``, ``dt`` as :func:`simulate` refuses them), before any work.
+    RunFormatError
+        A run folder the reader refuses.
     """
-    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
-        raise ValueError(f"samples: {n!r} must be an integer >= 1")
+    check_montecarlo(n, seed, kick, jobs)
     check_label(label)
-    if not kick >= 0:
-        raise ValueError(f"kick: {kick} rad/s must be a number >= 0")
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ValueError(f"seed: {seed!r} must be an integer >= 0")
+    check_controller(controller, options)
+    check_contact(contact)
+    check_step(dt, method)
     t0 = time.perf_counter()
     setting = load_setting(run_path, dt, method)
     _, law = perturbed(setting.model, setting.contact, contact)  # an unknown law: refused

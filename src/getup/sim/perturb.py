@@ -1,7 +1,8 @@
 """What a simulation's plant may differ in from the plan: a sharper law, a perturbation, a kick.
 
-Refused with ``ValueError`` naming the key: an unknown perturbation key, a scale list not of
-five positive factors, a kick that is not {'t': s >= 0, 'dqd': five rad/s}.
+Refused with :class:`~getup.io.records.ConfigError` naming the argument and key: an unknown
+law, an unknown perturbation key, a scale list not of five positive factors, a kick that is
+not {'t': s >= 0, 'dqd': five rad/s}.
 """
 
 from __future__ import annotations
@@ -10,27 +11,39 @@ import dataclasses
 
 import numpy as np
 
+from getup.io.records import ConfigError
 from getup.model.params import ContactParams, ModelParams
 from getup.sim.plant import sharp
 
 PERTURBATION_KEYS = ("m_scale", "I_scale", "mu", "kappa_scale")
 """What a perturbation may change (:func:`perturbed`)."""
+LAWS = ("nominal", "sharp")
+"""The plant's contact laws: the run's, or :func:`getup.sim.plant.sharp` of it."""
+
+
+def check_contact(contact: str) -> None:
+    """Refuse a contact law that is not one of :data:`LAWS` (ConfigError of ``contact``)."""
+    if not isinstance(contact, str) or contact not in LAWS:
+        raise ConfigError(f"{contact!r} is not one of {', '.join(LAWS)}", field="contact")
 
 
 def check_perturbation(p: dict) -> None:
     """Refuse an unknown key, a scale list not of five positive factors, a bad number."""
+    if not isinstance(p, dict):
+        raise ConfigError(f"perturbation: expected a dict of {', '.join(PERTURBATION_KEYS)}, "
+                          f"got {p!r}")
     for key, value in p.items():
         if key not in PERTURBATION_KEYS:
-            raise ValueError(f"perturbation.{key}: unknown (known: "
-                             f"{', '.join(PERTURBATION_KEYS)})")
+            raise ConfigError(f"perturbation.{key}: unknown (known: "
+                              f"{', '.join(PERTURBATION_KEYS)})")
         try:
             values = np.asarray(value, dtype=float).ravel()
         except (TypeError, ValueError):
             values = np.zeros(0)
         want = 5 if key in ("m_scale", "I_scale") else 1
         if values.size != want or not np.all(np.isfinite(values)) or not np.all(values > 0):
-            raise ValueError(f"perturbation.{key}: {value!r} is not "
-                             f"{'five positive factors' if want == 5 else 'a positive number'}")
+            raise ConfigError(f"perturbation.{key}: {value!r} is not "
+                              f"{'five positive factors' if want == 5 else 'a positive number'}")
 
 
 def check_kick(kick: dict | None) -> None:
@@ -38,13 +51,13 @@ def check_kick(kick: dict | None) -> None:
     if kick is None:
         return
     if not isinstance(kick, dict) or set(kick) != {"t", "dqd"}:
-        raise ValueError(f"kick: {kick!r} is not {{'t': s, 'dqd': [5 rad/s]}}")
+        raise ConfigError(f"kick: {kick!r} is not {{'t': s, 'dqd': [5 rad/s]}}")
     try:
         dqd, t = np.asarray(kick["dqd"], dtype=float).ravel(), float(kick["t"])
     except (TypeError, ValueError):
         dqd, t = np.zeros(0), float("nan")
     if dqd.size != 5 or not np.all(np.isfinite(dqd)) or not t >= 0:
-        raise ValueError(f"kick: {kick!r} needs t >= 0 s and five finite rates, rad/s")
+        raise ConfigError(f"kick: {kick!r} needs t >= 0 s and five finite rates, rad/s")
 
 
 def perturbed(model: ModelParams, cp: ContactParams, contact: str = "nominal",
@@ -68,10 +81,9 @@ def perturbed(model: ModelParams, cp: ContactParams, contact: str = "nominal",
     model : ModelParams
     cp : ContactParams
     """
+    check_contact(contact)
     if contact == "sharp":
         cp = sharp(cp)
-    elif contact != "nominal":
-        raise ValueError(f"contact: {contact!r} is not 'nominal' or 'sharp'")
     p = perturbation or {}
     check_perturbation(p)
     if "m_scale" in p or "I_scale" in p:

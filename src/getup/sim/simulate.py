@@ -16,13 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
-from getup.io.runs import RunFormatError, read_run
+from getup.io.records import ConfigError, build
+from getup.io.runs import Run, RunFormatError, as_run
 from getup.io.sims import check_label, write_simulation
 from getup.model.params import ContactParams, ModelParams
-from getup.sim import DT, falls
+from getup.sim import DT, DT_RANGE, falls
 from getup.sim.controllers import KINDS, Controller, Tvlqr
 from getup.sim.foot_qp import FootQp
-from getup.sim.perturb import check_kick, perturbed
+from getup.sim.perturb import check_contact, check_kick, check_perturbation, perturbed
 from getup.sim.plant import (
     Plant,
     StepFunctions,
@@ -37,6 +38,10 @@ HOLD = 2.0
 """Seconds the reference holds the final pose after the plan's horizon."""
 METHOD = "radau2"
 """Default integrator."""
+METHODS = ("radau2", "euler")
+"""The integrators of the plant (:mod:`getup.sim.plant`)."""
+OPTIONS = {"open": (), "tvlqr": ("weights",), "qp": ("weights", "settings", "compliance")}
+"""The keyword options each controller takes (:func:`make_controller`, besides ``cache``)."""
 SUCCESS_ERROR = 0.3
 """Largest joint error, rad, over the whole simulation for a success."""
 FINAL_RATE = 0.1
@@ -80,16 +85,52 @@ class Setting:
     plan_fc: np.ndarray | None = None
 
 
-def load_setting(run_path: str | Path, dt: float = DT, method: str = METHOD,
+def check_step(dt: float, method: str = METHOD) -> None:
+    """Refuse a step outside :data:`getup.sim.DT_RANGE` or an unknown integrator.
+
+    Raises
+    ------
+    ConfigError
+        ``field="dt"`` or ``field="method"``, with what is allowed.
+    """
+    lo, hi = DT_RANGE
+    if isinstance(dt, bool) or not isinstance(dt, int | float) or not lo <= dt <= hi:
+        shown = f"{dt:g} s" if isinstance(dt, int | float) and not isinstance(dt, bool) \
+            else repr(dt)
+        raise ConfigError(f"{shown} is outside the allowed range [{lo:g}, {hi:g}] s",
+                          field="dt")
+    if method not in METHODS:
+        raise ConfigError(f"{method!r} is not one of {', '.join(METHODS)}", field="method")
+
+
+def check_controller(kind: str, options: dict | None = None) -> None:
+    """Refuse an unknown controller or an option it does not take (ConfigError)."""
+    if not isinstance(kind, str) or kind not in KINDS:
+        raise ConfigError(f"{kind!r} is not one of {', '.join(KINDS)}", field="controller")
+    extra = sorted(set(options or {}) - set(OPTIONS[kind]))
+    if extra:
+        raise ConfigError(f"{kind} takes no option {extra[0]!r} (it takes: "
+                          f"{', '.join(OPTIONS[kind]) or 'none'})", field="options")
+
+
+def _record(cls: type, table: dict, where: str, key: str):
+    """``summary[key]`` as the record ``cls``, or RunFormatError naming it."""
+    try:
+        return build(cls, table, prefix=f"{key}.")
+    except ConfigError as exc:
+        raise RunFormatError(f"{where}: {exc}") from None
+
+
+def load_setting(run_path: Run | str | Path, dt: float = DT, method: str = METHOD,
                  functions: StepFunctions | None = None) -> Setting:
     """Read the run folder and build (or reuse) the compiled step.
 
     Parameters
     ----------
-    run_path : str or Path
-        The run folder.
+    run_path : Run, str or Path
+        The run folder, or a run read from one (:func:`getup.io.runs.as_run`).
     dt : float
-        Step of the plant and the controllers, s.
+        Step of the plant and the controllers, s, in :data:`getup.sim.DT_RANGE`.
     method : {'euler', 'radau2'}
         Integrator.
     functions : StepFunctions, optional
@@ -98,19 +139,25 @@ def load_setting(run_path: str | Path, dt: float = DT, method: str = METHOD,
     Returns
     -------
     Setting
+
+    Raises
+    ------
+    ConfigError
+        A step or integrator not allowed (:func:`check_step`).
+    RunFormatError
+        A run folder the reader refuses, or one without the bounds a simulation needs.
     """
-    run = read_run(run_path)
+    check_step(dt, method)
+    run = as_run(run_path)
     s = run.summary
     for key in ("bounds", "goal_tol"):  # getup's own keys, beyond the run-folder format
         if key not in s or (key == "bounds" and "u_max" not in (s[key] or {})):
             raise RunFormatError(f"{run.path}: summary.json has no {key}"
                                  f"{'.u_max' if key == 'bounds' else ''}, which a simulation "
                                  f"needs (a run written by getup has it)")
-    model = ModelParams(**{k: tuple(v) if isinstance(v, list) else v
-                           for k, v in s["model"].items()})
-    contact = ContactParams(**s["contact"])
-    if not dt > 0:
-        raise ValueError(f"dt: {dt!r} must be a positive step in seconds")
+    where = f"{run.path / 'summary.json'}"
+    model = _record(ModelParams, s["model"], where, "model")
+    contact = _record(ContactParams, s["contact"], where, "contact")
     fun = functions or build_functions(model, method)
     return Setting(ref=from_trajectory(run.traj), model=model, contact=contact,
                    plan_fc=np.asarray(run.traj["fc"]),
@@ -141,14 +188,41 @@ def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.nda
     -------
     Controller
     """
+    cache = options.pop("cache", None)
+    check_controller(kind, options)
     if kind == "open":
-        options.pop("cache", None)
         return Controller(ref, model_plant, times, u_max)
     if kind == "tvlqr":
-        return Tvlqr(ref, model_plant, times, u_max, **options)
-    if kind == "qp":
-        return FootQp(ref, model_plant, times, u_max, **options)
-    raise ValueError(f"controller: {kind!r} is not one of {', '.join(KINDS)}")
+        return Tvlqr(ref, model_plant, times, u_max, cache=cache, **options)
+    return FootQp(ref, model_plant, times, u_max, cache=cache, **options)
+
+
+def failed_rules(max_error: float, final_error: float, final_rate: float,
+                 goal_tol: float) -> list[str]:
+    """The success rules (besides "no fall") a simulation broke, each as measured > allowed.
+
+    Parameters
+    ----------
+    max_error, final_error : float
+        Largest and last max_j |q - q_ref|, rad.
+    final_rate : float
+        Largest |qd| at the end, rad/s.
+    goal_tol : float
+        The task's goal box, rad.
+
+    Returns
+    -------
+    list of str
+        E.g. ``["max error 1.0084 rad >= 0.3 rad"]``; empty when every rule holds.
+    """
+    out = []
+    if not max_error < SUCCESS_ERROR:
+        out.append(f"max error {max_error:.4f} rad >= {SUCCESS_ERROR:g} rad")
+    if not final_error <= goal_tol:
+        out.append(f"final error {final_error:.4f} rad > the goal box {goal_tol:g} rad")
+    if not final_rate < FINAL_RATE:
+        out.append(f"final rate {final_rate:.4f} rad/s >= {FINAL_RATE:g} rad/s")
+    return out
 
 
 def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
@@ -189,8 +263,7 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
         simulation.npz arrays (docs/conventions.md), cut at the step where a fall or a
         divergence ended it.
     """
-    if controller not in KINDS:
-        raise ValueError(f"controller: {controller!r} is not one of {', '.join(KINDS)}")
+    check_controller(controller, options)
     t_start = time.perf_counter()
     dt, ref = setting.dt, setting.ref
     M = round((ref.T + HOLD) / dt)
@@ -262,8 +335,8 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
     final_error = float(err[-1])  # at the last simulated step (a fall ends a closed loop)
     final_rate = float(np.max(np.abs(X[-1, 5:])))
     max_error = float(np.max(err))
-    success = (fall is None and max_error < SUCCESS_ERROR and final_error <= setting.goal_tol
-               and final_rate < FINAL_RATE)
+    failed = failed_rules(max_error, final_error, final_rate, setting.goal_tol)
+    success = fall is None and not failed
     ratio = np.abs(FOOT[:, 0]) / np.where(FOOT[:, 1] > 0, FOOT[:, 1], np.nan)
     params = ctrl.params()
     result = {
@@ -271,6 +344,7 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
         "duration": float(M * dt),
         "simulated": float(last * dt),
         "success": bool(success),
+        "failed_rules": failed,
         "fall": fall,
         "max_error": max_error,
         "final_error": final_error,
@@ -302,7 +376,7 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
     return result, arrays
 
 
-def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
+def simulate(run_path: Run | str | Path, controller: str = "qp", dt: float = DT,
              contact: str = "nominal", perturbation: dict | None = None,
              label: str | None = None, method: str = METHOD, kick: dict | None = None,
              setting: Setting | None = None, **options) -> dict:
@@ -310,11 +384,11 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
 
     Parameters
     ----------
-    run_path : str or Path
-        The run folder.
+    run_path : Run, str or Path
+        The run folder, or a run read from one (as :func:`getup.check.check_run` takes it).
     controller : {'open', 'tvlqr', 'qp'}
     dt : float
-        Step of plant and controller, s.
+        Step of plant and controller, s, in :data:`getup.sim.DT_RANGE`.
     contact : {'nominal', 'sharp'}
     perturbation : dict, optional
         See :func:`getup.sim.perturb.perturbed`.
@@ -325,8 +399,26 @@ def simulate(run_path: str | Path, controller: str = "qp", dt: float = DT,
         See :func:`run_loop`.
     setting : Setting, optional
         Reuse a loaded run and compiled step.
+
+    Returns
+    -------
+    dict
+        The summary written (docs/conventions.md), with ``failed_rules``: the success rules
+        broken, as measured against allowed (:func:`failed_rules`).
+
+    Raises
+    ------
+    ConfigError
+        An argument not allowed (naming it: ``controller``, ``dt``, ``contact``, ``label``,
+        ``perturbation``, ``kick``, ``options``), before any work.
+    RunFormatError
+        A run folder the reader refuses.
     """
     check_label(label)
+    check_controller(controller, options)
+    check_contact(contact)
+    check_perturbation(perturbation or {})
+    check_kick(kick)
     t0 = time.perf_counter()
     setting = setting or load_setting(run_path, dt, method)
     result, arrays = run_loop(setting, controller, contact, perturbation, kick, **options)

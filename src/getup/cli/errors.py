@@ -20,7 +20,8 @@ FLAGS = {"forces": "--forces", "contacts": "--contacts", "stages": "--stages",
          "workers": "--workers", "out": "--out", "spec": "SPEC",
          "warm_start": "--warm-start", "neighbour": "--warm-start", "label": "--label",
          "dt": "--dt", "controller": "--controller", "contact": "--contact",
-         "samples": "--samples", "seed": "--seed", "kick": "--kick"}
+         "samples": "--samples", "seed": "--seed", "kick": "--kick", "format": "--format",
+         "fps": "--fps"}
 """The flag of each library argument the command line passes on; other fields (a task's
 ``task``, a file's field path) are named as the library names them."""
 

@@ -25,6 +25,7 @@ import numpy as np
 from getup.io.names import NLINK
 from getup.io.run_fields import (
     RunFormatError,
+    SummaryError,
     check_multipliers,
     check_summary,
     check_times,
@@ -175,7 +176,7 @@ def _check_arrays(name: str, arrays: dict[str, np.ndarray], keys: tuple[str, ...
 
 def _load_npz(path: Path, keys: tuple[str, ...], N: int, T: float) -> dict[str, np.ndarray]:
     arrays = load_npz(path)
-    _check_arrays(path.name, arrays, keys, N, T)
+    _check_arrays(str(path), arrays, keys, N, T)
     return arrays
 
 
@@ -268,7 +269,10 @@ def _checked_summary(summary: dict, where: str | Path) -> int:
     N = summary["N"]
     if isinstance(N, bool) or not isinstance(N, numbers.Integral) or N < 1:
         raise RunFormatError(f"{where}: N must be a positive integer, got {N!r}")
-    check_summary(summary)
+    try:
+        check_summary(summary)
+    except SummaryError as exc:  # said of the file where it is
+        raise SummaryError(str(exc).replace("summary.json", str(where), 1)) from None
     return int(N)
 
 

@@ -119,7 +119,10 @@ class Task:
     poses: PoseMargins = dataclasses.field(default_factory=PoseMargins)
 
     def validate(self, prefix: str = "") -> None:
-        """Contacts are distinct; both poses lie inside the joint bounds."""
+        """Contacts are distinct, at least one; both poses lie inside the joint bounds."""
+        if not self.active_contacts:
+            raise ConfigError(f"{prefix}active_contacts: empty; the set F needs at least one "
+                              f"of 1..{NLINK} (1 knee, 2 hip, 3 shoulder, 4 elbow, 5 hand)")
         if len(set(self.active_contacts)) != len(self.active_contacts):
             raise ConfigError(f"{prefix}active_contacts: repeated index in {self.active_contacts}")
         for key in ("q_start", "q_goal"):
@@ -186,11 +189,17 @@ def parse_overrides(texts: Sequence[str], keys: Sequence[str]) -> list[tuple[str
     Raises
     ------
     ConfigError
-        ``field="overrides"``: not ``key=value``, a key not in ``keys`` (the message lists
-        them), or a key given twice.
+        ``field="overrides"``: not a list of strings (a single string is refused, not
+        split), not ``key=value``, a key not in ``keys`` (the message lists them), or a key
+        given twice.
     """
+    if isinstance(texts, str | bytes) or not isinstance(texts, Sequence):
+        raise ConfigError(f"expected a list of KEY=VALUE strings, got {texts!r} (a single "
+                          f"override is a list of one: [{texts!r}])", field="overrides")
     parsed, seen = [], set()
     for text in texts:
+        if not isinstance(text, str):
+            raise ConfigError(f"{text!r}: expected a KEY=VALUE string", field="overrides")
         key, value = parse_override(text)
         if key not in keys:
             raise ConfigError(f"unknown key (accepted: {', '.join(keys)})", field="overrides",
@@ -269,7 +278,8 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
     overrides : list of str, optional
         ``KEY=VALUE`` strings, as ``getup solve --set`` takes them (``["N=60",
         "weights.qd=0.15", "q_goal=[0, 0, 0, 0, 0]"]``); the keys are listed by
-        ``getup solve --help``. A key may appear once.
+        ``getup solve --help``. A key may appear once. A list even for one override: a
+        single string (``"N=60"``) is refused with a ConfigError.
 
     Returns
     -------
@@ -283,8 +293,10 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
         (said of the override when one gave it), or a user's task file that
         takes a shipped task's name.
     """
+    if not isinstance(name_or_path, str | Path):
+        raise ConfigError(f"expected a task name or a path, got {name_or_path!r}", field="task")
     table, path = _task_table(name_or_path)
-    if overrides:
+    if overrides is not None:
         table = apply_overrides(table, overrides)
     try:
         task = build(Task, table, prefix=f"{path.name}: ")

@@ -200,22 +200,28 @@ def plan_files(name_or_path: str | Path) -> list[Path]:
     return [path, *(plan_path(_member(path, str(m))) for m in members)]
 
 
-def load_plan(name_or_path: str | Path) -> StagePlan:
-    """Load a stage plan by name (``1S``, ``2S`` ...) or from a TOML path."""
+def load_plan(name_or_path: str | Path, *, member: bool = False) -> StagePlan:
+    """Load a stage plan by name (``1S``, ``2S`` ...) or from a TOML path.
+
+    ``member``: the plan is a portfolio's member, which may not be a portfolio itself (so a
+    portfolio that names itself, or another portfolio, is refused before it is followed).
+    """
     path = plan_path(name_or_path)
-    plan = build(StagePlan, read_toml(path), prefix=f"{path.name}: ")
+    table = read_toml(path)
+    if member and isinstance(table, dict) and "portfolio" in table:
+        raise ConfigError(f"{path.name}: is itself a portfolio (a portfolio's members are "
+                          f"plans of stages)")
+    plan = build(StagePlan, table, prefix=f"{path.name}: ")
     if bool(plan.stages) == bool(plan.portfolio):
         raise ConfigError(f"{path.name}: stages: a plan has stages or a portfolio of plans "
                           f"(one of the two)")
     members = []
-    for i, member in enumerate(plan.portfolio):
-        where = _member(path, member)
+    for i, name in enumerate(plan.portfolio):
+        where = _member(path, name)
         try:
-            sub = load_plan(where)
+            load_plan(where, member=True)
         except ConfigError as exc:
             raise ConfigError(f"{path.name}: portfolio[{i}]: {exc}") from None
-        if sub.portfolio:
-            raise ConfigError(f"{path.name}: portfolio[{i}]: {member} is itself a portfolio")
         members.append(where)
     if members:
         plan = dataclasses.replace(plan, portfolio=tuple(members))

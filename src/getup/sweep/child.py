@@ -96,18 +96,23 @@ def _simulate(folder: Path, options: list[str]) -> dict[str, Any]:
     ci95, n} of a Monte Carlo, or {error: exit code} when the command failed; and the
     seconds it took.
     """
+    from getup.io.runs import RunFormatError
+    from getup.io.sims import read_montecarlo, read_simulation
+
     t0 = time.perf_counter()
     code = _getup(["simulate", str(folder), *options])
     controller = options[options.index("--controller") + 1]
+    if "--label" in options:
+        controller = options[options.index("--label") + 1]
     out: dict[str, Any] = {"exit_code": code}
     try:
         if "--samples" in options:
-            r = json.loads((folder / "sim" / f"mc-{controller}" / "results.json").read_text())
+            r = read_montecarlo(folder / "sim" / f"mc-{controller}")
             out.update(success_rate=r["success_rate"], ci95=r["ci95"], n=r["n"])
         else:
-            s = json.loads((folder / "sim" / controller / "summary.json").read_text())
+            s, _ = read_simulation(folder / "sim" / controller)
             out.update(success=s["success"], fall=s["fall"], max_error=s["max_error"])
-    except (OSError, ValueError, KeyError):
+    except RunFormatError:
         out["error"] = f"no simulation written (exit {code})"
     return {"simulation": out, "simulate_s": time.perf_counter() - t0}
 

@@ -28,6 +28,7 @@ from matplotlib.animation import AbstractMovieWriter, FFMpegWriter
 from matplotlib.patches import FancyArrowPatch
 from PIL import Image
 
+from getup.io.records import ConfigError
 from getup.io.runs import Run
 from getup.viz.common import (
     FINAL_COLOR,
@@ -46,6 +47,29 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 FORMATS = ("gif", "mp4", "html")
+SUFFIXES = {"gif": (".gif",), "mp4": (".mp4",), "html": (".html", ".htm")}
+"""The file names each format is written to (Pillow and ffmpeg pick the container by it)."""
+
+
+def check_output(out_path: str | Path, fmt: str) -> None:
+    """Refuse an unknown format, or an output file whose suffix is not the format's.
+
+    Raises
+    ------
+    ConfigError
+        ``field="format"`` or ``field="out"``, before any frame is drawn.
+    """
+    if fmt not in FORMATS:
+        raise ConfigError(f"{fmt!r} is not one of {', '.join(FORMATS)}", field="format")
+    suffix = Path(out_path).suffix.lower()
+    if suffix not in SUFFIXES[fmt]:
+        other = next((f for f, s in SUFFIXES.items() if suffix in s), None)
+        hint = f" ({suffix} is the {other} format's)" if other else ""
+        given = repr(suffix) if suffix else "none"
+        raise ConfigError(f"{out_path}: a {fmt} animation is written to a file ending in "
+                          f"{' or '.join(SUFFIXES[fmt])}, not {given}{hint}", field="out")
+
+
 FIGSIZE = (8.0, 4.5)
 """Animation size, in; at the default 100 dpi 800 x 450 pixels."""
 AXES_RECT = (0.08, 0.11, 0.9, 0.8)
@@ -197,13 +221,15 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
 
     Raises
     ------
-    ValueError
-        Unknown ``fmt`` or non-positive ``fps``.
+    ConfigError
+        Unknown ``fmt``, an ``out_path`` not ending in the format's suffix
+        (:func:`check_output`), or an ``fps`` that is not a positive finite number; before
+        any frame is drawn.
     """
-    if fmt not in FORMATS:
-        raise ValueError(f"unknown animation format {fmt!r} (choose from {', '.join(FORMATS)})")
-    if fps is not None and not fps > 0:
-        raise ValueError(f"fps must be positive, got {fps!r}")
+    check_output(out_path, fmt)
+    if fps is not None and (isinstance(fps, bool) or not isinstance(fps, int | float)
+                            or not 0 < fps < float("inf")):
+        raise ConfigError(f"{fps!r} must be a positive number of frames a second", field="fps")
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
     frames = frames_of(run, fps) if frames is None else frames

@@ -21,7 +21,7 @@ from getup.io.runs import Run, read_run
 from getup.io.sims import read_simulation
 from getup.model.kinematics import positions_array
 from getup.model.params import ModelParams
-from getup.viz.animate import write_animation
+from getup.viz.animate import check_output, write_animation
 from getup.viz.common import Frames, body, node_average
 
 FPS = 25.0
@@ -93,6 +93,7 @@ def write_simulation_animation(folder: str | Path, out_path: str | Path | None =
     Path
         The file written.
     """
-    run, frames = simulation_frames(folder, fps)
     out = Path(folder) / f"animation.{fmt}" if out_path is None else Path(out_path)
+    check_output(out, fmt)
+    run, frames = simulation_frames(folder, fps)
     return write_animation(run, out, fmt, fps, frames=frames, labels=("simulated", "plan"))

@@ -26,26 +26,29 @@ FLAGS = {"forces": "--forces", "contacts": "--contacts", "stages": "--stages",
 ``task``, a file's field path) are named as the library names them."""
 
 
-def usage_text(exc: ConfigError) -> str:
+def usage_text(exc: ConfigError, given: dict[str, str] | None = None) -> str:
     """The one-line message of a library error, in the command line's words.
 
     Parameters
     ----------
     exc : ConfigError
         Its ``field`` is replaced by the flag of :data:`FLAGS`; a key the command line set
-        is named by its flag (``--set KEY``, or ``--N`` / ``--T`` for the keys N and T).
+        is named by its flag: ``given[key]`` (``--N`` for a key N that ``--N`` set), else
+        ``--set KEY``.
+    given : dict of str to str, optional
+        The flag that set each override key, for the keys set by a flag of their own.
     """
+    given = given or {}
     flag = FLAGS.get(exc.field, exc.field)
     if exc.field == "overrides" and exc.key is not None:
-        text = f"{flag} {exc.key}: {exc.message}"
+        text = f"{given.get(exc.key, f'{flag} {exc.key}')}: {exc.message}"
         if exc.message == "given twice" and exc.key in ("N", "T"):
             text += " (--N and --T count as --set N and --set T)"
         return text
     if exc.direct and exc.overrides:  # a key the command line set: named by its flag
         key = exc.overrides[0]
-        flag = f"--{key}" if key in ("N", "T") else f"--set {key}"
         _, sep, rest = exc.message.partition(f"{key}: ")
-        return f"{flag}: {rest if sep else exc.message}"
+        return f"{given.get(key, f'--set {key}')}: {rest if sep else exc.message}"
     text = f"{flag}: {exc.message}" if flag else exc.message
     if exc.overrides:
         return text + f" (with --set {', '.join(exc.overrides)} from the command line)"

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from getup.cli.errors import UsageError
+from getup.cli.errors import UsageError, usage_text
 from getup.io.records import ConfigError, data_path
 from getup.io.runs import (
     RunDestinationError,
@@ -235,14 +235,18 @@ def _save_elsewhere(folder: Path, outcome) -> Path:
 def cmd_solve(args: argparse.Namespace) -> int:
     """``getup solve TASK ...``: :func:`run_solve` with --N and --T as overrides."""
     overrides = list(args.set or [])
-    if args.N is not None:
-        overrides.append(f"N={args.N}")
-    if args.T is not None:
-        overrides.append(f"T={args.T}")
-    return run_solve(args.task, forces=args.forces, contacts=args.contacts, stages=args.stages,
-                     overrides=overrides, out=args.out, force=args.force, quiet=args.quiet,
-                     model_path=args.model, margins=args.margins,
-                     warm_start=args.warm_start)
+    given = {}  # the keys set by a flag of their own, not by --set
+    for key in ("N", "T"):
+        if getattr(args, key) is not None:
+            overrides.append(f"{key}={getattr(args, key)}")
+            given[key] = f"--{key}"
+    try:
+        return run_solve(args.task, forces=args.forces, contacts=args.contacts,
+                         stages=args.stages, overrides=overrides, out=args.out,
+                         force=args.force, quiet=args.quiet, model_path=args.model,
+                         margins=args.margins, warm_start=args.warm_start)
+    except ConfigError as exc:
+        raise UsageError(usage_text(exc, given)) from None
 
 
 def cmd_tasks(args: argparse.Namespace) -> int:

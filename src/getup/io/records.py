@@ -139,7 +139,9 @@ def _coerce(name: str, value: Any, hint: Any, meta: Mapping[str, Any]) -> Any:
         return _check_number(name, value, meta)
     if hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{name}: expected an integer, got {value!r}")
+            bounded = meta.get("lo") is not None or meta.get("hi") is not None
+            allowed = f" in {_range_text(meta)}" if bounded else ""
+            raise ConfigError(f"{name}: expected an integer{allowed}, got {value!r}")
         _check_number(name, value, meta)
         return value
     if hint is bool:

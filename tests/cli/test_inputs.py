@@ -69,3 +69,18 @@ def test_poses_write_with_a_model_refuses_shipped_tasks(capsys, given):
         cli.main(["poses", task, "--write", "--model", str(data_path("model.toml"))])
     assert exit_.value.code == 2
     assert "copy it to a .toml of yours" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("flags", "text"), [
+    (["--set", "N=1e9"], "--set N: expected an integer in [4, 2000], got 1000000000.0"),
+    (["--N", "1000000000"], "--N: 1e+09 is outside the allowed range [4, 2000]"),
+    (["--set", "N=3"], "--set N: 3 is outside the allowed range [4, 2000]"),
+    (["--set", "T=nan"], "--set T: must be finite, got nan"),
+    (["--T", "0"], "--T: 0 is outside the allowed range (0, 60] s"),
+    (["--set", "active_contacts=[]"], "--set active_contacts: empty; the set F needs"),
+])
+def test_a_bad_value_is_blamed_on_the_flag_that_gave_it(tmp_path, capsys, flags, text):
+    code, _, err = run_cli(["solve", "T1", *flags, "--out", str(tmp_path / "run"), "--quiet"],
+                           capsys)
+    assert code == 2 and err.startswith(f"getup: error: {text}") and err.count("\n") == 1, err
+    assert not (tmp_path / "run").exists()

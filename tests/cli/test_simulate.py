@@ -41,3 +41,19 @@ def test_the_default_step_is_one_value(capsys):
 
     _code, out, _ = run_cli(["simulate", "--help"], capsys)
     assert f"(default {DT:g})" in " ".join(out.split()) and Simulate().dt == DT == 0.0025
+
+
+def test_a_failed_simulation_names_the_rule_it_broke(synthetic_run_dir, capsys, monkeypatch):
+    from getup.sim import simulate as sim
+
+    assert sim.failed_rules(1.0084, 0.001, 0.01, 0.02) == ["max error 1.0084 rad >= 0.3 rad"]
+    assert sim.failed_rules(0.1, 0.05, 0.2, 0.02) == [
+        "final error 0.0500 rad > the goal box 0.02 rad", "final rate 0.2000 rad/s >= 0.1 rad/s"]
+    assert sim.failed_rules(0.1, 0.01, 0.01, 0.02) == []
+    summary = {"controller": {"kind": "qp"}, "success": False, "fall": None,
+               "failed_rules": sim.failed_rules(1.0084, 0.001, 0.01, 0.02),
+               "max_error": 1.0084, "divergence_t": 1.2, "wall_s": 0.5}
+    monkeypatch.setattr(sim, "simulate", lambda *a, **k: summary)
+    code, out, _ = run_cli(["simulate", str(synthetic_run_dir)], capsys)
+    assert code == 1
+    assert out.startswith("qp: FAILED (max error 1.0084 rad >= 0.3 rad), no fall, "), out

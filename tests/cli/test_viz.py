@@ -135,3 +135,22 @@ def test_cli_animates_a_simulation_and_refuses_an_unknown_one(tmp_path, capsys) 
         cli.main(["animate", str(run_dir), "--sim", "tvlqr"])
     assert exc.value.code == 2
     assert "--sim: 'tvlqr' is not a simulation" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("fmt", "name", "words"), [
+    ("gif", "x.xyz", "a gif animation is written to a file ending in .gif, not '.xyz'"),
+    ("gif", "x.mp4", "not '.mp4' (.mp4 is the mp4 format's)"),
+    ("mp4", "x", "ending in .mp4, not none"),
+    ("html", "x.gif", "ending in .html or .htm"),
+])
+def test_an_animation_file_of_another_suffix_is_refused_before_any_frame(
+        run_dir: Path, tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch, fmt, name,
+        words) -> None:
+    from cli_helpers import run_cli
+    from getup.viz import animate
+
+    monkeypatch.setattr(animate, "frames_of", lambda *a: pytest.fail("a frame was drawn"))
+    code, _, err = run_cli(["animate", str(run_dir), "--format", fmt, "--out",
+                            str(tmp_path / name)], capsys)
+    assert code == 2 and err.startswith("getup: error: --out: ") and words in err, err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / name).exists()

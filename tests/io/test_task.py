@@ -29,3 +29,16 @@ def test_every_listed_key_can_be_set():
         for part in key.split("."):
             table = table[part]
         assert table == value, key
+
+
+def test_an_empty_contact_set_is_refused_as_the_override_that_gave_it():
+    with pytest.raises(ConfigError, match=r"^active_contacts: empty; the set F needs at least "
+                                          r"one of 1..5 .*\(given as an override\)"):
+        load_task("T1", ["active_contacts=[]"])
+
+
+@pytest.mark.parametrize("overrides", ["N=60", b"N=60", 60, ("N=60", 7)])
+def test_overrides_are_a_list_of_strings(overrides):
+    with pytest.raises(ConfigError) as caught:
+        load_task("T4", overrides)
+    assert caught.value.field == "overrides" and "KEY=VALUE string" in str(caught.value)

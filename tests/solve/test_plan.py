@@ -82,3 +82,14 @@ def test_only_below_final_needs_a_stage_n_and_not_the_final_stage(tmp_path):
 def test_a_final_stage_with_its_own_n_decides_what_is_below_it(tmp_path):
     plan = load_plan(_below_final_plan(tmp_path, ["N = 50\nonly_below_final = true", "N = 40"]))
     assert plan.kept_stages(200) == [1]  # the final grid is the stage's 40, not the task's 200
+
+
+@pytest.mark.parametrize("members", [['"self.toml"'], ['"other.toml"']],
+                         ids=["itself", "a portfolio naming it back"])
+def test_a_portfolio_of_portfolios_is_refused_without_recursion(tmp_path, members):
+    (tmp_path / "self.toml").write_text(f'name = "self"\ndescription = "x"\n'
+                                        f'portfolio = [{", ".join(members)}]\n')
+    (tmp_path / "other.toml").write_text('name = "other"\ndescription = "x"\n'
+                                         'portfolio = ["self.toml"]\n')
+    with pytest.raises(ConfigError, match=r"self.toml: portfolio\[0\]: .*is itself a portfolio"):
+        load_plan(tmp_path / "self.toml")

@@ -84,3 +84,22 @@ def test_a_bad_value_is_blamed_on_the_flag_that_gave_it(tmp_path, capsys, flags,
                            capsys)
     assert code == 2 and err.startswith(f"getup: error: {text}") and err.count("\n") == 1, err
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("args", [
+    ["solve", "T1", "--N", "abc"], ["solve"], ["solve", "T1", "--colour", "3"],
+    ["animate", "RUN", "--format", "webm"], ["simulate", "RUN", "--dt", "fast"],
+    ["cache", "--older-than", "-1"], [],
+])
+def test_the_parsers_own_errors_are_one_line_too(capsys, args):
+    code, _, err = run_cli(args, capsys)
+    assert code == 2 and err.startswith("getup") and "error: " in err, err
+    assert len(err.strip().splitlines()) == 1 and "usage:" not in err, err
+
+
+@pytest.mark.parametrize("args", [["bench", "--timeout", "inf"],
+                                  ["sweep", "grid", "--timeout", "inf"]])
+def test_an_infinite_timeout_is_refused(tmp_path, capsys, args):
+    code, _, err = run_cli([*args, "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "--timeout: must be a positive number of seconds, got inf" in err, err
+    assert not (tmp_path / "o").exists()

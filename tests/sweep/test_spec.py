@@ -138,6 +138,14 @@ def test_unquoted_dotted_keys_are_the_same_keys(tmp_path):
     (SMALL + "[simulate]\ndt = 0.5\n", "simulate.dt", "outside the allowed range"),
     (SMALL + "[simulate]\nsamples = -1\n", "simulate.samples", "integer >= 0"),
     (SMALL + "[simulate]\nplant = 1\n", "simulate", "unknown key 'plant'"),
+    (SMALL.replace("set = { N = 40 }", 'set = "N=40"'), "base.set", "expected a table"),
+    ("grid = 3\n" + SMALL.replace('[grid]\n"weights.qd" = [0.05, 0.1]\n"contact.mu" = '
+                                  '[0.8, 1.0]\n', ""), "spec.toml: grid", "expected a table"),
+    (SMALL.replace("samples = 2", "samples = 0"), "monte_carlo.samples", "samples = 0"),
+    (SMALL + "[resources]\ntimeout = inf\n", "resources.timeout", "positive number"),
+    (SMALL + "[resources]\nreports = -1\n", "resources.reports", "integer >= 0"),
+    (SMALL.replace("set = { N = 40 }", 'model = "none.toml"'), "base.model", "no such file"),
+    ('description = 3\n' + SMALL, "spec.toml: description", "expected a string"),
 ])
 def test_spec_errors_exit_2_naming_the_field_and_write_nothing(tmp_path, capsys, text, field,
                                                                what):

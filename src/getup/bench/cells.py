@@ -182,8 +182,9 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
         raise ConfigError(f"must be at least 1, got {jobs}", field="jobs")
     if repeat < 1:
         raise ConfigError(f"must be at least 1, got {repeat}", field="repeat")
-    if not timeout > 0:
-        raise ConfigError(f"must be positive, got {timeout:g}", field="timeout")
+    if not 0 < timeout < float("inf"):
+        raise ConfigError(f"must be a positive number of seconds, got {timeout:g}",
+                          field="timeout")
     # a bench folder is replaced: its results and this bench's cells (others stay)
     check_out(Path(out), "bench", ("results.json", JOURNAL, "cells"), "results.json or cells/",
               "replace")

@@ -13,7 +13,7 @@ import os
 import sys
 
 from getup._version import __version__
-from getup.cli.errors import UsageError, usage_text
+from getup.cli.errors import OneLineParser, UsageError, usage_text
 from getup.io.records import ConfigError
 
 COMMAND_MODULES = ("getup.cli.solve", "getup.cli.simulate", "getup.cli.viz", "getup.cli.bench",
@@ -31,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     ImportError
         A module of :data:`COMMAND_MODULES` is missing (a packaging bug).
     """
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="getup",
         description="Plan whole-body motions of a planar humanoid with unscheduled contacts.")
     parser.add_argument("--version", action="version", version=f"getup {__version__}")

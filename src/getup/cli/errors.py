@@ -6,11 +6,23 @@ The library names the argument at fault (:class:`getup.io.records.ConfigError` `
 
 from __future__ import annotations
 
+import argparse
+from typing import NoReturn
+
 from getup.io.records import ConfigError
 
 
 class UsageError(Exception):
     """Bad command-line input: printed as ``getup: error: ...`` and exit code 2."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose own errors (an unknown flag, a value of the wrong type, a
+    missing argument) are one line, as every other bad input is: no usage block above it
+    (``--help`` shows it). Its sub-command parsers are of the same class."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 FLAGS = {"forces": "--forces", "contacts": "--contacts", "stages": "--stages",

@@ -49,8 +49,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"must be at least 1, got {args.workers}", field="workers")
-    if args.timeout is not None and not args.timeout > 0:
-        raise ConfigError(f"must be positive, got {args.timeout:g}", field="timeout")
+    if args.timeout is not None and not 0 < args.timeout < float("inf"):
+        raise ConfigError(f"must be a positive number of seconds, got {args.timeout:g}",
+                          field="timeout")
     spec = load_spec(args.spec)
     items = expand(spec)
     out = Path(args.out or Path("sweeps") / spec.name)

@@ -237,8 +237,7 @@ def check_summary(s: dict) -> None:
         the body, the weights, the stages, the totals, the provenance, and, when present,
         the margins, bounds and goal tolerance.
     """
-    if not isinstance(s["task"], str) or not s["task"]:
-        raise SummaryError(f"summary.json: task: expected a task name, got {s['task']!r}")
+    _kind("task", s["task"], str, "a task name")
     for key in ("q_start", "q_goal"):
         numbers(key, s[key], NLINK)
     horizon(s["T"])

@@ -243,8 +243,12 @@ def _resources(table: Any, where: str) -> Resources:
         value = getattr(res, key)
         if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
             raise ConfigError(f"expected {kind}, got {value!r}", field=f"{where}resources.{key}")
-    if not res.timeout > 0:
-        raise ConfigError(f"must be positive, got {res.timeout}", field=f"{where}resources.timeout")
+    if not 0 < res.timeout < float("inf"):
+        raise ConfigError(f"must be a positive number of seconds, got {res.timeout}",
+                          field=f"{where}resources.timeout")
+    if res.reports < 0:
+        raise ConfigError(f"expected an integer >= 0, got {res.reports}",
+                          field=f"{where}resources.reports")
     if res.isolation not in ISOLATIONS:
         raise ConfigError(f"{res.isolation!r} is not one of {', '.join(ISOLATIONS)}",
                           field=f"{where}resources.isolation")
@@ -308,6 +312,11 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     task = _task(base.get("task"), folder, f"{where}base.task")
     strategy = _strategy(base.get("strategy", "A:F+C:2S"), folder, f"{where}base.strategy")
     keys = all_keys()
+    for key in ("set", "grid", "monte_carlo"):
+        value = (base if key == "set" else table).get(key)
+        if value is not None and not isinstance(value, dict):
+            raise ConfigError(f"expected a table of KEY = value, got {value!r}",
+                              field=f"{where}{'base.' if key == 'set' else ''}{key}")
     base_set = flatten(base.get("set", {}) or {}, keys)
     for key in base_set:
         if key not in keys:
@@ -318,6 +327,12 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
         if not isinstance(model, str):
             raise ConfigError(f"expected a .toml path, got {model!r}", field=f"{where}base.model")
         model = _relative(model, folder)
+        from getup.model.params import load_model
+
+        try:
+            load_model(model)  # a missing or bad body fails here, before any item
+        except ConfigError as exc:
+            raise ConfigError(str(exc), field=f"{where}base.model") from None
     grid = []
     for key, values in flatten(table.get("grid", {}) or {}, keys).items():
         field_ = f'{where}grid."{key}"'
@@ -346,6 +361,10 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
         if not isinstance(value, int) or isinstance(value, bool) or value < 0:
             raise ConfigError(f"expected an integer >= 0, got {value!r}",
                               field=f"{where}monte_carlo.{key}")
+    if mc and not samples:
+        raise ConfigError(f"distributions of {', '.join(mc)} with samples = 0 (no draw would "
+                          f"be made): give samples >= 1, or leave the table out",
+                          field=f"{where}monte_carlo.samples")
     dists = []
     for key, value in flatten(mc, keys).items():
         field_ = f'{where}monte_carlo."{key}"'
@@ -356,7 +375,10 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
             raise ConfigError("is also a grid axis (give it in one place)", field=field_)
         dists.append((key, parse_distribution(field_, value)))
     resources = _resources(table.get("resources", {}), where)
-    return SweepSpec(name, str(table.get("description", "")), path, task, strategy,
+    description = table.get("description", "")
+    if not isinstance(description, str):
+        raise ConfigError(f"expected a string, got {description!r}", field=f"{where}description")
+    return SweepSpec(name, description, path, task, strategy,
                      tuple(base_set.items()), model, tuple(grid), samples, seed, tuple(dists),
                      resources, _simulate(table.get("simulate"), where), table)
 

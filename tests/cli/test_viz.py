@@ -154,3 +154,20 @@ def test_an_animation_file_of_another_suffix_is_refused_before_any_frame(
                             str(tmp_path / name)], capsys)
     assert code == 2 and err.startswith("getup: error: --out: ") and words in err, err
     assert len(err.strip().splitlines()) == 1 and not (tmp_path / name).exists()
+
+
+@pytest.mark.parametrize(("args", "flag", "words"), [
+    (["plot", "--out", "figs", "--strip", "strip.xyz"], "--strip",
+     "an image is written in the format of its suffix"),
+    (["report", "--out", "r.xyz"], "--out", "a report is an HTML file"),
+    (["report", "--out", "report"], "--out", "(not none)"),
+])
+def test_an_output_of_an_unknown_format_is_refused_before_anything_is_written(
+        run_dir: Path, tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch, args, flag,
+        words) -> None:
+    from cli_helpers import run_cli
+
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run_cli([args[0], str(run_dir), *args[1:]], capsys)
+    assert code == 2 and err.startswith(f"getup: error: {flag}: ") and words in err, err
+    assert len(err.strip().splitlines()) == 1 and not any(tmp_path.iterdir())

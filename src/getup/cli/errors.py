@@ -33,7 +33,7 @@ FLAGS = {"forces": "--forces", "contacts": "--contacts", "stages": "--stages",
          "warm_start": "--warm-start", "neighbour": "--warm-start", "label": "--label",
          "dt": "--dt", "controller": "--controller", "contact": "--contact",
          "samples": "--samples", "seed": "--seed", "kick": "--kick", "format": "--format",
-         "fps": "--fps"}
+         "fps": "--fps", "strip": "--strip"}
 """The flag of each library argument the command line passes on; other fields (a task's
 ``task``, a file's field path) are named as the library names them."""
 

@@ -38,9 +38,11 @@ def _cannot_write(path: str | Path, exc: Exception, flag: str = "--out") -> Usag
 
 def cmd_plot(args: argparse.Namespace) -> int:
     """``getup plot RUN [--out DIR] [--strip FILE]``: PNG + SVG figures; prints the paths."""
-    from getup.viz.plots import write_figures, write_frame_strip
+    from getup.viz.plots import check_image_file, write_figures, write_frame_strip
 
     run = _read(args.run)
+    if args.strip:
+        check_image_file(args.strip)  # before any figure is written
     out = Path(args.out) if args.out else run.path / "figures"
     try:
         paths = write_figures(run, out)

@@ -12,10 +12,12 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure
 
 from getup.io.grid import midpoints
 from getup.io.names import JOINT_NAMES
+from getup.io.records import ConfigError
 from getup.io.runs import Run
 from getup.viz.common import (
     CONTACT_NAMES,
@@ -362,6 +364,24 @@ def write_figures(run: Run, out_dir: str | Path) -> list[Path]:
     return written
 
 
+def check_image_file(path: str | Path, field: str = "strip") -> None:
+    """Refuse an image file whose suffix matplotlib cannot write (ConfigError of ``field``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The image file; its format follows the suffix (``.png``, ``.svg``, ``.pdf`` ...).
+    field : str
+        The argument that named it, for the error.
+    """
+    known = sorted(FigureCanvasBase.get_supported_filetypes())
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix not in known:
+        raise ConfigError(f"{path}: an image is written in the format of its suffix, one of "
+                          f".{', .'.join(known)} (not {('.' + suffix) if suffix else 'none'})",
+                          field=field)
+
+
 def write_frame_strip(run: Run, path: str | Path, n_frames: int = 10) -> Path:
     """Write only the frame strip (e.g. ``docs/T1_frames.png`` for the README).
 
@@ -376,7 +396,13 @@ def write_frame_strip(run: Run, path: str | Path, n_frames: int = 10) -> Path:
     Returns
     -------
     Path
+
+    Raises
+    ------
+    ConfigError
+        A suffix that is not an image format (:func:`check_image_file`), before drawing.
     """
+    check_image_file(path)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig = frame_strip(run, n_frames)

@@ -24,6 +24,7 @@ import numpy as np
 
 from getup._version import __version__
 from getup.io.names import JOINT_NAMES
+from getup.io.records import ConfigError
 from getup.io.runs import Run
 from getup.viz.common import (
     CONTACT_NAMES,
@@ -276,8 +277,16 @@ def write_report(runs: Sequence[Run], out_path: str | Path) -> Path:
     Path
         ``out_path``. Open it as ``file://<absolute path>`` in any browser; no server and
         no network are needed (images are data URIs, scripts inline).
+
+    Raises
+    ------
+    ConfigError
+        ``field="out"``: a file name not ending in .html or .htm, before anything is drawn.
     """
     out_path = Path(out_path)
+    if out_path.suffix.lower() not in (".html", ".htm"):
+        raise ConfigError(f"{out_path}: a report is an HTML file, ending in .html or .htm "
+                          f"(not {out_path.suffix or 'none'})", field="out")
     out_path.parent.mkdir(parents=True, exist_ok=True)
     out_path.write_text(report_html(list(runs)), encoding="utf-8")
     return out_path

@@ -67,3 +67,49 @@ def test_check_run_and_simulate_take_the_same_kinds_of_run(run_dir, tmp_path):
     with pytest.raises(getup.RunFormatError, match="which a simulation needs"):
         getup.simulate(run)
     assert not (run_dir / "sim").exists()
+
+
+def _model():
+    return getup.load_model()
+
+
+@pytest.mark.parametrize(("call", "field"), [
+    (lambda: getup.solve_task("T1"), "task"),
+    (lambda: getup.solve_task(getup.load_task("T1"), "A:F+C:2S"), "strategy"),
+    (lambda: getup.solve_task(getup.load_task("T1"), model="model.toml"), "model"),
+    (lambda: getup.solve_task(getup.load_task("T1"), margins="robust"), "margins"),
+    (lambda: getup.solve_task(getup.load_task("T1"), neighbour="runs/T1"), "neighbour"),
+    (lambda: getup.solve_task(getup.load_task("T1"), contacts="nominal"), "contacts"),
+    (lambda: getup.solve_task(getup.load_task("T1"), contact_overrides="contact.mu=0.8"),
+     "contact_overrides"),
+    (lambda: getup.load_strategy("A", "F+C", 3), "stages"),
+    (lambda: getup.load_model(3), "model"),
+    (lambda: getup.load_margins(3, "T1"), "margins"),
+    (lambda: getup.apply_model(_model(), ["m=3"]), "values"),
+    (lambda: getup.apply_model(_model(), "model.m=3"), "values"),
+    (lambda: getup.apply_model(3, []), "model"),
+    (lambda: getup.apply_contact(getup.load_contact(), [("mu", float("nan"))]), None),
+    (lambda: getup.task_poses(_model(), getup.load_contact(), "T1"), "task"),
+    (lambda: getup.load_neighbour("runs/T1", "T1", _model(), "A", (1, 4, 5)), "task"),
+    (lambda: getup.load_neighbour("runs/T1", getup.load_task("T1"), _model(), "A", 3),
+     "active_contacts"),
+    (lambda: getup.simulate("runs/T1", setting="fast"), "setting"),
+])
+def test_an_argument_of_another_kind_is_a_config_error_naming_it(call, field):
+    with pytest.raises(getup.ConfigError) as caught:
+        call()
+    assert caught.value.field == field, str(caught.value)
+
+
+def test_a_body_or_law_changes_as_pairs_or_a_mapping():
+    model = getup.apply_model(_model(), {"model.h0": 0.09})
+    assert model.h0 == 0.09 and getup.apply_model(_model(), [("h0", 0.09)]) == model
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    ((3, {}), "summary: expected a dict"), (({}, 3), "traj: expected a dict"),
+])
+def test_write_run_refuses_what_is_not_a_run(tmp_path, args, words):
+    with pytest.raises(getup.RunFormatError, match=words):
+        getup.write_run(tmp_path / "new", *args)
+    assert not (tmp_path / "new").exists()

@@ -248,6 +248,36 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise ConfigError(f"{path}: malformed TOML ({exc})") from None
 
 
+def expect(value: Any, kind: type | tuple[type, ...], field: str, what: str,
+           optional: bool = False) -> Any:
+    """``value`` if it is a ``kind`` (or None when ``optional``), else a ConfigError of ``field``.
+
+    The API's arguments are checked with it, so that a wrong one is said in the library's
+    words (``task: expected a Task (getup.load_task), got 'T1'``), not as an AttributeError
+    deep inside.
+
+    Parameters
+    ----------
+    value : Any
+        The argument.
+    kind : type or tuple of types
+        What it must be (a bool is never an int or a float here).
+    field : str
+        The argument's name.
+    what : str
+        What is expected, for the message.
+    optional : bool
+        None is accepted.
+    """
+    if value is None and optional:
+        return value
+    plain_bool = isinstance(value, bool) and bool not in (kind if isinstance(kind, tuple)
+                                                          else (kind,))
+    if plain_bool or not isinstance(value, kind):
+        raise ConfigError(f"expected {what}, got {value!r}", field=field)
+    return value
+
+
 def data_path(*parts: str) -> Path:
     """Path of a data file shipped inside the package (``getup/data/...``)."""
     return Path(str(resources.files("getup").joinpath("data", *parts)))
@@ -273,6 +303,7 @@ def shipped_or_path(name_or_path: str | Path, folder: str, what: str, field: str
         Of ``field`` (the argument that named the file): an unknown name, said as ``what``
         ('unknown task'), with the shipped ones listed.
     """
+    expect(name_or_path, (str, Path), field, "a name or a path to a .toml file")
     path = Path(name_or_path)
     if path.suffix == ".toml":
         return path

@@ -337,6 +337,10 @@ def write_run(path: str | Path, summary: dict[str, Any], traj: dict[str, np.ndar
         The summary misses a key, or the arrays do not have the run folder's shapes or hold
         non-finite values (nothing is written).
     """
+    for name, value, optional in (("summary", summary, False), ("traj", traj, False),
+                                  ("warm", warm, True)):
+        if not (isinstance(value, dict) or (optional and value is None)):
+            raise RunFormatError(f"{name}: expected a dict, got {type(value).__name__}")
     path = Path(path)
     if summary.get("format", FORMAT) != FORMAT:
         raise RunFormatError(f"summary format {summary['format']!r}: only {FORMAT} is written")

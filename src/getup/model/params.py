@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from getup.io.names import NLINK
-from getup.io.records import ConfigError, build, data_path, read_toml, spec
+from getup.io.records import ConfigError, build, data_path, expect, read_toml, spec
 
 
 @dataclass(frozen=True)
@@ -96,6 +96,7 @@ def load_model(path: str | Path | None = None, *, field: str | None = None) -> M
     ConfigError
         Missing file, malformed TOML, a missing or unknown field, or a value out of range.
     """
+    expect(path, (str, Path), field or "model", "a path to a body .toml file", optional=True)
     path = data_path("model.toml") if path is None else Path(path)
     try:
         return build(ModelParams, read_toml(path), prefix=f"{path.name}: ")
@@ -106,6 +107,7 @@ def load_model(path: str | Path | None = None, *, field: str | None = None) -> M
 
 
 def _contact_file(path: str | Path | None) -> Path:
+    expect(path, (str, Path), "path", "a path to a contact .toml file", optional=True)
     return data_path("contact.toml") if path is None else Path(path)
 
 

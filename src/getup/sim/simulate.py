@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from getup.io.records import ConfigError, build
+from getup.io.records import ConfigError, build, expect
 from getup.io.runs import Run, RunFormatError, as_run
 from getup.io.sims import check_label, write_simulation
 from getup.model.params import ContactParams, ModelParams
@@ -415,6 +415,7 @@ def simulate(run_path: Run | str | Path, controller: str = "qp", dt: float = DT,
         A run folder the reader refuses.
     """
     check_label(label)
+    expect(setting, Setting, "setting", "a Setting (load_setting) or None", optional=True)
     check_controller(controller, options)
     check_contact(contact)
     check_perturbation(perturbation or {})

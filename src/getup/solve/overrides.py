@@ -20,7 +20,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from getup.io.records import ConfigError, as_dict, build
+from getup.io.records import ConfigError, as_dict, build, expect
 from getup.io.task import override_keys, parse_overrides
 from getup.model.params import ContactParams, ModelParams, load_contact
 from getup.solve.plan import StagePlan, load_plan
@@ -88,8 +88,27 @@ def split_overrides(texts: Sequence[str]) -> Overrides:
     return Overrides(tuple(task), tuple(model), tuple(contact))
 
 
+def field_values(values: Any, prefix: str, field: str = "values") -> list[tuple[str, Any]]:
+    """Field changes as (name, value) pairs: from a mapping or a sequence of pairs, a name
+    with or without its ``prefix`` (``model.``); anything else is a ConfigError of ``field``."""
+    if isinstance(values, Mapping):
+        values = list(values.items())
+    if isinstance(values, str | bytes) or not isinstance(values, Sequence):
+        raise ConfigError(f"expected (field, value) pairs or a mapping, got {values!r} (a "
+                          f"KEY=VALUE text goes through split_overrides)", field=field)
+    out = []
+    for item in values:
+        if not (isinstance(item, Sequence) and not isinstance(item, str) and len(item) == 2
+                and isinstance(item[0], str)):
+            raise ConfigError(f"expected a (field, value) pair, got {item!r}", field=field)
+        out.append((item[0].removeprefix(prefix), item[1]))
+    return out
+
+
 def _replaced(cls: type, record: Any, values: Sequence[tuple[str, Any]], prefix: str) -> Any:
     """``record`` with ``values`` put in, validated like a file; errors said of the override."""
+    expect(record, cls, prefix.rstrip(".") or "record", f"a {cls.__name__}")
+    values = field_values(values, prefix)
     if not values:
         return record
     table = as_dict(record)
@@ -111,8 +130,8 @@ def apply_model(model: ModelParams, values: Sequence[tuple[str, Any]]) -> ModelP
     Parameters
     ----------
     model : ModelParams
-    values : sequence of (str, Any)
-        Field name (without ``model.``) and value.
+    values : sequence of (str, Any), or mapping
+        Field name (with or without ``model.``) and value.
 
     Returns
     -------
@@ -132,8 +151,8 @@ def apply_contact(law: ContactParams, values: Sequence[tuple[str, Any]]) -> Cont
     Parameters
     ----------
     law : ContactParams
-    values : sequence of (str, Any)
-        Field name (without ``contact.``) and value.
+    values : sequence of (str, Any), or mapping
+        Field name (with or without ``contact.``) and value.
 
     Returns
     -------

@@ -14,7 +14,8 @@ import casadi as ca
 import numpy as np
 
 from getup.io.names import NLINK
-from getup.io.task import PoseMargins
+from getup.io.records import expect
+from getup.io.task import PoseMargins, Task
 from getup.model.balance import balance, balance_exprs
 from getup.model.params import ContactParams, ModelParams
 from getup.solve.ipopt import SolverSettings, solve
@@ -140,9 +141,14 @@ def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray,
 
     Raises
     ------
+    ConfigError
+        An argument of another kind.
     RuntimeError
         If either pose cannot be found.
     """
+    expect(model, ModelParams, "model", "a ModelParams (getup.load_model)")
+    expect(cp, ContactParams, "cp", "a ContactParams (getup.load_contact)")
+    expect(task, Task, "task", "a Task (getup.load_task)")
     b = task.bounds
     args = (np.asarray(b.q_min), np.asarray(b.q_max), np.asarray(b.u_max))
     start = equilibrium_pose(model, [cp], task.active_contacts, task.q_start_nominal, *args,

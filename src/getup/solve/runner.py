@@ -10,7 +10,7 @@ import dataclasses
 import functools
 import platform
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -21,7 +21,7 @@ import numpy as np
 
 from getup._version import __version__
 from getup.io.margins import Margins
-from getup.io.records import ConfigError, as_dict
+from getup.io.records import ConfigError, as_dict, expect
 from getup.io.runs import write_run
 from getup.io.task import Task
 from getup.model.kinematics import positions_array
@@ -40,7 +40,7 @@ from getup.solve.ipopt import (
     ipopt_version,
     solve,
 )
-from getup.solve.overrides import CONTACT_PREFIX, stage_laws
+from getup.solve.overrides import CONTACT_PREFIX, field_values, stage_laws
 from getup.solve.plan import Stage, Strategy, load_strategy
 from getup.solve.start import start_point, warm_multipliers
 from getup.solve.warm import MU_INIT as WARM_MU_INIT
@@ -212,10 +212,9 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     """
     strategy = load_strategy() if strategy is None else strategy
     model = load_model() if model is None else model
-    if isinstance(contact_overrides, Mapping):
-        contact_overrides = tuple(contact_overrides.items())
-    contact_overrides = tuple((k.removeprefix(CONTACT_PREFIX), v) for k, v in contact_overrides)
-    _check_arguments(strategy, contacts, contact_overrides, neighbour)
+    contact_overrides = tuple(field_values(contact_overrides, CONTACT_PREFIX,
+                                           "contact_overrides"))
+    _check_arguments(task, strategy, model, margins, contacts, contact_overrides, neighbour)
     if not strategy.plan.portfolio:  # the stages this grid runs (StagePlan.kept_stages)
         kept = strategy.plan.kept_stages(task.N)
         strategy = dataclasses.replace(strategy, plan=strategy.plan.for_grid(task.N))
@@ -306,8 +305,20 @@ def solve_task(task: Task, strategy: Strategy | None = None, model: ModelParams 
     return out
 
 
-def _check_arguments(strategy: Strategy, contacts, contact_overrides, neighbour) -> None:
-    """Refuse combinations :func:`solve_task` cannot honour (field of the argument)."""
+def _check_arguments(task: Task, strategy: Strategy, model: ModelParams,
+                     margins: Margins | None, contacts, contact_overrides, neighbour) -> None:
+    """Refuse arguments of another kind and combinations :func:`solve_task` cannot honour
+    (a ConfigError of the argument)."""
+    expect(task, Task, "task", "a Task (getup.load_task)")
+    expect(strategy, Strategy, "strategy", "a Strategy (getup.load_strategy)")
+    expect(model, ModelParams, "model", "a ModelParams (getup.load_model)")
+    expect(margins, Margins, "margins", "Margins (getup.load_margins) or None", optional=True)
+    expect(neighbour, Neighbour, "neighbour", "a Neighbour (getup.load_neighbour) or None",
+           optional=True)
+    if contacts is not None and (isinstance(contacts, str) or not isinstance(contacts, Sequence)
+                                 or not all(isinstance(c, ContactParams) for c in contacts)):
+        raise ConfigError(f"expected a list of ContactParams, got {contacts!r}",
+                          field="contacts")
     if contacts is not None and contact_overrides:
         raise ConfigError("give contacts or contact_overrides, not both", field="contacts")
     if strategy.plan.portfolio:

@@ -23,13 +23,14 @@ the interval lengths (the objective is a time integral) and of the units of the 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from getup.io.grid import resample
-from getup.io.records import ConfigError
+from getup.io.records import ConfigError, expect
 from getup.io.run_fields import MULTIPLIERS_FORMAT as FORMAT
 from getup.io.run_fields import finite_multipliers
 from getup.io.runs import RunFormatError, read_run
@@ -156,6 +157,12 @@ def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str
     ConfigError
         ``field="warm_start"``: not a run folder, another start pose, another contact set F.
     """
+    expect(task, Task, "task", "a Task (getup.load_task)")
+    expect(model, ModelParams, "model", "a ModelParams (getup.load_model)")
+    if isinstance(active_contacts, str | bytes) or not isinstance(active_contacts, Sequence) \
+            or any(isinstance(i, bool) or not isinstance(i, int) for i in active_contacts):
+        raise ConfigError(f"expected a list of contact numbers 1..5, got {active_contacts!r}",
+                          field="active_contacts")
     try:
         run = read_run(path)
     except RunFormatError as exc:

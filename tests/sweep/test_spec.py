@@ -213,3 +213,22 @@ def test_items_run_largest_grid_first(tmp_path, monkeypatch):
     assert [sizes[k] for k in submitted] == [200, 200, 100, 100, 40, 30]
     assert submitted[:2] == [items[1].key, items[3].key]
     assert submitted[2:4] == [items[4].key, items[5].key]
+
+
+def test_a_journal_row_of_the_wrong_kinds_is_skipped_and_a_folder_refused(tmp_path):
+    import json
+
+    from getup.sweep.journal import Journal
+
+    good = {"key": "k1", "status": "Solve_Succeeded", "success": True, "check": "pass",
+            "iterations": 83, "wall_s": 2.5, "objective": 9.5, "run": "runs/k1",
+            "stage_iterations": [40, 43]}
+    bad = {**good, "status": [1], "iterations": "many"}
+    (tmp_path / "journal.jsonl").write_bytes(
+        b"\xff\xfe\n" + (json.dumps(good) + "\n" + json.dumps(bad) + "\n"
+                       + json.dumps({**good, "key": ["k2"]}) + "\n").encode())
+    assert Journal(tmp_path).read() == {"k1": good}
+    (tmp_path / "journal.jsonl").unlink()
+    (tmp_path / "journal.jsonl").mkdir()
+    with pytest.raises(ConfigError, match="cannot read the sweep's journal"):
+        Journal(tmp_path).read()

@@ -62,6 +62,8 @@ def _folder_for(run, name):
 TAMPERINGS = {
     "T NaN": (lambda r: _summary(r, T=float("nan")), "T: nan is not a positive number"),
     "T negative": (lambda r: _summary(r, T=-2.0), "T: -2.0 is not a positive number"),
+    "T of a million seconds": (lambda r: _summary(r, T=1e6),
+                               "T: 1e+06 is outside the allowed range (0, 60] s"),
     "t backwards": (lambda r: _npz(r, "trajectory.npz", t=_swap),
                     "t: does not strictly increase"),
     "t shifted": (lambda r: _npz(r, "trajectory.npz", t=lambda t: t + 1.0), "starts at 1 s"),

@@ -199,11 +199,18 @@ def active_contacts(value: Any) -> tuple[int, ...]:
     return tuple(value)
 
 
+T_MAX = 60.0
+"""The longest horizon, s, of a task (:class:`getup.io.task.Task`) and so of a run."""
+
+
 def horizon(value: Any) -> float:
-    """The horizon T of ``summary["T"]``, s: a finite positive number."""
+    """The horizon T of ``summary["T"]``, s: a finite number in (0, :data:`T_MAX`]."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) \
             or not (math.isfinite(value) and value > 0):
         raise SummaryError(f"summary.json: T: {value!r} is not a positive number of seconds")
+    if value > T_MAX:
+        raise SummaryError(f"summary.json: T: {value:g} is outside the allowed range "
+                           f"(0, {T_MAX:g}] s")
     return float(value)
 
 

@@ -18,6 +18,7 @@ from typing import Any
 
 from getup.io.names import JOINT_NAMES, NLINK
 from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec
+from getup.io.run_fields import T_MAX
 
 
 @dataclass(frozen=True)
@@ -106,7 +107,7 @@ class Task:
 
     name: str = spec()
     description: str = spec()
-    T: float = spec(0.0, 60.0, unit="s", strict_lo=True)
+    T: float = spec(0.0, T_MAX, unit="s", strict_lo=True)
     N: int = spec(4, 2000)
     active_contacts: tuple[int, ...] = spec(1, NLINK)
     q_start: tuple[float, ...] = spec(-10.0, 10.0, unit="rad", length=NLINK)

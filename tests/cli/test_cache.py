@@ -46,5 +46,20 @@ def test_cache_command_on_an_unusable_directory_exits_2(tmp_path, monkeypatch, c
     blocker = tmp_path / "file"
     blocker.write_text("a file where the cache directory should be")
     monkeypatch.setenv("GETUP_CACHE_DIR", str(blocker / "jit"))
-    assert cli.main(["cache"]) == 2
-    assert "cannot create the cache directory" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["cache"])
+    assert exc.value.code == 2
+    assert "GETUP_CACHE_DIR: cannot create the cache directory" in capsys.readouterr().err
+
+
+def test_a_solve_with_an_unusable_cache_is_refused_before_any_work(tmp_path, monkeypatch,
+                                                                   capsys):
+    from cli_helpers import run_cli
+
+    monkeypatch.setenv("GETUP_CACHE_DIR", str(tmp_path / "file"))
+    (tmp_path / "file").write_text("")
+    code, _, err = run_cli(["solve", "T1", "--N", "20", "--out", str(tmp_path / "run"),
+                            "--quiet"], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "GETUP_CACHE_DIR: cannot create the cache directory" in err, err
+    assert not (tmp_path / "run").exists()

@@ -40,6 +40,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from getup.io.records import ConfigError
 from getup.ocp.lift import LiftError, c_source, lift_numbers
 
 FLAGS = ("-O1",)
@@ -58,15 +59,18 @@ def cache_dir() -> Path:
 
     Raises
     ------
-    RuntimeError
-        If it cannot be created.
+    ConfigError
+        ``field="GETUP_CACHE_DIR"``: it cannot be created (a file in its place, no
+        permission), said before any work.
     """
     env = os.environ.get("GETUP_CACHE_DIR")
     path = Path(env).expanduser() if env else Path.home() / ".cache" / "getup" / "jit"
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise RuntimeError(f"jit: cannot create the cache directory {path}: {exc}") from exc
+        why = "a file is in its place" if path.exists() else (exc.strerror or str(exc))
+        raise ConfigError(f"cannot create the cache directory {path}: {why}",
+                          field="GETUP_CACHE_DIR") from None
     return path
 
 

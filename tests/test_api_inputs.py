@@ -46,6 +46,7 @@ def test_simulate_refuses_before_any_work(run_dir, kwargs, field):
 @pytest.mark.parametrize(("kwargs", "field"), [
     ({"jobs": 0}, "jobs"), ({"jobs": 1.5}, "jobs"), ({"n": 0}, "samples"), ({"n": True}, "samples"),
     ({"seed": -1}, "seed"), ({"kick": float("inf")}, "kick"), ({"kick": -0.1}, "kick"),
+    ({"kick": 1e300}, "kick"),
     ({"dt": 1.0}, "dt"), ({"controller": "pid"}, "controller"), ({"contact": "soft"}, "contact"),
 ])
 def test_run_montecarlo_refuses_before_any_work(run_dir, kwargs, field):

@@ -13,7 +13,7 @@ from pathlib import Path
 from getup.cli.errors import UsageError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label
-from getup.sim import DT, DT_RANGE
+from getup.sim import DT, DT_RANGE, KICK_MAX
 
 CONTACTS = ("nominal", "sharp")
 
@@ -110,7 +110,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--samples", type=int, help="Monte Carlo: the number of perturbed samples")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     p.add_argument("--kick", type=float, default=0.2,
-                   help="Monte Carlo: norm of the joint-rate kick, rad/s (default 0.2)")
+                   help=f"Monte Carlo: norm of the joint-rate kick, rad/s, 0 to {KICK_MAX:g} "
+                        f"(default 0.2)")
     p.add_argument("--jobs", type=int, default=2,
                    help="Monte Carlo: samples simulated at a time (default 2)")
     p.add_argument("--figures", action="store_true", help="also write the figures")

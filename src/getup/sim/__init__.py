@@ -9,3 +9,6 @@ DT_RANGE = (0.0005, 0.02)
 """Allowed step, s (``simulate(dt=...)``, ``--dt``): the plant is stiff (its friction mode is
 about -3.4e3 1/s), so an L-stable scheme is needed below 1 ms, and beyond 20 ms the control
 period is too slow for the foot (an unstable mode doubles in 35-55 ms)."""
+KICK_MAX = 100.0
+"""The largest Monte-Carlo kick, rad/s (``run_montecarlo(kick=...)``, ``--kick``, a sweep's
+``[simulate]``): far beyond any joint's rate limit (20 rad/s), so no plant survives it."""

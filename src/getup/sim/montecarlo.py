@@ -35,7 +35,7 @@ from getup.io.records import ConfigError
 from getup.io.runs import Run
 from getup.io.sims import check_label, write_montecarlo
 from getup.model.kinematics import capture_point
-from getup.sim import DT
+from getup.sim import DT, KICK_MAX
 from getup.sim.perturb import check_contact, perturbed
 from getup.sim.provenance import provenance
 from getup.sim.simulate import (
@@ -180,14 +180,15 @@ def check_montecarlo(n: int, seed: int, kick: float, jobs: int) -> None:
     ------
     ConfigError
         ``field`` ``samples`` (n: an integer >= 1), ``seed`` (an integer >= 0), ``kick``
-        (a finite number >= 0, rad/s) or ``jobs`` (an integer >= 1).
+        (rad/s in [0, :data:`getup.sim.KICK_MAX`]) or ``jobs`` (an integer >= 1).
     """
     for field, value, low in (("samples", n, 1), ("seed", seed, 0), ("jobs", jobs, 1)):
         if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
             raise ConfigError(f"{value!r} must be an integer >= {low}", field=field)
     if isinstance(kick, bool) or not isinstance(kick, numbers.Real) \
-            or not (math.isfinite(kick) and kick >= 0):
-        raise ConfigError(f"{kick!r} rad/s must be a finite number >= 0", field="kick")
+            or not 0 <= kick <= KICK_MAX:
+        raise ConfigError(f"{kick!r} rad/s is outside the allowed range [0, {KICK_MAX:g}]",
+                          field="kick")
 
 
 def run_montecarlo(run_path: Run | str | Path, controller: str = "qp", n: int = 100, seed: int = 0,

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from getup.io.records import ConfigError, data_path, read_toml, shipped_or_path
-from getup.sim import DT
+from getup.sim import DT, DT_RANGE, KICK_MAX
 from getup.solve.overrides import all_keys
 from getup.solve.plan import load_strategy
 from getup.sweep.sampling import Distribution, parse_distribution
@@ -270,7 +270,7 @@ def _simulate(table: Any, where: str) -> Simulate | None:
     if sim.contact not in ("nominal", "sharp"):
         raise ConfigError(f"{sim.contact!r} is not one of nominal, sharp",
                           field=f"{field_}.contact")
-    for key, lo, hi in (("dt", 0.0005, 0.02), ("kick", 0.0, 100.0)):
+    for key, (lo, hi) in (("dt", DT_RANGE), ("kick", (0.0, KICK_MAX))):
         value = getattr(sim, key)
         if isinstance(value, bool) or not isinstance(value, int | float) or not lo <= value <= hi:
             raise ConfigError(f"{value!r} is outside the allowed range [{lo:g}, {hi:g}]",

@@ -33,7 +33,7 @@ from getup.io.grid import resample
 from getup.io.records import ConfigError, expect
 from getup.io.run_fields import MULTIPLIERS_FORMAT as FORMAT
 from getup.io.run_fields import finite_multipliers
-from getup.io.runs import RunFormatError, read_run
+from getup.io.runs import Run, RunFormatError, as_run
 from getup.io.task import Task
 from getup.model.params import ModelParams
 from getup.ocp.problem import Problem
@@ -135,14 +135,15 @@ class Neighbour:
                 "dual": self.multipliers is not None, "looser": list(self.looser)}
 
 
-def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str,
+def load_neighbour(path: Run | str | Path, task: Task, model: ModelParams, forces: str,
                    active_contacts: tuple[int, ...]) -> Neighbour:
     """Read run ``path`` as a warm start for ``task``; refuse what cannot be carried over.
 
     Parameters
     ----------
-    path : str or Path
-        The run folder to start from.
+    path : Run, str or Path
+        The run folder to start from, or a run read from one (as
+        :func:`getup.check.check_run` takes it).
     task : Task
         The task to solve.
     model : ModelParams
@@ -155,7 +156,9 @@ def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str
     Raises
     ------
     ConfigError
-        ``field="warm_start"``: not a run folder, another start pose, another contact set F.
+        ``field="warm_start"``: not a run folder (anything the run reader refuses), another
+        start pose, another contact set F; ``task``, ``model`` or ``active_contacts`` of
+        another kind.
     """
     expect(task, Task, "task", "a Task (getup.load_task)")
     expect(model, ModelParams, "model", "a ModelParams (getup.load_model)")
@@ -164,7 +167,7 @@ def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str
         raise ConfigError(f"expected a list of contact numbers 1..5, got {active_contacts!r}",
                           field="active_contacts")
     try:
-        run = read_run(path)
+        run = as_run(path)
     except RunFormatError as exc:
         raise ConfigError(str(exc), field="warm_start") from None
     s = run.summary

@@ -78,6 +78,7 @@ def test_poses_write_with_a_model_refuses_shipped_tasks(capsys, given):
     (["--set", "T=nan"], "--set T: must be finite, got nan"),
     (["--T", "0"], "--T: 0 is outside the allowed range (0, 60] s"),
     (["--set", "active_contacts=[]"], "--set active_contacts: empty; the set F needs"),
+    (["--set", "N=30", "--N", "40"], "--set N: given twice (--N and --T count as --set N"),
 ])
 def test_a_bad_value_is_blamed_on_the_flag_that_gave_it(tmp_path, capsys, flags, text):
     code, _, err = run_cli(["solve", "T1", *flags, "--out", str(tmp_path / "run"), "--quiet"],

@@ -90,3 +90,17 @@ def test_a_neighbour_loaded_for_another_problem_or_a_portfolio_is_refused(solve_
         getup.solve_task(task, contacts=[law] * 4, contact_overrides={"mu": 0.8})
     with pytest.raises(ConfigError, match="1 laws for the 2 stages of 2S"):
         getup.solve_task(task, getup.load_strategy(stages="2S"), contacts=[law])
+
+
+def test_a_run_in_memory_and_non_finite_multipliers(solve_small):
+    import dataclasses
+
+    _, run = solve_small("T1", N=30)
+    task = load_task("T1", ["N=30"])
+    read = getup.read_run(run)
+    assert load_neighbour(read, task, load_model(), "A", (1, 4, 5)).multipliers is not None
+    nan = {**read.multipliers, "lam_g": read.multipliers["lam_g"] * np.nan}
+    nb = load_neighbour(dataclasses.replace(read, multipliers=nan), task, load_model(), "A",
+                        (1, 4, 5))
+    assert nb.multipliers is None
+    assert "multipliers.npz holds non-finite values: primal start only" in nb.looser

@@ -53,8 +53,10 @@ def usage_text(exc: ConfigError, given: dict[str, str] | None = None) -> str:
     given = given or {}
     flag = FLAGS.get(exc.field, exc.field)
     if exc.field == "overrides" and exc.key is not None:
-        text = f"{given.get(exc.key, f'{flag} {exc.key}')}: {exc.message}"
-        if exc.message == "given twice" and exc.key in ("N", "T"):
+        twice = exc.message == "given twice"  # by --set and by its own flag, say
+        text = f"{f'{flag} {exc.key}' if twice else given.get(exc.key, f'{flag} {exc.key}')}: "
+        text += exc.message
+        if twice and exc.key in ("N", "T"):
             text += " (--N and --T count as --set N and --set T)"
         return text
     if exc.direct and exc.overrides:  # a key the command line set: named by its flag

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import tomllib
 from collections.abc import Mapping
 from importlib import resources
@@ -303,7 +304,7 @@ def shipped_or_path(name_or_path: str | Path, folder: str, what: str, field: str
         Of ``field`` (the argument that named the file): an unknown name, said as ``what``
         ('unknown task'), with the shipped ones listed.
     """
-    expect(name_or_path, (str, Path), field, "a name or a path to a .toml file")
+    expect(name_or_path, (str, os.PathLike), field, "a name or a path to a .toml file")
     path = Path(name_or_path)
     if path.suffix == ".toml":
         return path

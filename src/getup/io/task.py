@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import os
 import re
 import tomllib
 from collections.abc import Sequence
@@ -294,7 +295,7 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
         (said of the override when one gave it), or a user's task file that
         takes a shipped task's name.
     """
-    if not isinstance(name_or_path, str | Path):
+    if not isinstance(name_or_path, str | os.PathLike):
         raise ConfigError(f"expected a task name or a path, got {name_or_path!r}", field="task")
     table, path = _task_table(name_or_path)
     if overrides is not None:

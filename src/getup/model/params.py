@@ -6,6 +6,7 @@ point to another file. Every field is range-checked and errors name the field.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -96,7 +97,7 @@ def load_model(path: str | Path | None = None, *, field: str | None = None) -> M
     ConfigError
         Missing file, malformed TOML, a missing or unknown field, or a value out of range.
     """
-    expect(path, (str, Path), field or "model", "a path to a body .toml file", optional=True)
+    expect(path, (str, os.PathLike), field or "model", "a path to a body .toml file", optional=True)
     path = data_path("model.toml") if path is None else Path(path)
     try:
         return build(ModelParams, read_toml(path), prefix=f"{path.name}: ")
@@ -107,7 +108,7 @@ def load_model(path: str | Path | None = None, *, field: str | None = None) -> M
 
 
 def _contact_file(path: str | Path | None) -> Path:
-    expect(path, (str, Path), "path", "a path to a contact .toml file", optional=True)
+    expect(path, (str, os.PathLike), "path", "a path to a contact .toml file", optional=True)
     return data_path("contact.toml") if path is None else Path(path)
 
 

@@ -82,9 +82,12 @@ def item_status(code: int | None, summary: dict | None, facts: dict[str, Any]) -
 
 
 def _summary(folder: Path) -> dict | None:
+    """The summary of the run folder an item wrote, None if there is no readable run."""
+    from getup.io.runs import RunFormatError, read_run
+
     try:
-        return json.loads((folder / "summary.json").read_text())
-    except (OSError, ValueError):
+        return read_run(folder).summary
+    except RunFormatError:
         return None
 
 

@@ -189,8 +189,9 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     if jobs is not None:
         check_count(jobs, "jobs", WORKERS)
     check_count(repeat, "repeat", REPEAT)
-    if not timeout > 0:
-        raise ConfigError(f"must be positive, got {timeout:g}", field="timeout")
+    if not 0 < timeout < float("inf"):
+        raise ConfigError(f"must be a positive number of seconds, got {timeout:g}",
+                          field="timeout")
     check_output(out, BENCH, force=force)
     if model is not None:
         load_model(model, field="model")  # a bad file fails here, before any cell runs

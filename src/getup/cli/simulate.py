@@ -16,14 +16,10 @@ from getup.io.outputs import MONTECARLO, SIMULATION, RunDestinationError, check_
 from getup.io.records import ConfigError
 from getup.io.runs import RunFormatError, read_run
 from getup.io.sims import check_label
-from getup.sim import DT, ENGINES
+from getup.sim import DT, DT_RANGE, ENGINES, KICK_MAX
 from getup.sim.mujoco.settings import GEOMETRIES
 
 CONTACTS = ("nominal", "sharp")
-DT_RANGE = (0.0005, 0.02)
-"""Allowed ``--dt``, s: the plant is stiff (its friction mode is about -3.4e3 1/s), so an
-L-stable scheme is needed below 1 ms, and beyond 20 ms the control period is too slow for
-the foot (an unstable mode doubles in 35-55 ms)."""
 
 
 def _check(args: argparse.Namespace) -> None:
@@ -144,7 +140,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     fall = s["fall"]
     what = "no fall" if fall is None else f"fall ({fall['kind']}) at {fall['t']:.3f} s"
     div = s["divergence_t"]
-    print(f"{s['controller']['kind']}: {'success' if s['success'] else 'FAILED'}, {what}, "
+    verdict = "success" if s["success"] else "FAILED"
+    if s["failed_rules"]:
+        verdict += f" ({'; '.join(s['failed_rules'])})"
+    print(f"{s['controller']['kind']}: {verdict}, {what}, "
           f"max error {s['max_error']:.4f} rad, error > 0.1 rad "
           f"{'never' if div is None else f'from {div:.3f} s'}, {s['wall_s']:.2f} s "
           f"-> {Path(args.run) / 'sim' / label}")
@@ -208,7 +207,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"Monte Carlo: the number of perturbed samples (1 to {SAMPLES:,})")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     p.add_argument("--kick", type=float, default=0.2,
-                   help="Monte Carlo: norm of the joint-rate kick, rad/s (default 0.2)")
+                   help=f"Monte Carlo: norm of the joint-rate kick, rad/s, 0 to {KICK_MAX:g} "
+                        f"(default 0.2)")
     p.add_argument("--jobs", type=int, default=2,
                    help=f"Monte Carlo: samples simulated at a time, 1 to {WORKERS} (default 2)")
     p.add_argument("--figures", action="store_true", help="also write the figures")

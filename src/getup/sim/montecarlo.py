@@ -36,16 +36,20 @@ import numpy as np
 from getup.io.limits import SAMPLES, WORKERS, check_count
 from getup.io.names import NLINK
 from getup.io.outputs import MONTECARLO, check_output
+from getup.io.records import ConfigError
+from getup.io.runs import Run
 from getup.io.sims import check_label, write_montecarlo
 from getup.model.kinematics import capture_point
-from getup.sim import DT
-from getup.sim.perturb import perturbed
+from getup.sim import DT, KICK_MAX
+from getup.sim.perturb import check_contact, perturbed
 from getup.sim.provenance import provenance
 from getup.sim.simulate import (
     METHOD,
     SUCCESS_ERROR,
     TOUCH_FORCE,
+    check_controller,
     check_engine,
+    check_step,
     load_setting,
     run_loop,
 )
@@ -189,7 +193,25 @@ def _one(args: tuple[int, dict, str, str, dict, str, int]) -> dict:
             "wall_s": res["timing"]["loop_s"] + res["timing"]["setup_s"]}
 
 
-def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, seed: int = 0,
+def check_montecarlo(n: int, seed: int, kick: float, jobs: int) -> None:
+    """Refuse a Monte Carlo's counts and kick before any work (``getup simulate`` too).
+
+    Raises
+    ------
+    ConfigError
+        ``field`` ``samples`` (n: an integer >= 1), ``seed`` (an integer >= 0), ``kick``
+        (rad/s in [0, :data:`getup.sim.KICK_MAX`]) or ``jobs`` (an integer >= 1).
+    """
+    for field, value, low in (("samples", n, 1), ("seed", seed, 0), ("jobs", jobs, 1)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+            raise ConfigError(f"{value!r} must be an integer >= {low}", field=field)
+    if isinstance(kick, bool) or not isinstance(kick, numbers.Real) \
+            or not 0 <= kick <= KICK_MAX:
+        raise ConfigError(f"{kick!r} rad/s is outside the allowed range [0, {KICK_MAX:g}]",
+                          field="kick")
+
+
+def run_montecarlo(run_path: Run | str | Path, controller: str = "qp", n: int = 100, seed: int = 0,
                    kick: float = 0.2, label: str | None = None, dt: float = DT,
                    method: str = METHOD, jobs: int = 2, contact: str = "nominal",
                    force: bool = False, engine: str = "getup", **options) -> dict:
@@ -197,7 +219,8 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
 
     Parameters
     ----------
-    run_path : str or Path
+    run_path : Run, str or Path
+        The run folder, or a run read from one (as :func:`simulate` takes it).
     controller : {'open', 'tvlqr', 'qp'}
     n : int
         Samples, 1 to :data:`getup.io.limits.SAMPLES`; drawn as they are handed out.
@@ -228,15 +251,25 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     dict
         The results.json contents. A Ctrl-C ends the run early; the samples done are kept
         and ``interrupted`` is true.
+
+    Raises
+    ------
+    ConfigError
+        An argument not allowed, naming it (:func:`check_montecarlo`, and ``label``,
+        ``controller``, ``contact``, ``dt`` as :func:`simulate` refuses them), before any work.
+    RunFormatError
+        A run folder the reader refuses.
     """
     check_count(n, "samples", SAMPLES)
     check_count(jobs, "jobs", WORKERS)
+    check_montecarlo(n, seed, kick, jobs)
     check_label(label)
-    if not kick >= 0:
-        raise ValueError(f"kick: {kick} rad/s must be a number >= 0")
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ValueError(f"seed: {seed!r} must be an integer >= 0")
     check_engine(engine, contact)
+    engine_options = ("settings", "sensors") if engine == "mujoco" else ()  # MuJoCo's own
+    check_controller(controller, {k: v for k, v in options.items() if k not in engine_options})
+    if engine == "getup":
+        check_contact(contact)
+    check_step(dt, method)
     folder = Path(run_path) / "sim" / f"mc-{label or controller}"
     check_output(folder, MONTECARLO, force=force)
     t0 = time.perf_counter()

@@ -12,6 +12,7 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure
 
 from getup.io.grid import midpoints
@@ -26,6 +27,7 @@ from getup.io.outputs import (
     check_output,
     write_file,
 )
+from getup.io.records import ConfigError
 from getup.io.runs import Run, write_folder
 from getup.viz.common import (
     CONTACT_NAMES,
@@ -382,6 +384,24 @@ def write_figures(run: Run, out_dir: str | Path, *, force: bool = False) -> list
     return [out_dir / name for name in FIGURE_FILES]
 
 
+def check_image_file(path: str | Path, field: str = "strip") -> None:
+    """Refuse an image file whose suffix matplotlib cannot write (ConfigError of ``field``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The image file; its format follows the suffix (``.png``, ``.svg``, ``.pdf`` ...).
+    field : str
+        The argument that named it, for the error.
+    """
+    known = sorted(FigureCanvasBase.get_supported_filetypes())
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix not in known:
+        raise ConfigError(f"{path}: an image is written in the format of its suffix, one of "
+                          f".{', .'.join(known)} (not {('.' + suffix) if suffix else 'none'})",
+                          field=field)
+
+
 def write_frame_strip(run: Run, path: str | Path, n_frames: int = 10, *,
                       force: bool = False) -> Path:
     """Write only the frame strip (e.g. ``docs/T1_frames.png`` for the README).
@@ -399,7 +419,13 @@ def write_frame_strip(run: Run, path: str | Path, n_frames: int = 10, *,
     Returns
     -------
     Path
+
+    Raises
+    ------
+    ConfigError
+        A suffix that is not an image format (:func:`check_image_file`), before drawing.
     """
+    check_image_file(path)
     path = Path(path)
     check_output(path, IMAGE, force=force)
 

@@ -147,9 +147,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
           f"max error {s['max_error']:.4f} rad, error > 0.1 rad "
           f"{'never' if div is None else f'from {div:.3f} s'}, {s['wall_s']:.2f} s "
           f"-> {Path(args.run) / 'sim' / label}")
-    from getup.sim.landings import landings_line, simulation_landings
+    if (Path(args.run) / "sim" / label / "summary.json").is_file():  # what was written
+        from getup.sim.landings import landings_line, simulation_landings
 
-    print(landings_line(simulation_landings(args.run, label)))
+        print(landings_line(simulation_landings(args.run, label)))
     if args.figures:
         from getup.viz.simulation import simulation_figures
 

@@ -12,8 +12,9 @@ A GIF stores frame durations in hundredths of a second: the durations are rounde
 the cumulative time of each frame is right to 10 ms (the total is T to 10 ms).
 
 Each frame shows the final solution (light blue) over the warm start (faint red) when
-there is one, the contact forces of the modelled contacts as arrows at O_i, the foot
-reaction at the centre of pressure (a body weight is 0.5 m long) and a time stamp.
+there is one, the foot (at rest, or where a free foot is: ``Frames.foot_pose``), the contact
+forces of the modelled contacts as arrows at O_i, the foot reaction at the centre of
+pressure (a body weight is 0.5 m long) and a time stamp.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from getup.viz.common import (
     WARM_COLOR,
     Frames,
     default_fps,
-    foot_outline,
+    foot_polygons,
     force_arrows,
     frames_of,
     run_title,
@@ -119,8 +120,9 @@ class _Scene:
         ax.set_aspect("equal")
         ax.axhline(0.0, color="0.35", lw=1.2, zorder=1)
         ax.axhspan(-10.0, 0.0, color="0.9", zorder=0)
-        outline = foot_outline(run)
-        ax.fill(outline[:, 0], outline[:, 1], color="0.45", zorder=2, lw=0)
+        self.feet = foot_polygons(run, frames)
+        (self.foot,) = ax.fill(self.feet[0, :, 0], self.feet[0, :, 1], color="0.45", zorder=2,
+                               lw=0)
         ax.set_xlabel("x, m")
         ax.set_ylabel("y, m")
         ax.set_title(run_title(run), fontsize=10)
@@ -145,6 +147,8 @@ class _Scene:
         """Move every artist to frame ``k``."""
         P = self.frames.P[k]
         self.body.set_data(P[:, 0], P[:, 1])
+        if self.frames.foot_pose is not None:
+            self.foot.set_xy(self.feet[k])
         if self.warm is not None:
             self.warm.set_data(self.frames.warm[k][:, 0], self.frames.warm[k][:, 1])
         for patch, arrow in zip(self.patches, self.arrows[k], strict=True):

@@ -152,7 +152,10 @@ class Frames:
     fc : ndarray, shape (n, 5, 2)
         [ft, fn] at O1..O5, N (midpoint values averaged onto the nodes).
     foot : ndarray, shape (n, 3)
-        [ft0, fn0, centre of pressure x], N, N, m.
+        [ft0, fn0, centre of pressure x], N, N, m; x along the sole from below the ankle.
+    foot_pose : ndarray of shape (n, 3) or None
+        [x m, z m, pitch rad] of the sole frame (z the height; a free foot, SPEC Simulation,
+        Engines): P and the drawn foot are placed there; None: the foot at rest (welded).
     """
 
     t: np.ndarray
@@ -160,6 +163,7 @@ class Frames:
     warm: np.ndarray | None
     fc: np.ndarray
     foot: np.ndarray
+    foot_pose: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -242,6 +246,8 @@ def force_arrows(run: Run, frames: Frames) -> np.ndarray:
         base = frames.P[:, i]
         arrows[:, i - 1] = np.concatenate((base, base + scale * frames.fc[:, i - 1]), axis=1)
     cop = np.stack((frames.foot[:, 2], np.zeros(n)), axis=1)
+    if frames.foot_pose is not None:
+        cop = placed(frames.foot_pose, cop[:, None])[:, 0]
     arrows[:, 5] = np.concatenate((cop, cop + scale * frames.foot[:, :2]), axis=1)
     small = np.hypot(arrows[..., 2] - arrows[..., 0], arrows[..., 3] - arrows[..., 1])
     arrows[small < ARROW_MIN_FRACTION * ARROW_LENGTH_PER_WEIGHT] = np.nan
@@ -261,8 +267,7 @@ def scene_limits(run: Run, frames: Frames, arrows: np.ndarray | None = None,
     margin : float
         Space added on every side, m.
     """
-    a0f, a0b, _ = foot_geometry(run)
-    pts = [frames.P.reshape(-1, 2), np.array([[-a0b, 0.0], [a0f, 0.0]])]
+    pts = [frames.P.reshape(-1, 2), foot_polygons(run, frames).reshape(-1, 2)]
     if frames.warm is not None:
         pts.append(frames.warm.reshape(-1, 2))
     if arrows is not None:
@@ -286,3 +291,37 @@ def foot_outline(run: Run, dx: float = 0.0) -> np.ndarray:
     """
     a0f, a0b, h0 = foot_geometry(run)
     return np.array([[dx - a0b, 0.0], [dx + a0f, 0.0], [dx, h0]])
+
+
+def placed(foot_pose: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Points of the sole frame placed at each foot pose (a rigid motion of the plane).
+
+    Parameters
+    ----------
+    foot_pose : ndarray, shape (n, 3)
+        [x m, z m, pitch rad] of the sole frame (z the height, pitch counter-clockwise).
+    points : ndarray, shape (k, 2) or (n, k, 2)
+        Points in the sole frame (the origin below the ankle on the sole, y up), m.
+
+    Returns
+    -------
+    ndarray, shape (n, k, 2)
+        ``(x, y) + R(pitch) p`` for each point p, m.
+    """
+    pose = np.asarray(foot_pose, dtype=float)
+    pts = np.asarray(points, dtype=float)
+    c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
+    px, py = pts[..., 0], pts[..., 1]
+    return np.stack((pose[:, 0:1] + c * px - s * py, pose[:, 1:2] + s * px + c * py), axis=-1)
+
+
+def foot_polygons(run: Run, frames: Frames) -> np.ndarray:
+    """The foot of every frame, heel - toe - ankle (:func:`foot_outline`), shape (n, 3, 2), m.
+
+    At rest (``frames.foot_pose`` None) every frame holds the same outline; a free foot's
+    is :func:`placed` at its pose.
+    """
+    outline = foot_outline(run)
+    if frames.foot_pose is None:
+        return np.broadcast_to(outline, (len(frames), *outline.shape)).copy()
+    return placed(frames.foot_pose, outline)

@@ -30,8 +30,8 @@
       fill: "#e6e6e6"}, g);
     el("line", {x1: L[0] - 20, y1: 0, x2: L[1] + 20, y2: 0, stroke: "#555",
       "stroke-width": 0.008}, g);
-    el("polygon", {points: pts(run.foot), fill: "#777"}, g);
-    scene = {arrows: []};
+    scene = {arrows: [], foot: el("polygon", {points: pts(run.foot), fill: "#777",
+      "class": "foot"}, g)};
     if (run.warm) {
       scene.warm = el("polyline", {fill: "none", stroke: "__WARM_COLOR__", "stroke-width": 0.025,
         "stroke-opacity": 0.4, "stroke-linejoin": "round", "stroke-linecap": "round",
@@ -72,6 +72,7 @@
     frame = k;
     var P = run.P[k];
     scene.body.setAttribute("points", pts(P));
+    if (run.feet) { scene.foot.setAttribute("points", pts(run.feet[k])); }
     if (scene.warm) { scene.warm.setAttribute("points", pts(run.warm[k])); }
     for (var j = 0; j < 6; j++) {
       scene.joints[j].setAttribute("cx", P[j][0]);

@@ -27,6 +27,7 @@ from getup.viz.common import (
     WARM_COLOR,
     Frames,
     foot_outline,
+    foot_polygons,
     force_arrows,
     frames_of,
     run_title,
@@ -59,7 +60,8 @@ def player_data(run: Run, frames: Frames | None = None, name: str | None = None)
     dict
         ``t`` (n,) s; ``P`` (n, 6, 2) m; ``warm`` (n, 6, 2) m or None; ``arrows``
         (n, 6, 4) m with None for hidden arrows; ``limits`` [xmin, xmax, ymin, ymax] m;
-        ``foot`` (3, 2) m; ``T`` s; ``name``; ``title``.
+        ``foot`` (3, 2) m, the foot at rest; ``feet`` (n, 3, 2) m, a free foot's outline in
+        each frame (``frames.foot_pose``), or None; ``T`` s; ``name``; ``title``.
     """
     frames = frames_of(run) if frames is None else frames
     arrows = force_arrows(run, frames)
@@ -76,6 +78,7 @@ def player_data(run: Run, frames: Frames | None = None, name: str | None = None)
         "arrows": arrows_list,
         "limits": list(scene_limits(run, frames, arrows)),
         "foot": _rounded(foot_outline(run)),
+        "feet": None if frames.foot_pose is None else _rounded(foot_polygons(run, frames)),
     }
 
 

@@ -3,8 +3,9 @@
 :func:`simulation_frames` turns a simulation folder (``RUN/sim/<label>``) into the frames
 of :mod:`getup.viz.animate`: the simulated body (the plant's own body, all five contact
 points with their forces), the plan's pose at the same time as the ghost under it, the foot
-reaction at the exact centre of pressure x_p. Only the simulation folder and its run folder
-are read.
+reaction at the exact centre of pressure x_p. A MuJoCo simulation's foot is free: the foot,
+its reaction and the whole body are drawn at the recorded ``foot_pose``; getup's foot is
+welded, at rest. Only the simulation folder and its run folder are read.
 """
 
 from __future__ import annotations
@@ -23,10 +24,21 @@ from getup.io.sims import read_simulation
 from getup.model.kinematics import positions_array
 from getup.model.params import ModelParams
 from getup.viz.animate import write_animation
-from getup.viz.common import Frames, body, node_average
+from getup.viz.common import Frames, body, node_average, placed
 
 FPS = 25.0
 """Frames a second of a simulation's animation (its 5 ms steps are too many to draw)."""
+
+
+ENGINE_NAMES = {"getup": "getup", "mujoco": "MuJoCo"}
+"""How an engine (``plant.engine``) is named in titles and tables."""
+
+
+def engine_of(summary: dict) -> str:
+    """A simulation's or Monte Carlo's engine, ``plant.engine`` ('getup' when it names
+    none), as titles and tables name it (:data:`ENGINE_NAMES`)."""
+    engine = str((summary.get("plant") or {}).get("engine", "getup"))
+    return ENGINE_NAMES.get(engine, engine)
 
 
 def simulation_frames(folder: str | Path, fps: float = FPS) -> tuple[Run, Frames]:
@@ -38,17 +50,16 @@ def simulation_frames(folder: str | Path, fps: float = FPS) -> tuple[Run, Frames
         ``RUN/sim/<label>``.
     fps : float
         Frames a second of simulated time.
-    force : bool
-        Replace an existing animation getup wrote (checked before the frames are made).
 
     Returns
     -------
     run : Run
         The planned run, its summary showing all five contact points (the plant's) and a
-        title naming the controller; ``T`` the simulated duration, s.
+        title naming the controller and the engine; ``T`` the simulated duration, s.
     frames : Frames
         t (n,) s; P (n, 6, 2) the simulated body, m; warm (n, 6, 2) the plan at the same
-        times (held at the goal after T), m; fc (n, 5, 2) N; foot (n, 3) [ft0, fn0, x_p].
+        times (held at the goal after T), m; fc (n, 5, 2) N; foot (n, 3) [ft0, fn0, x_p];
+        foot_pose (n, 3) the sole frame's [x, z, pitch] for a MuJoCo simulation, else None.
 
     Raises
     ------
@@ -61,15 +72,20 @@ def simulation_frames(folder: str | Path, fps: float = FPS) -> tuple[Run, Frames
     t = a["t"]
     times = np.linspace(float(t[0]), float(t[-1]), max(2, round((t[-1] - t[0]) * fps)))
     steps = midpoints(t)
-    frames = Frames(t=times, P=positions_array(plant, resample(times, t, a["q"])),
-                    warm=positions_array(body(run), resample(times, t, a["q_ref"])),
+    P = positions_array(plant, resample(times, t, a["q"]))
+    pose = None
+    if "foot_pose" in a:  # a free foot (MuJoCo's), drawn where it is
+        pose = resample(times, t, a["foot_pose"])
+        P = placed(pose, P)
+    frames = Frames(t=times, P=P, warm=positions_array(body(run), resample(times, t, a["q_ref"])),
                     fc=resample(times, t, node_average(a["fc"])),
-                    foot=resample(times, steps, a["foot"]))
+                    foot=resample(times, steps, a["foot"]), foot_pose=pose)
     kind = summary["controller"]["kind"]
     fall = summary.get("fall")
     ending = "" if fall is None else f", falls ({fall['kind']}) at {fall['t']:.2f} s"
     shown = {**run.summary, "active_contacts": list(range(1, NLINK + 1)), "T": float(t[-1]),
-             "task": f"{run.summary.get('task', '?')}: {kind} simulation{ending}"}
+             "task": f"{run.summary.get('task', '?')}: {kind} simulation "
+                     f"({engine_of(summary)}){ending}"}
     return dataclasses.replace(run, summary=shown), frames
 
 

@@ -1,8 +1,9 @@
 """Figures of a simulation and of a Monte Carlo, read only from the sim and run folders.
 
 ``simulation_figures(RUN/sim/<label>)`` writes ``figures/tracking.png`` (planned against
-simulated joint angles and torques) and ``figures/foot.png`` (the exact centre of pressure
-against the sole, the friction ratio against mu, fn0; the fall marked).
+simulated joint angles and torques) and ``figures/foot.png`` (the centre of pressure
+against the sole, the friction ratio against mu, fn0; a free foot's slip, heel and toe
+heights and pitch against the fall rules; the fall marked).
 ``montecarlo_figures(RUN/sim/mc-<label>)`` writes ``figures/envelope.png`` (the joint-error
 envelope of the samples) and ``figures/perturbations.png`` (success against each
 perturbation).
@@ -21,6 +22,8 @@ import numpy as np
 from getup.io.names import JOINT_NAMES
 from getup.io.runs import read_run
 from getup.io.sims import read_montecarlo, read_simulation
+from getup.viz.common import placed
+from getup.viz.sim_animation import engine_of
 
 
 def _mark_fall(ax, fall):
@@ -30,15 +33,27 @@ def _mark_fall(ax, fall):
 
 
 def simulation_figures(folder: str | Path) -> list[Path]:
-    """Write the two figures of one simulation folder; returns their paths."""
+    """Write the two figures of one simulation folder; returns their paths.
+
+    ``foot.png`` of a free foot (a MuJoCo simulation's ``foot_pose``) adds its motion: the
+    slip, the heel's and the toe's height and the pitch, against the fall rules.
+    """
     folder = Path(folder)
     summary, a = read_simulation(folder)
     run = read_run(summary["run"])
-    tr, model = run.traj, summary["plant"]["model"]
     out = folder / "figures"
     out.mkdir(exist_ok=True)
+    paths = [out / "tracking.png", out / "foot.png"]
+    for path, draw in zip(paths, (_tracking_figure, _foot_figure), strict=True):
+        fig = draw(summary, a, run)
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+    return paths
+
+
+def _tracking_figure(summary: dict, a: dict, run):
+    """Planned against simulated joint angles and torques."""
     t, tk = a["t"], a["t"][:-1]
-    fall = summary["fall"]
     fig, axes = plt.subplots(5, 2, figsize=(11, 11), sharex=True)
     for j in range(5):
         ax = axes[j, 0]
@@ -52,16 +67,21 @@ def simulation_figures(folder: str | Path) -> list[Path]:
     axes[0, 0].legend(loc="best", fontsize=8)
     axes[0, 1].legend(loc="best", fontsize=8)
     for ax in axes.ravel():
-        _mark_fall(ax, fall)
+        _mark_fall(ax, summary["fall"])
     axes[-1, 0].set_xlabel("t (s)")
     axes[-1, 1].set_xlabel("t (s)")
-    fig.suptitle(f"{summary['controller']['kind']}: planned vs simulated "
-                 f"({Path(summary['run']).name}, dt = {summary['plant']['dt'] * 1e3:g} ms)")
+    fig.suptitle(f"{summary['controller']['kind']} ({engine_of(summary)}): planned vs "
+                 f"simulated ({Path(summary['run']).name}, dt = "
+                 f"{summary['plant']['dt'] * 1e3:g} ms)")
     fig.tight_layout()
-    paths = [out / "tracking.png"]
-    fig.savefig(paths[0], dpi=90)
-    plt.close(fig)
+    return fig
 
+
+def _foot_figure(summary: dict, a: dict, run):
+    """The centre of pressure, the friction ratio and fn0 against the plan's (and a free
+    foot's motion)."""
+    tr, model = run.traj, summary["plant"]["model"]
+    tk = a["t"][:-1]
     ft0, fn0, xp = a["foot"].T
     mu = summary["plant"]["contact"]["mu"]
     tm = 0.5 * (tr["t"][1:] + tr["t"][:-1])
@@ -70,9 +90,10 @@ def simulation_figures(folder: str | Path) -> list[Path]:
         pxp = (tr["u"][:, 0] - model["h0"] * tr["foot"][:, 0]) / pfn
         ratio = np.abs(ft0) / np.where(fn0 > 0, fn0, np.nan)
         pratio = np.abs(tr["foot"][:, 0]) / pfn
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    free = "foot_pose" in a
+    fig, axes = plt.subplots(5 if free else 3, 1, figsize=(9, 13 if free else 8), sharex=True)
     ax = axes[0]
-    ax.plot(tk, xp, lw=1, label="simulated x_p (exact)")
+    ax.plot(tk, xp, lw=1, label=f"simulated x_p ({'measured' if free else 'exact'})")
     ax.plot(tm, pxp, "k.", ms=4, label="plan x_p (exact)")
     ax.plot(tm, tr["foot"][:, 2], "x", color="gray", ms=4, label="plan u_1/fn0 (paper)")
     for lim in (model["a0f"], -model["a0b"]):
@@ -92,15 +113,38 @@ def simulation_figures(folder: str | Path) -> list[Path]:
     ax.plot(tm, pfn, "k.", ms=4, label="plan fn0")
     ax.axhline(0, color="red", lw=1)
     ax.set_ylabel("fn0 (N)")
-    ax.set_xlabel("t (s)")
     ax.legend(fontsize=8, loc="best")
+    if free:
+        _foot_motion(axes[3:], a, model, summary["plant"].get("fall_rules") or {})
+    axes[-1].set_xlabel("t (s)")
     for ax in axes:
-        _mark_fall(ax, fall)
+        _mark_fall(ax, summary["fall"])
     fig.tight_layout()
-    paths.append(out / "foot.png")
-    fig.savefig(paths[1], dpi=90)
-    plt.close(fig)
-    return paths
+    return fig
+
+
+def _foot_motion(axes, a: dict, model: dict, rules: dict) -> None:
+    """A free foot's slip and heel and toe heights (mm), and its pitch (rad)."""
+    t, pose = a["t"], a["foot_pose"]
+    ends = placed(pose, np.array([[-model["a0b"], 0.0], [model["a0f"], 0.0]]))
+    ax = axes[0]
+    ax.plot(t, 1e3 * (pose[:, 0] - pose[0, 0]), lw=1, label="slip x - x(0)")
+    ax.plot(t, 1e3 * ends[:, 0, 1], lw=1, label="heel height")
+    ax.plot(t, 1e3 * ends[:, 1, 1], lw=1, label="toe height")
+    for key, style, name in (("slip_tol", ":", "slip"), ("lift_tol", "-", "lift")):
+        if rules.get(key) is not None:
+            ax.axhline(1e3 * rules[key], color="red", lw=1, ls=style, label=f"{name} rule")
+    if rules.get("slip_tol") is not None:
+        ax.axhline(-1e3 * rules["slip_tol"], color="red", lw=1, ls=":")
+    ax.set_ylabel("foot (mm)")
+    ax.legend(fontsize=8, loc="best")
+    ax = axes[1]
+    ax.plot(t, pose[:, 2], lw=1, label="pitch")
+    if rules.get("pitch_tol") is not None:
+        for sign in (1, -1):
+            ax.axhline(sign * rules["pitch_tol"], color="red", lw=1)
+    ax.set_ylabel("foot pitch (rad)")
+    ax.legend(fontsize=8, loc="best")
 
 
 def montecarlo_figures(folder: str | Path) -> list[Path]:

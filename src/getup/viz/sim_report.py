@@ -1,9 +1,10 @@
 """The report's section on a run's simulations (``RUN/sim/*``), when it has any.
 
-One table of the simulations (controller, outcome, errors), one of the Monte Carlos
-(success rate and its 95 % interval), and the figures a simulation folder holds
-(``figures/*.png``, written by ``getup simulate --figures``) inlined as base64 PNG. Only
-the simulation folders are read.
+One table of the simulations (controller, engine, outcome, errors), one of the Monte
+Carlos (engine, success rate and its 95 % interval), where a controller was run on both
+engines their comparison (:mod:`getup.viz.engines`), and the figures a simulation folder
+holds (``figures/*.png``, written by ``getup simulate --figures``) inlined as base64 PNG.
+Only the simulation folders are read.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ from pathlib import Path
 
 from getup.io.runs import Run, RunFormatError
 from getup.io.sims import read_montecarlo, read_simulation
+from getup.viz.engines import engines_block
+from getup.viz.sim_animation import engine_of
 
 MISSING = "\u2014"
 
@@ -42,8 +45,8 @@ def _simulation_row(run: Run, folder: Path) -> str:
     fall = s.get("fall")
     outcome = ("success" if s.get("success") else "failed") + (
         "" if fall is None else f": {fall['kind']} at {fall['t']:.2f} s")
-    cells = [folder.name, s["controller"]["kind"], outcome, _num(s.get("max_error")),
-             _num(s.get("final_error")), _num(s.get("divergence_t")),
+    cells = [folder.name, s["controller"]["kind"], engine_of(s), outcome,
+             _num(s.get("max_error")), _num(s.get("final_error")), _num(s.get("divergence_t")),
              _num(s.get("duration")), ", ".join(map(str, s.get("touches_outside_F", []))) or
              MISSING]
     return "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>"
@@ -52,16 +55,16 @@ def _simulation_row(run: Run, folder: Path) -> str:
 def _montecarlo_row(folder: Path) -> str:
     r = read_montecarlo(folder)
     low, high = r["ci95"]
-    cells = [folder.name, r["controller"]["kind"], str(r["n"]), f"{r['kick']:g}",
-             _num(r["success_rate"]), f"{_num(low)}-{_num(high)}",
+    cells = [folder.name, r["controller"]["kind"], engine_of(r), str(r["n"]),
+             f"{r['kick']:g}", _num(r["success_rate"]), f"{_num(low)}-{_num(high)}",
              _num(r.get("success_rate_recoverable"))]
     return "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>"
 
 
-SIM_HEAD = ("simulation", "controller", "outcome", "max error, rad", "final error, rad",
-            "divergence, s", "duration, s", "touches outside F")
-MC_HEAD = ("Monte Carlo", "controller", "samples", "kick, rad/s", "success rate", "95 % CI",
-           "among recoverable kicks")
+SIM_HEAD = ("simulation", "controller", "engine", "outcome", "max error, rad",
+            "final error, rad", "divergence, s", "duration, s", "touches outside F")
+MC_HEAD = ("Monte Carlo", "controller", "engine", "samples", "kick, rad/s", "success rate",
+           "95 % CI", "among recoverable kicks")
 
 
 def simulations_section(runs: Sequence[Run]) -> str:
@@ -88,5 +91,6 @@ def simulations_section(runs: Sequence[Run]) -> str:
                 cols = "".join(f"<th>{html.escape(c)}</th>" for c in head)
                 body += (f'<table id="{table_id}-table-{i}"><thead><tr>{cols}</tr></thead>'
                          f"<tbody>{''.join(rows)}</tbody></table>\n")
+        body += engines_block(_folders(run), i)
         parts.append(body + "\n".join(x for x in images if x) + "</section>\n")
     return ("<h2>Simulations</h2>\n" + "".join(parts)) if parts else ""

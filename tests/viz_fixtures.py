@@ -91,9 +91,18 @@ def make_run(path: Path, N: int = 12, T: float = 2.0, *, warm: bool = True,
     return write_run(path, summary, traj, warm_traj)
 
 
+def foot_motion(t: np.ndarray) -> np.ndarray:
+    """A free foot's synthetic [x, z, pitch] (M+1, 3): sliding, rising, rocking."""
+    return np.stack((0.02 * t, 0.004 * np.sin(3 * t), 0.15 * np.sin(2 * t)), axis=1)
+
+
 def make_simulation(run_dir: Path, label: str = "qp", dt: float = 0.01,
-                    fall: dict | None = None, force: bool = False) -> Path:
-    """Write a synthetic simulation folder ``run_dir/sim/<label>`` of the run's plan."""
+                    fall: dict | None = None, force: bool = False, controller: str | None = None,
+                    engine: str = "getup") -> Path:
+    """Write a synthetic simulation folder ``run_dir/sim/<label>`` of the run's plan.
+
+    ``engine`` "mujoco": a MuJoCo folder (``plant.engine``, the foot free at
+    :func:`foot_motion`, the MuJoCo arrays and a placeholder model.xml)."""
     from getup.io.runs import read_run
     from getup.io.sims import write_simulation
 
@@ -109,11 +118,17 @@ def make_simulation(run_dir: Path, label: str = "qp", dt: float = 0.01,
     foot = np.tile([5.0, weight - 50.0, 0.05], (M, 1))
     arrays = {"t": t, "q": q, "qd": np.gradient(q, t, axis=0), "u": np.zeros((M, 5)),
               "u_ff": np.zeros((M, 5)), "q_ref": q_ref, "fc": fc, "foot": foot}
-    summary = {"run": str(run_dir.resolve()), "controller": {"kind": label},
-               "plant": {"integrator": "radau2", "dt": dt, "contact": run.summary["contact"],
-                         "model": run.summary["model"]},
+    summary = {"run": str(run_dir.resolve()), "controller": {"kind": controller or label},
+               "plant": {"engine": engine, "integrator": "radau2", "dt": dt,
+                         "contact": run.summary["contact"], "model": run.summary["model"]},
                "perturbation": None, "duration": float(t[-1]), "success": fall is None,
                "fall": fall, "max_error": 0.01, "final_error": 0.001, "final_rate": 0.01,
                "divergence_t": None, "saturated": 0.0, "touches_outside_F": [5],
                "wall_s": 0.1, "provenance": {}}
-    return write_simulation(run_dir / "sim" / label, summary, arrays, force=force)
+    files = None
+    if engine == "mujoco":
+        pose = foot_motion(t)
+        arrays.update(foot_pose=pose, mj_qpos=np.hstack((pose, q)),
+                      mj_qvel=np.hstack((np.gradient(pose, t, axis=0), arrays["qd"])))
+        files = {"model.xml": "<mujoco/>\n"}
+    return write_simulation(run_dir / "sim" / label, summary, arrays, files, force=force)

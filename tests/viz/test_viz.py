@@ -324,7 +324,7 @@ def test_a_simulation_is_animated_over_its_plan_and_shown_in_the_report(tmp_path
     shown, frames = simulation_frames(sim, fps=10)
     assert len(frames) == 30 and frames.warm is not None  # 3 s of simulated time at 10 fps
     assert shown.summary["active_contacts"] == [1, 2, 3, 4, 5]
-    assert "qp simulation, falls (tip) at 1.50 s" in shown.summary["task"]
+    assert "qp simulation (getup), falls (tip) at 1.50 s" in shown.summary["task"]
     np.testing.assert_allclose(frames.foot[:, 2], 0.05)  # the foot's arrow at x_p
     gif = write_simulation_animation(sim, fmt="gif", fps=10)
     with Image.open(gif) as im:

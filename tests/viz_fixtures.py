@@ -102,7 +102,7 @@ def make_simulation(run_dir: Path, label: str = "qp", dt: float = 0.01,
     """Write a synthetic simulation folder ``run_dir/sim/<label>`` of the run's plan.
 
     ``engine`` "mujoco": a MuJoCo folder (``plant.engine``, the foot free at
-    :func:`foot_motion`, the MuJoCo arrays and a placeholder model.xml)."""
+    :func:`foot_motion`, the MuJoCo arrays and the run's model.xml)."""
     from getup.io.runs import read_run
     from getup.io.sims import write_simulation
 
@@ -130,5 +130,7 @@ def make_simulation(run_dir: Path, label: str = "qp", dt: float = 0.01,
         pose = foot_motion(t)
         arrays.update(foot_pose=pose, mj_qpos=np.hstack((pose, q)),
                       mj_qvel=np.hstack((np.gradient(pose, t, axis=0), arrays["qd"])))
-        files = {"model.xml": "<mujoco/>\n"}
+        from getup.sim.mujoco.mjcf import mjcf_from_summary
+
+        files = {"model.xml": mjcf_from_summary(run.summary)}
     return write_simulation(run_dir / "sim" / label, summary, arrays, files, force=force)

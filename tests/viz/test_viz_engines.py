@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 from getup.io.runs import read_run
 from getup.io.sims import read_simulation, write_montecarlo
 from getup.viz.animate import _Scene
-from getup.viz.common import foot_outline, force_arrows
+from getup.viz.common import foot_outline, foot_polygons, force_arrows
 from getup.viz.player import player_data
 from getup.viz.report import write_report
 from getup.viz.sim_animation import simulation_frames, write_simulation_animation
@@ -74,6 +74,25 @@ def test_a_free_foot_and_its_body_are_drawn_at_the_foot_pose(run_dir) -> None:
     finally:
         plt.close(scene.fig)
     assert "qp simulation (MuJoCo), falls (slip) at 2.50 s" in shown.summary["task"]
+
+
+def test_the_drawn_body_is_mujocos_own(run_dir) -> None:
+    """At each frame the drawn joints and foot are the sites MuJoCo's forward kinematics
+    puts at the frame's state (the folder's model.xml)."""
+    mujoco = pytest.importorskip("mujoco")
+    folder = run_dir / "sim" / "mj"
+    shown, frames = simulation_frames(folder, fps=10)
+    _, a = read_simulation(folder)
+    model = mujoco.MjModel.from_xml_path(str(folder / "model.xml"))
+    data = mujoco.MjData(model)
+    feet = foot_polygons(shown, frames)
+    for k in range(len(frames)):
+        data.qpos[:] = [np.interp(frames.t[k], a["t"], col) for col in a["mj_qpos"].T]
+        mujoco.mj_kinematics(model, data)
+        sites = [data.site(n).xpos[[0, 2]] for n in ("ankle", "O1", "O2", "O3", "O4", "O5")]
+        np.testing.assert_allclose(frames.P[k], sites, atol=1e-12)
+        ends = [data.site(n).xpos[[0, 2]] for n in ("heel", "toe", "ankle")]
+        np.testing.assert_allclose(feet[k], ends, atol=1e-12)
 
 
 def test_a_welded_foot_draws_as_before(run_dir) -> None:

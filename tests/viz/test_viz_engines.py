@@ -167,3 +167,22 @@ def test_no_comparison_with_one_engine(tmp_path) -> None:
     make_simulation(run_dir, "mj", controller="tvlqr", engine="mujoco")
     html = write_report([read_run(run_dir)], tmp_path / "r.html").read_text()
     assert 'id="sim-table-0"' in html and "engines-table" not in html
+
+
+def test_a_diverged_free_foot_still_draws(tmp_path) -> None:
+    """A MuJoCo folder whose last state is not finite animates and reports (its finite
+    frames framed)."""
+    run_dir = make_run(tmp_path / "run", N=12, T=2.0)
+    make_simulation(run_dir, "qp")
+    folder = make_simulation(run_dir, "mj", controller="qp", engine="mujoco",
+                             fall={"t": 2.9, "kind": "diverged", "detail": "nan"})
+    with np.load(folder / "simulation.npz") as data:
+        arrays = {k: data[k].copy() for k in data.files}
+    for key in ("q", "foot_pose", "mj_qpos"):
+        arrays[key][-1] = np.nan
+    np.savez(folder / "simulation.npz", **arrays)
+    gif = write_simulation_animation(folder, fmt="gif", fps=5)
+    assert gif.is_file()
+    html = write_report([read_run(run_dir)], tmp_path / "r.html").read_text()
+    row = html.split('id="engines-table-0-qp">')[1].split("<tr>")[2]
+    assert "diverged at 2.90 s" in row and "\u2014" not in row.split("</td>")[7]

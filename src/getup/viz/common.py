@@ -256,7 +256,8 @@ def force_arrows(run: Run, frames: Frames) -> np.ndarray:
 
 def scene_limits(run: Run, frames: Frames, arrows: np.ndarray | None = None,
                  margin: float = 0.15) -> tuple[float, float, float, float]:
-    """``(xmin, xmax, ymin, ymax)`` in m enclosing every frame, the foot and the arrows.
+    """``(xmin, xmax, ymin, ymax)`` in m enclosing every frame, the foot and the arrows
+    (their finite points).
 
     Parameters
     ----------
@@ -274,6 +275,7 @@ def scene_limits(run: Run, frames: Frames, arrows: np.ndarray | None = None,
         tips = arrows[..., 2:].reshape(-1, 2)
         pts.append(tips[np.all(np.isfinite(tips), axis=1)])
     allp = np.concatenate(pts)
+    allp = allp[np.all(np.isfinite(allp), axis=1)]  # a diverged last state is not framed
     xmin, ymin = allp.min(axis=0)
     xmax, ymax = allp.max(axis=0)
     return (float(xmin - margin), float(xmax + margin), float(min(ymin, 0.0) - margin),

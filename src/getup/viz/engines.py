@@ -49,14 +49,14 @@ def simulation_metrics(folder: Path) -> dict[str, str]:
     fall = s.get("fall")
     pose = a.get("foot_pose")
     welded = " (welded)" if pose is None else ""
-    slip = 0.0 if pose is None else float(np.max(np.abs(pose[:, 0] - pose[0, 0])))
-    pitch = 0.0 if pose is None else float(np.max(np.abs(pose[:, 2])))
+    slip = 0.0 if pose is None else float(np.nanmax(np.abs(pose[:, 0] - pose[0, 0])))
+    pitch = 0.0 if pose is None else float(np.nanmax(np.abs(pose[:, 2])))
     return dict(zip(HEAD, (
         folder.name, engine_of(s), s["controller"]["kind"],
         "yes" if s.get("success") else "no",
         "none" if fall is None else f"{fall['kind']} at {fall['t']:.2f} s",
         _num(s.get("max_error")), _num(s.get("final_error")), _num(1e3 * slip) + welded,
-        _num(pitch) + welded, _num(float(np.max(a["foot"][:, 1])), 4)), strict=True))
+        _num(pitch) + welded, _num(float(np.nanmax(a["foot"][:, 1])), 4)), strict=True))
 
 
 def montecarlo_metrics(folder: Path) -> dict[str, str]:
@@ -119,6 +119,7 @@ def film_strip(folders: list[tuple[Path, str]], n: int = SNAPSHOTS):
     pts = np.concatenate([np.concatenate((fr.P.reshape(-1, 2), fr.warm.reshape(-1, 2),
                                           foot_polygons(run, fr).reshape(-1, 2)))
                           for run, fr in shown])
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
     (x0, y0), (x1, y1) = pts.min(axis=0) - 0.1, pts.max(axis=0) + 0.1
     y0 = min(y0, -0.05)
     fig, axes = plt.subplots(len(shown), n, figsize=(2.0 * n, 1.9 * len(shown) + 0.4),

@@ -118,6 +118,7 @@ def test_the_html_animation_of_a_free_foot_moves_the_foot(run_dir, tmp_path) -> 
     data = json.loads(text.split('id="player-data">')[1].split("</script>")[0])
     assert data[0]["feet"][0] != data[0]["feet"][-1]
     assert 'run.feet[k]' in text  # the player redraws the foot each frame
+    assert "light blue: simulated; faint red: plan" in text
 
 
 def test_the_foot_figure_of_a_free_foot_shows_its_motion(run_dir) -> None:
@@ -146,6 +147,9 @@ def _montecarlo(run_dir: Path, label: str, engine: str, ok: int, n: int = 4) -> 
 def test_the_report_compares_the_engines_side_by_side(run_dir, tmp_path) -> None:
     _montecarlo(run_dir, "mc-mj", "mujoco", 1)
     _montecarlo(run_dir, "mc-qp", "getup", 3)
+    from getup.viz.simulation import simulation_figures
+
+    simulation_figures(run_dir / "sim" / "mj")
     html = write_report([read_run(run_dir)], tmp_path / "r.html").read_text()
     table = html.split('id="engines-table-0-qp">')[1].split("</table>")[0]
     rows = table.split("<tr>")[2:]
@@ -159,6 +163,7 @@ def test_the_report_compares_the_engines_side_by_side(run_dir, tmp_path) -> None
     assert "<td>1/4 samples</td>" in rows[2] and "<td>3/4 samples</td>" in rows[3]
     assert 'id="engines-strip-0-qp"' in html and 'id="engines-traces-0-qp"' in html
     assert "<th>engine</th>" in html.split('id="sim-table-0"')[1].split("</thead>")[0]
+    assert '<p class="caption">mj (MuJoCo): foot, tracking</p>' in html
 
 
 def test_no_comparison_with_one_engine(tmp_path) -> None:

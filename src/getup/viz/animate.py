@@ -194,7 +194,7 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
         ghost: :func:`getup.viz.sim_animation.simulation_frames`); shown at ``fps``, default
         as many a second as make them last their time span.
     labels : (str, str)
-        Legend of the body and of the ghost drawn under it (GIF and MP4).
+        Legend of the body and of the ghost drawn under it.
     force : bool
         Replace an existing animation getup wrote (:func:`getup.io.outputs.check_output`:
         its suffix is ``.<fmt>``; checked before any frame is drawn).
@@ -219,7 +219,8 @@ def write_animation(run: Run, out_path: str | Path, fmt: str = "gif",
     check_output(out_path, animation(fmt), force=force)
     frames = frames_of(run, fps) if frames is None else frames
     if fmt == "html":
-        body = f"<h1>{run_title(run)}</h1>\n" + player_html([player_data(run, frames)])
+        body = f"<h1>{run_title(run)}</h1>\n" + player_html([player_data(run, frames)],
+                                                             labels)
         text = standalone_html(run_title(run), body)
         return write_file(out_path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     play_fps = default_fps(run, len(frames)) if fps is None else float(fps)

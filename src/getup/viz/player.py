@@ -96,13 +96,16 @@ PLAYER_JS = (resources.files("getup.viz").joinpath("player.js").read_text(encodi
 """The player's script (``player.js``, package data), with the colours filled in."""
 
 
-def player_html(datasets: list[dict]) -> str:
+def player_html(datasets: list[dict],
+                labels: tuple[str, str] = ("final solution", "warm start")) -> str:
     """The player as an HTML fragment (controls, svg, data and script).
 
     Parameters
     ----------
     datasets : list of dict
         :func:`player_data` of each run; a ``#run-select`` appears for two or more.
+    labels : (str, str)
+        What the body and the ghost under it are, for the legend.
     """
     data = json.dumps(datasets, separators=(",", ":")).replace("</", "<\\/")
     select = ""
@@ -119,9 +122,9 @@ def player_html(datasets: list[dict]) -> str:
         '<span id="time-label"></span></div>\n'
         '<svg id="animation" role="img" aria-label="stick-figure animation" '
         'data-frame="0" preserveAspectRatio="xMidYMid meet"></svg>\n'
-        '<p class="legend">light blue: final solution; faint red: warm start; green '
-        'arrows: contact forces; black arrow: foot reaction at the centre of pressure '
-        '(body weight = 0.5 m).</p>\n'
+        f'<p class="legend">light blue: {html.escape(labels[0])}; faint red: '
+        f'{html.escape(labels[1])}; grey: the foot; green arrows: contact forces; black '
+        'arrow: foot reaction at the centre of pressure (body weight = 0.5 m).</p>\n'
         f'<script type="application/json" id="player-data">{data}</script>\n'
         f'<script>{PLAYER_JS}</script>\n</div>\n')
 

@@ -31,16 +31,20 @@ def _folders(run: Run) -> list[Path]:
     return sorted(p for p in sim.iterdir() if p.is_dir()) if sim.is_dir() else []
 
 
-def _images(folder: Path) -> str:
-    parts = []
-    for png in sorted((folder / "figures").glob("*.png")):
+def _images(folder: Path, engine: str) -> str:
+    """The folder's figures, under a caption naming the folder and its engine."""
+    pngs = sorted((folder / "figures").glob("*.png"))
+    parts = [f'<p class="caption">{html.escape(folder.name)} ({html.escape(engine)}): '
+             f'{", ".join(html.escape(p.stem) for p in pngs)}</p>'] if pngs else []
+    for png in pngs:
         data = base64.b64encode(png.read_bytes()).decode("ascii")
         parts.append(f'<img class="figure" alt="{html.escape(folder.name)}: {png.stem}" '
                      f'src="data:image/png;base64,{data}">')
     return "\n".join(parts)
 
 
-def _simulation_row(run: Run, folder: Path) -> str:
+def _simulation_row(run: Run, folder: Path) -> tuple[str, str]:
+    """The simulation's ``<tr>`` and its engine."""
     s, _ = read_simulation(folder)
     fall = s.get("fall")
     outcome = ("success" if s.get("success") else "failed") + (
@@ -49,16 +53,17 @@ def _simulation_row(run: Run, folder: Path) -> str:
              _num(s.get("max_error")), _num(s.get("final_error")), _num(s.get("divergence_t")),
              _num(s.get("duration")), ", ".join(map(str, s.get("touches_outside_F", []))) or
              MISSING]
-    return "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>"
+    return "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>", cells[2]
 
 
-def _montecarlo_row(folder: Path) -> str:
+def _montecarlo_row(folder: Path) -> tuple[str, str]:
+    """The Monte Carlo's ``<tr>`` and its engine."""
     r = read_montecarlo(folder)
     low, high = r["ci95"]
     cells = [folder.name, r["controller"]["kind"], engine_of(r), str(r["n"]),
              f"{r['kick']:g}", _num(r["success_rate"]), f"{_num(low)}-{_num(high)}",
              _num(r.get("success_rate_recoverable"))]
-    return "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>"
+    return "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>", cells[2]
 
 
 SIM_HEAD = ("simulation", "controller", "engine", "outcome", "max error, rad",
@@ -75,14 +80,16 @@ def simulations_section(runs: Sequence[Run]) -> str:
         for folder in _folders(run):
             try:
                 if (folder / "results.json").is_file():
-                    mcs.append(_montecarlo_row(folder))
+                    row, engine = _montecarlo_row(folder)
+                    mcs.append(row)
                 elif (folder / "summary.json").is_file():
-                    sims.append(_simulation_row(run, folder))
+                    row, engine = _simulation_row(run, folder)
+                    sims.append(row)
                 else:
                     continue
             except (RunFormatError, KeyError, TypeError, ValueError):
                 continue  # a folder of another format or a half-written one: not shown
-            images.append(_images(folder))
+            images.append(_images(folder, engine))
         if not (sims or mcs):
             continue
         body = f'<section class="run-sims" id="sims-{i}"><h3>{html.escape(run.path.name)}</h3>\n'

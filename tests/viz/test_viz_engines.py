@@ -191,3 +191,31 @@ def test_a_diverged_free_foot_still_draws(tmp_path) -> None:
     html = write_report([read_run(run_dir)], tmp_path / "r.html").read_text()
     row = html.split('id="engines-table-0-qp">')[1].split("<tr>")[2]
     assert "diverged at 2.90 s" in row and "\u2014" not in row.split("</td>")[7]
+
+
+def test_the_report_player_plays_each_simulation(run_dir, tmp_path) -> None:
+    """The report's player lists the run, then its simulations; a MuJoCo one draws its foot
+    where the frame has it (in headless chromium when there is one)."""
+    import shutil
+    import subprocess
+
+    page = write_report([read_run(run_dir)], tmp_path / "r.html")
+    text = page.read_text()
+    data = json.loads(text.split('id="player-data">')[1].split("</script>")[0])
+    assert [d["name"] for d in data] == ["1. run", "1. run/sim/mj", "1. run/sim/qp"]
+    assert data[0]["feet"] is None and data[2]["feet"] is None
+    assert "(MuJoCo)" in data[1]["title"] and data[1]["feet"] is not None
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.skip("no chromium binary on PATH: the drawn page is not checked")
+    dom = subprocess.run(
+        [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+         f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=2000",
+         "--dump-dom", page.resolve().as_uri() + "#run=1&frame=7"],
+        capture_output=True, text=True, timeout=90, check=True).stdout
+    foot = dom.split('class="foot"')[0].rsplit("<polygon", 1)[1] + dom.split(
+        'class="foot"')[1].split(">")[0]
+    points = foot.split('points="')[1].split('"')[0]
+    drawn = np.array([[float(v) for v in p.split(",")] for p in points.split()])
+    np.testing.assert_allclose(drawn, data[1]["feet"][7], atol=1e-9)
+    assert drawn.tolist() != data[1]["feet"][0]

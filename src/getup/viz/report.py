@@ -3,9 +3,9 @@
 Contents, with stable element ids: the summary table (``#summary-table``, one row per run),
 for several runs a side-by-side comparison (``#comparison-table``, one column per run),
 the stick-figure player (``#animation``, ``#play-button``, ``#time-slider``, see
-:mod:`getup.viz.player`), the figures of :mod:`getup.viz.plots` inlined as base64 PNG
-(``<img class="figure">``), a run's simulations when it has any (:mod:`getup.viz.sim_report`)
-and the provenance of each run.
+:mod:`getup.viz.player`; the runs, then their simulations in ``#run-select``), the
+figures of :mod:`getup.viz.plots` inlined as base64 PNG (``<img class="figure">``), a run's
+simulations when it has any (:mod:`getup.viz.sim_report`) and the provenance of each run.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from getup.viz.common import (
 )
 from getup.viz.player import player_data, player_html, standalone_html
 from getup.viz.plots import DPI, make_figures
-from getup.viz.sim_report import simulations_section
+from getup.viz.sim_report import simulation_players, simulations_section
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -249,7 +249,11 @@ def report_html(runs: Sequence[Run]) -> str:
              + ", ".join(f"<code>{_esc(r.path)}</code>" for r in runs) + ".</p>\n",
              "<h2>Summary</h2>\n", summary_table(runs)]
     datasets = [player_data(r, name=f"{i + 1}. {r.path.name}") for i, r in enumerate(runs)]
-    parts += ["<h2>Animation</h2>\n", player_html(datasets)]
+    sims = [d for i, r in enumerate(runs)
+            for d in simulation_players(r, f"{i + 1}. {r.path.name}")]
+    labels = (("final solution (a simulation: simulated)",
+               "warm start (a simulation: the plan)") if sims else ("final solution", "warm start"))
+    parts += ["<h2>Animation</h2>\n", player_html(datasets + sims, labels)]
     if len(runs) > 1:
         parts += ["<h2>Comparison</h2>\n", comparison_table(runs)]
     parts.append("<h2>Figures</h2>\n")

@@ -4,7 +4,8 @@ One table of the simulations (controller, engine, outcome, errors), one of the M
 Carlos (engine, success rate and its 95 % interval), where a controller was run on both
 engines their comparison (:mod:`getup.viz.engines`), and the figures a simulation folder
 holds (``figures/*.png``, written by ``getup simulate --figures``) inlined as base64 PNG.
-Only the simulation folders are read.
+Only the simulation folders are read. :func:`simulation_players` gives the report's player
+each simulation to play.
 """
 
 from __future__ import annotations
@@ -17,7 +18,8 @@ from pathlib import Path
 from getup.io.runs import Run, RunFormatError
 from getup.io.sims import read_montecarlo, read_simulation
 from getup.viz.engines import engines_block
-from getup.viz.sim_animation import engine_of
+from getup.viz.player import player_data
+from getup.viz.sim_animation import engine_of, simulation_frames
 
 MISSING = "\u2014"
 
@@ -64,6 +66,21 @@ def _montecarlo_row(folder: Path) -> tuple[str, str]:
              f"{r['kick']:g}", _num(r["success_rate"]), f"{_num(low)}-{_num(high)}",
              _num(r.get("success_rate_recoverable"))]
     return "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>", cells[2]
+
+
+def simulation_players(run: Run, prefix: str) -> list[dict]:
+    """The player's data of each of the run's simulations (a free foot where it is), named
+    ``<prefix>/sim/<label>``; folders that do not read are left out."""
+    out = []
+    for folder in _folders(run):
+        if not (folder / "summary.json").is_file() or (folder / "results.json").is_file():
+            continue
+        try:
+            shown, frames = simulation_frames(folder)
+        except (RunFormatError, KeyError, TypeError, ValueError):
+            continue
+        out.append(player_data(shown, frames, name=f"{prefix}/sim/{folder.name}"))
+    return out
 
 
 SIM_HEAD = ("simulation", "controller", "engine", "outcome", "max error, rad",

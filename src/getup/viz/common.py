@@ -308,7 +308,7 @@ def placed(foot_pose: np.ndarray, points: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray, shape (n, k, 2)
-        ``(x, y) + R(pitch) p`` for each point p, m.
+        ``(x, z) + R(pitch) p`` for each point p, m.
     """
     pose = np.asarray(foot_pose, dtype=float)
     pts = np.asarray(points, dtype=float)

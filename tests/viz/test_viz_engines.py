@@ -219,3 +219,23 @@ def test_the_report_player_plays_each_simulation(run_dir, tmp_path) -> None:
     drawn = np.array([[float(v) for v in p.split(",")] for p in points.split()])
     np.testing.assert_allclose(drawn, data[1]["feet"][7], atol=1e-9)
     assert drawn.tolist() != data[1]["feet"][0]
+
+
+def test_the_film_strip_sets_the_engines_beside_each_other(run_dir) -> None:
+    from getup.viz.engines import film_strip
+
+    folders = [(run_dir / "sim" / "mj", "MuJoCo"), (run_dir / "sim" / "qp", "getup")]
+    fig = film_strip(folders, n=4)
+    try:
+        axes = np.array(fig.axes).reshape(2, 4)
+        shown, frames = simulation_frames(folders[0][0])
+        model = shown.summary["model"]
+        for col, t in enumerate(np.linspace(0.0, float(frames.t[-1]), 4)):
+            k = int(np.argmin(np.abs(frames.t - t)))
+            sole = _sole_at(frames.foot_pose[k], model["a0f"], model["a0b"], model["h0"])
+            np.testing.assert_allclose(axes[0, col].patches[-1].get_xy()[:3], sole, atol=1e-12)
+            np.testing.assert_array_equal(axes[1, col].patches[-1].get_xy()[:3],
+                                          foot_outline(shown))
+        assert axes[0, 0].get_ylabel() == "mj\nMuJoCo" and axes[1, 0].get_ylabel() == "qp\ngetup"
+    finally:
+        plt.close(fig)

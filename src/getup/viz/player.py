@@ -27,6 +27,7 @@ from getup.viz.common import (
     WARM_COLOR,
     Frames,
     foot_outline,
+    foot_polygons,
     force_arrows,
     frames_of,
     run_title,
@@ -59,7 +60,8 @@ def player_data(run: Run, frames: Frames | None = None, name: str | None = None)
     dict
         ``t`` (n,) s; ``P`` (n, 6, 2) m; ``warm`` (n, 6, 2) m or None; ``arrows``
         (n, 6, 4) m with None for hidden arrows; ``limits`` [xmin, xmax, ymin, ymax] m;
-        ``foot`` (3, 2) m; ``T`` s; ``name``; ``title``.
+        ``foot`` (3, 2) m, the foot at rest; ``feet`` (n, 3, 2) m, a free foot's outline in
+        each frame (``frames.foot_pose``), or None; ``T`` s; ``name``; ``title``.
     """
     frames = frames_of(run) if frames is None else frames
     arrows = force_arrows(run, frames)
@@ -76,6 +78,7 @@ def player_data(run: Run, frames: Frames | None = None, name: str | None = None)
         "arrows": arrows_list,
         "limits": list(scene_limits(run, frames, arrows)),
         "foot": _rounded(foot_outline(run)),
+        "feet": None if frames.foot_pose is None else _rounded(foot_polygons(run, frames)),
     }
 
 
@@ -93,13 +96,16 @@ PLAYER_JS = (resources.files("getup.viz").joinpath("player.js").read_text(encodi
 """The player's script (``player.js``, package data), with the colours filled in."""
 
 
-def player_html(datasets: list[dict]) -> str:
+def player_html(datasets: list[dict],
+                labels: tuple[str, str] = ("final solution", "warm start")) -> str:
     """The player as an HTML fragment (controls, svg, data and script).
 
     Parameters
     ----------
     datasets : list of dict
         :func:`player_data` of each run; a ``#run-select`` appears for two or more.
+    labels : (str, str)
+        What the body and the ghost under it are, for the legend.
     """
     data = json.dumps(datasets, separators=(",", ":")).replace("</", "<\\/")
     select = ""
@@ -116,9 +122,9 @@ def player_html(datasets: list[dict]) -> str:
         '<span id="time-label"></span></div>\n'
         '<svg id="animation" role="img" aria-label="stick-figure animation" '
         'data-frame="0" preserveAspectRatio="xMidYMid meet"></svg>\n'
-        '<p class="legend">light blue: final solution; faint red: warm start; green '
-        'arrows: contact forces; black arrow: foot reaction at the centre of pressure '
-        '(body weight = 0.5 m).</p>\n'
+        f'<p class="legend">light blue: {html.escape(labels[0])}; faint red: '
+        f'{html.escape(labels[1])}; grey: the foot; green arrows: contact forces; black '
+        'arrow: foot reaction at the centre of pressure (body weight = 0.5 m).</p>\n'
         f'<script type="application/json" id="player-data">{data}</script>\n'
         f'<script>{PLAYER_JS}</script>\n</div>\n')
 

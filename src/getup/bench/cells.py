@@ -148,8 +148,16 @@ class BenchConfig:
     scheduler: str | None = None
 
 
-def _split(text: str | None) -> list[str]:
-    return [s.strip() for s in (text or "").split(",") if s.strip()]
+def _split(text: str | None, field: str) -> list[str]:
+    """The items of a comma-separated list (``--tasks``, ``--strategies``); an empty item
+    (``T1,,T2``) is refused, not skipped, and an empty list is no item."""
+    items = [s.strip() for s in (text or "").split(",")]
+    if items == [""]:
+        return []
+    if "" in items:
+        raise ConfigError(f"{text!r}: item {items.index('') + 1} is empty (give names "
+                          f"separated by single commas)", field=field)
+    return items
 
 
 def _unique(items: Sequence[Any], field: str) -> None:
@@ -195,8 +203,9 @@ def make_config(tasks: str | None = None, strategies: str | None = None, *, out:
     if model is not None:
         load_model(model, field="model")  # a bad file fails here, before any cell runs
         model = str(Path(model).resolve())  # results.json names the file unambiguously
-    task_args = _split(tasks) if tasks is not None else task_names()
-    columns = [parse_column(c) for c in (_split(strategies) if strategies is not None
+    task_args = _split(tasks, "tasks") if tasks is not None else task_names()
+    columns = [parse_column(c) for c in (_split(strategies, "strategies")
+                                         if strategies is not None
                                          else load_bench_data().columns)]
     if not task_args or not columns:
         raise ConfigError("nothing to run (no task or no strategy)",

@@ -24,6 +24,22 @@ installation, reported as such, never a silently shorter command list)."""
 
 
 
+def refusal(exc: ValueError) -> str | None:
+    """The one line of a library refusal that a command let through: a run folder a reader
+    refuses (:class:`~getup.io.runs.RunFormatError`) or a destination that may not be
+    written (:class:`~getup.io.outputs.RunDestinationError`); None for any other error (a
+    bug, shown with its traceback)."""
+    from getup.io.outputs import RunDestinationError  # the standard library only
+
+    if isinstance(exc, RunDestinationError):
+        return exc.say("--force")
+    for name in ("getup.io.runs", "getup.io.run_fields"):  # loaded if one was raised
+        kind = getattr(sys.modules.get(name), "RunFormatError", None)
+        if kind is not None and isinstance(exc, kind):
+            return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    return None
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with the sub-commands of every module in :data:`COMMAND_MODULES`.
 
@@ -66,6 +82,11 @@ def main(argv: list[str] | None = None) -> int:
         parser.exit(2, f"getup: error: {exc}\n")
     except ConfigError as exc:
         parser.exit(2, f"getup: error: {usage_text(exc)}\n")
+    except ValueError as exc:
+        message = refusal(exc)
+        if message is None:
+            raise
+        parser.exit(2, f"getup: error: {message}\n")
     except KeyboardInterrupt:
         print("getup: interrupted", file=sys.stderr)
         return 130

@@ -6,6 +6,7 @@ import argparse
 import time
 
 from getup.bench.cells import Execution, make_config, run_cells
+from getup.cli.values import given
 from getup.io.limits import REPEAT, WORKERS
 from getup.io.task import task_names
 from getup.solve.overrides import all_keys
@@ -107,7 +108,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help=f"cells running at a time, 1 to {WORKERS} (default: the number of CPUs)")
     p.add_argument("--repeat", type=int, default=1,
                    help=f"runs of each cell, 1 to {REPEAT} (default 1)")
-    p.add_argument("--out", metavar="DIR", default=DEFAULT_OUT,
+    p.add_argument("--out", type=given, metavar="DIR", default=DEFAULT_OUT,
                    help=f"bench folder (default {DEFAULT_OUT}); cells go to DIR/cells")
     p.add_argument("--force", action="store_true",
                    help="replace an existing bench folder (its results and these cells; "
@@ -119,10 +120,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "(default 900)")
     p.add_argument("--no-reports", action="store_true",
                    help="do not write each cell's report.html")
-    p.add_argument("--model", metavar="TOML",
+    p.add_argument("--model", type=given, metavar="TOML",
                    help="body model of every cell (as getup solve --model; default the shipped "
                         "Table I model); the paper's columns then stay empty")
-    p.add_argument("--scheduler", metavar="ADDRESS",
+    p.add_argument("--scheduler", type=given, metavar="ADDRESS",
                    help="run the cells on a running Dask scheduler, tcp://HOST:PORT (default: "
                         "a LocalCluster of --jobs workers here)")
     p.set_defaults(handler=cmd_bench)

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from getup.cli.errors import UsageError
+from getup.cli.values import given
 from getup.io.limits import check_name
 from getup.io.outputs import RUN, RunDestinationError, check_output, replaced_entries
 from getup.io.records import ConfigError, data_path
@@ -372,7 +373,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="F: all five contacts; F+C: the task's set F, others y >= 0 (default "
                         "F+C); auto: F+C with F picked from the supports of a cheap "
                         "all-contacts stage (recorded in summary.json)")
-    p.add_argument("--stages",
+    p.add_argument("--stages", type=given,
                    help=f"stage plan: {', '.join(plan_names())} or a .toml path "
                         f"(default {DEFAULT_PLAN}, or the plan a --margins set names; the "
                         f"paper's is 2S)")
@@ -380,17 +381,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--T", type=float, help="time horizon, s (task default 5)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a task, body (model.*) or contact-law (contact.*) key")
-    p.add_argument("--out", help="run folder (default runs/TASK-FORCES-CONTACTS-STAGES)")
+    p.add_argument("--out", type=given,
+                   help="run folder (default runs/TASK-FORCES-CONTACTS-STAGES)")
     p.add_argument("--force", action="store_true",
                    help="replace an existing run folder getup wrote: its own files, figures, "
                         "animation and report (other files in it are kept; refused while its "
                         "sim/ holds simulations)")
     p.add_argument("--quiet", action="store_true", help="no live progress")
-    p.add_argument("--model", metavar="TOML", help=MODEL_HELP)
-    p.add_argument("--margins", metavar="NAME",
+    p.add_argument("--model", type=given, metavar="TOML", help=MODEL_HELP)
+    p.add_argument("--margins", type=given, metavar="NAME",
                    help="execution margins: a shipped margin set (robust) or a .toml path; "
                         "default none (the paper's problem)")
-    p.add_argument("--warm-start", metavar="RUN",
+    p.add_argument("--warm-start", type=given, metavar="RUN",
                    help="solve only the plan's final stage, started primal and dual from the "
                         "run folder RUN of a nearby problem (same start pose and contact set; "
                         "another N or T is interpolated in time)")
@@ -407,7 +409,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("tasks", nargs="*",
                    help="task names or paths to task .toml files (default all shipped tasks)")
     p.add_argument("--write", action="store_true", help="write the poses into the task files")
-    p.add_argument("--model", metavar="TOML", help=MODEL_HELP)
+    p.add_argument("--model", type=given, metavar="TOML", help=MODEL_HELP)
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="a body field (model.*) or a field of the nominal contact law "
                         "(contact.*) changed, as getup solve --set takes it (repeatable)")

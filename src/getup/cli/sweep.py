@@ -6,6 +6,8 @@ import argparse
 import time
 from pathlib import Path
 
+from getup.cli.values import given
+
 
 def _line(row: dict) -> str:
     """One finished item: key, status, iterations, seconds, check."""
@@ -139,12 +141,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                f"{{ scale = [f, ...] }}. Workers of an external cluster must see DIR at the "
                f"same path and run getup's own environment.")
     p.add_argument("spec", metavar="SPEC", help="sweep spec: a shipped name or a .toml path")
-    p.add_argument("--scheduler", metavar="ADDRESS",
+    p.add_argument("--scheduler", type=given, metavar="ADDRESS",
                    help="a running Dask scheduler, tcp://HOST:PORT (default: start a "
                         "LocalCluster here)")
     p.add_argument("--workers", type=int, default=None,
                    help="LocalCluster workers, one thread each (default: the number of CPUs)")
-    p.add_argument("--out", metavar="DIR", help="sweep folder (default sweeps/NAME)")
+    p.add_argument("--out", type=given, metavar="DIR", help="sweep folder (default sweeps/NAME)")
     p.add_argument("--retry-failed", action="store_true",
                    help="run again the items whose row is not solved and checked")
     p.add_argument("--timeout", type=float, default=None,

@@ -14,6 +14,7 @@ import argparse
 from pathlib import Path
 
 from getup.cli.errors import UsageError
+from getup.cli.values import given
 from getup.io.outputs import (
     FIGURES,
     IMAGE,
@@ -148,8 +149,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Write the frame strip, joint angles, torques and contact forces of a "
                     "run folder as PNG and SVG.")
     p.add_argument("run", metavar="RUN", help="run folder")
-    p.add_argument("--out", metavar="DIR", help="output folder (default: RUN/figures)")
-    p.add_argument("--strip", metavar="FILE",
+    p.add_argument("--out", type=given, metavar="DIR", help="output folder (default: RUN/figures)")
+    p.add_argument("--strip", type=given, metavar="FILE",
                    help="also write the frame strip alone to FILE, .png, .svg or .pdf (e.g. "
                         "docs/T1_frames.png)")
     p.add_argument("--force", action="store_true",
@@ -166,11 +167,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--fps", type=float, default=None,
                    help=f"frames per second, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default: "
                         f"one frame per node, lasting T)")
-    p.add_argument("--out", metavar="FILE",
+    p.add_argument("--out", type=given, metavar="FILE",
                    help="output file, of the format's suffix (default: RUN/animation.<ext>)")
     p.add_argument("--force", action="store_true",
                    help="replace an existing animation that getup wrote (nothing else)")
-    p.add_argument("--sim", metavar="LABEL",
+    p.add_argument("--sim", type=given, metavar="LABEL",
                    help="animate the simulation RUN/sim/LABEL (getup simulate) over its plan, "
                         "drawn as a ghost (default output RUN/sim/LABEL/animation.<ext>, "
                         "25 fps of simulated time)")
@@ -181,7 +182,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Write one HTML file (figures, animation, tables inlined; no network "
                     "needed) for one or more run folders.")
     p.add_argument("runs", metavar="RUN", nargs="+", help="run folder(s)")
-    p.add_argument("--out", metavar="FILE",
+    p.add_argument("--out", type=given, metavar="FILE",
                    help="output .html file (default: RUN/report.html for one run, "
                         "./report.html for several)")
     p.add_argument("--force", action="store_true",

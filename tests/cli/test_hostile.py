@@ -1,0 +1,76 @@
+"""Hostile input a new user gives: every case is refused in one line, exit 2, nothing written.
+
+Each row is a command on a synthetic run folder ``R`` (no solver involved) in a scratch
+folder that is the current directory; the folder is compared before and after.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import pytest
+
+from cli_helpers import run_cli
+from viz_fixtures import make_run
+
+
+def _state(root: Path) -> dict[str, str]:
+    """Every entry under ``root`` and the hash of each file's bytes."""
+    return {str(p.relative_to(root)): (hashlib.sha256(p.read_bytes()).hexdigest()
+                                       if p.is_file() else "dir")
+            for p in sorted(root.rglob("*"))}
+
+
+@pytest.fixture
+def work(tmp_path, monkeypatch):
+    make_run(tmp_path / "R")
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def _refused(args: list[str], work: Path, capsys, *words: str) -> str:
+    before = _state(work)
+    code, _, err = run_cli(args, capsys)
+    last = err.strip().splitlines()[-1] if err.strip() else ""
+    assert code == 2, err
+    assert "Traceback" not in err and last.startswith("getup") and " error: " in last, err
+    for word in words:
+        assert word in last, err
+    assert _state(work) == before, "something was written or changed"
+    return last
+
+
+EMPTY = [
+    (["solve", "T1", "--out", ""], "--out"),
+    (["solve", "T1", "--stages", "", "--out", "x"], "--stages"),
+    (["solve", "T1", "--model", "", "--out", "x"], "--model"),
+    (["solve", "T1", "--warm-start", "", "--out", "x"], "--warm-start"),
+    (["poses", "T1", "--model", ""], "--model"),
+    (["plot", "R", "--out", ""], "--out"),
+    (["plot", "R", "--strip", "", "--out", "f"], "--strip"),
+    (["animate", "R", "--format", "html", "--out", ""], "--out"),
+    (["animate", "R", "--format", "html", "--sim", ""], "--sim"),
+    (["report", "R", "--out", ""], "--out"),
+    (["bench", "--tasks", "T1", "--out", ""], "--out"),
+    (["sweep", "grid", "--out", ""], "--out"),
+]
+
+
+@pytest.mark.parametrize(("args", "flag"), EMPTY, ids=[" ".join(a) for a, _ in EMPTY])
+def test_an_empty_name_or_path_is_refused_not_taken_as_the_default(work, capsys, args, flag):
+    _refused(args, work, capsys, flag, "empty")
+
+
+@pytest.mark.parametrize(("flag", "value", "item"), [("--tasks", "T1,,T2", 2),
+                                                     ("--strategies", "A:F+C:1S,", 2),
+                                                     ("--tasks", ",T1", 1)])
+def test_a_bench_list_with_an_empty_item_is_refused(work, capsys, flag, value, item):
+    _refused(["bench", flag, value, "--out", "b"], work, capsys, flag, f"item {item} is empty")
+
+
+@pytest.mark.parametrize("extra", [[], ["--samples", "2"]], ids=["one", "monte-carlo"])
+def test_a_run_a_simulation_cannot_use_is_one_line(work, capsys, extra):
+    """The synthetic run has no bounds.u_max: the simulation's reader refuses it (a
+    RunFormatError), which the command line says in one line whatever command let it by."""
+    _refused(["simulate", "R", "--dt", "0.02", *extra], work, capsys, "bounds.u_max")

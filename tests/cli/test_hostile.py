@@ -74,3 +74,18 @@ def test_a_run_a_simulation_cannot_use_is_one_line(work, capsys, extra):
     """The synthetic run has no bounds.u_max: the simulation's reader refuses it (a
     RunFormatError), which the command line says in one line whatever command let it by."""
     _refused(["simulate", "R", "--dt", "0.02", *extra], work, capsys, "bounds.u_max")
+
+
+@pytest.mark.parametrize(("old", "new", "flag", "words"), [
+    ("N = 100", "N = 3.5", ["--N", "20"], "N: expected an integer, got 3.5"),
+    ("N = 100", "N = 1000000000", ["--set", "N=20"], "N: 1e+09 is outside"),
+    ("T = 5.0", "T = nan", ["--T", "2"], "T: must be finite"),
+], ids=["N-float", "N-huge", "T-nan"])
+def test_a_malformed_task_file_is_refused_even_where_a_flag_replaces_the_field(
+        work, capsys, old, new, flag, words):
+    from getup.io.records import data_path
+
+    text = data_path("tasks/T1.toml").read_text().replace('name = "T1"', 'name = "mine"')
+    (work / "mine.toml").write_text(text.replace(old, new, 1))
+    _refused(["solve", "mine.toml", *flag, "--stages", "1S", "--out", "x"], work, capsys,
+             "mine.toml: ", words)

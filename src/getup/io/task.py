@@ -280,12 +280,14 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
     Raises
     ------
     ConfigError
-        Unknown task, malformed TOML, unknown or repeated ``--set`` key, a value out of range
-        (said of the override when one gave it), or a user's task file that
-        takes a shipped task's name.
+        Unknown task, malformed TOML, a field of the file out of range (even one an
+        override replaces), unknown or repeated ``--set`` key, a value out of range (said
+        of the override when one gave it), or a user's task file that takes a shipped
+        task's name.
     """
     table, path = _task_table(name_or_path)
-    if overrides:
+    if overrides:  # the file is refused as written, even where an override would mend it
+        build(Task, table, prefix=f"{path.name}: ")
         table = apply_overrides(table, overrides)
     try:
         task = build(Task, table, prefix=f"{path.name}: ")

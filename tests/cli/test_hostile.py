@@ -89,3 +89,18 @@ def test_a_malformed_task_file_is_refused_even_where_a_flag_replaces_the_field(
     (work / "mine.toml").write_text(text.replace(old, new, 1))
     _refused(["solve", "mine.toml", *flag, "--stages", "1S", "--out", "x"], work, capsys,
              "mine.toml: ", words)
+
+
+@pytest.mark.parametrize(("old", "new", "words"), [
+    ('stages = "2S"', 'stages = "9S"', "tasks.T2.stages: unknown stage plan '9S'"),
+    ("[tasks.T4]\ncop_margin = 0.02", "[tasks.T4]\ncop_margin = -1.0", "tasks.T4.cop_margin"),
+], ids=["plan", "value"])
+def test_a_margin_set_is_checked_in_every_task_table_not_only_the_one_solved(
+        work, capsys, old, new, words):
+    from getup.io.records import data_path
+
+    text = data_path("margins/robust.toml").read_text()
+    assert old in text
+    (work / "m.toml").write_text(text.replace(old, new, 1))
+    _refused(["solve", "T1", "--margins", "m.toml", "--stages", "1S", "--N", "20", "--out",
+              "x"], work, capsys, "m.toml: ", words)

@@ -85,8 +85,8 @@ def load_margins(name_or_path: str | Path, task: str | Task) -> Margins:
     Raises
     ------
     ConfigError
-        Unknown set (``field`` 'margins'), malformed file, unknown field or a value out of
-        range.
+        Unknown set (``field`` 'margins'), malformed file, unknown field, a value out of
+        range or a stage plan that does not exist, in any task's table.
     """
     name = task.name if isinstance(task, Task) else task
     if not isinstance(name, str):
@@ -97,6 +97,17 @@ def load_margins(name_or_path: str | Path, task: str | Task) -> Margins:
     if not isinstance(per_task, dict) or not all(isinstance(v, dict)
                                                  for v in per_task.values()):
         raise ConfigError(f"{path.name}: tasks: expected a table of task tables")
-    merged = {**table, **per_task.get(name, {})}
-    merged.setdefault("name", path.stem)
-    return build(Margins, merged, prefix=f"{path.name}: ")
+    table.setdefault("name", path.stem)
+    for other, own in per_task.items():  # every task's table is checked, not only this one's
+        _checked({**table, **own}, f"{path.name}: tasks.{other}.")
+    return _checked({**table, **per_task.get(name, {})}, f"{path.name}: ")
+
+
+def _checked(table: dict, prefix: str) -> Margins:
+    """``table`` as Margins; a ``stages`` that names no shipped plan (and is no .toml path)
+    is refused here, whichever task the set is loaded for."""
+    margins = build(Margins, table, prefix=prefix)
+    if margins.stages and not margins.stages.endswith(".toml"):
+        shipped_or_path(margins.stages, "strategies", f"{prefix}stages: unknown stage plan",
+                        "margins")
+    return margins

@@ -104,3 +104,13 @@ def test_a_margin_set_is_checked_in_every_task_table_not_only_the_one_solved(
     (work / "m.toml").write_text(text.replace(old, new, 1))
     _refused(["solve", "T1", "--margins", "m.toml", "--stages", "1S", "--N", "20", "--out",
               "x"], work, capsys, "m.toml: ", words)
+
+
+@pytest.mark.parametrize("name", ['""', '"  "'], ids=["empty", "blank"])
+def test_a_task_file_without_a_name_is_refused_even_with_out(work, capsys, name):
+    from getup.io.records import data_path
+
+    text = data_path("tasks/T1.toml").read_text().replace('name = "T1"', f"name = {name}")
+    (work / "mine.toml").write_text(text)
+    _refused(["solve", "mine.toml", "--stages", "1S", "--N", "20", "--out", "x"], work, capsys,
+             "mine.toml: name: empty")

@@ -293,6 +293,9 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
         task = build(Task, table, prefix=f"{path.name}: ")
     except ConfigError as exc:
         raise _from_overrides(exc, path, overrides or []) from None
+    if not task.name.strip():
+        raise ConfigError(f"{path.name}: name: empty; a task needs a name (its run folders, "
+                          f"bench rows and reports go by it)")
     if task.name in task_names() and not is_shipped_task(path):
         raise ConfigError(f"{path.name}: name: {task.name!r} is the name of a shipped task "
                           f"(run folders, bench rows and the paper's columns go by it); give "

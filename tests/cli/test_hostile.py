@@ -114,3 +114,12 @@ def test_a_task_file_without_a_name_is_refused_even_with_out(work, capsys, name)
     (work / "mine.toml").write_text(text)
     _refused(["solve", "mine.toml", "--stages", "1S", "--N", "20", "--out", "x"], work, capsys,
              "mine.toml: name: empty")
+
+
+@pytest.mark.parametrize("field", ["stages", "model", "margins", "warm_start"])
+def test_setup_solve_refuses_an_empty_name_as_the_command_line_does(field):
+    import getup
+
+    with pytest.raises(getup.ConfigError, match="empty") as exc:
+        getup.setup_solve("T1", **{field: ""})
+    assert exc.value.field == field

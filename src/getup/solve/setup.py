@@ -115,6 +115,11 @@ def setup_solve(task: str, *, forces: str = "A", contacts: str = "F+C",
     if isinstance(overrides, str):
         raise ConfigError(f"overrides: a list of KEY=VALUE strings, not the string "
                           f"{overrides!r}", field="overrides")
+    for field, value in (("stages", stages), ("model", model), ("margins", margins),
+                         ("warm_start", warm_start)):
+        if isinstance(value, str) and not value.strip():  # never taken as the default
+            raise ConfigError("empty: give a name or a path, or None for the default",
+                              field=field)
     split = split_overrides(list(overrides))
     body = apply_model(load_model(model, field="model"), split.model)
     the_task = load_task(task, list(split.task))

@@ -123,3 +123,14 @@ def test_setup_solve_refuses_an_empty_name_as_the_command_line_does(field):
     with pytest.raises(getup.ConfigError, match="empty") as exc:
         getup.setup_solve("T1", **{field: ""})
     assert exc.value.field == field
+
+
+@pytest.mark.parametrize(("field", "value"), [("task", 123), ("task", None), ("stages", 3),
+                                              ("model", ["m.toml"])])
+def test_setup_solve_refuses_an_argument_of_another_kind(field, value):
+    import getup
+
+    args = {"task": "T1", field: value}
+    with pytest.raises(getup.ConfigError, match="expected a name or a path") as exc:
+        getup.setup_solve(args.pop("task"), **args)
+    assert exc.value.field == field

@@ -13,6 +13,7 @@ bit for bit::
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -115,8 +116,10 @@ def setup_solve(task: str, *, forces: str = "A", contacts: str = "F+C",
     if isinstance(overrides, str):
         raise ConfigError(f"overrides: a list of KEY=VALUE strings, not the string "
                           f"{overrides!r}", field="overrides")
-    for field, value in (("stages", stages), ("model", model), ("margins", margins),
-                         ("warm_start", warm_start)):
+    for field, value in (("task", task), ("stages", stages), ("model", model),
+                         ("margins", margins), ("warm_start", warm_start)):
+        if not isinstance(value, str | os.PathLike) and (value is not None or field == "task"):
+            raise ConfigError(f"expected a name or a path, got {value!r}", field=field)
         if isinstance(value, str) and not value.strip():  # never taken as the default
             raise ConfigError("empty: give a name or a path, or None for the default",
                               field=field)

@@ -134,3 +134,20 @@ def test_setup_solve_refuses_an_argument_of_another_kind(field, value):
     with pytest.raises(getup.ConfigError, match="expected a name or a path") as exc:
         getup.setup_solve(args.pop("task"), **args)
     assert exc.value.field == field
+
+
+def test_lqr_gains_that_diverge_are_a_config_error_of_dt_not_a_linalg_error():
+    """At the largest allowed step a short plan's Riccati recursion can blow up (a real
+    N = 20 run at --dt 0.02 gave numpy's 'Singular matrix' traceback)."""
+    import numpy as np
+
+    from getup.io.records import ConfigError
+    from getup.sim.lqr import riccati
+
+    A = np.tile(1e160 * np.eye(10), (3, 1, 1))
+    B = np.full((3, 10, 5), 1e-3)
+    with pytest.raises(ConfigError, match="LQR gains diverge") as exc:
+        riccati(A, B, np.eye(10), np.eye(5), np.eye(10))
+    assert exc.value.field == "dt"
+    K, _ = riccati(np.tile(np.eye(10), (3, 1, 1)), B, np.eye(10), np.eye(5), np.eye(10))
+    assert np.isfinite(K).all()

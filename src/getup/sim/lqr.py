@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from getup.io.records import ConfigError
+
 
 @dataclass(frozen=True)
 class LqrWeights:
@@ -66,6 +68,11 @@ def riccati(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
         K_k with u_k = u_ff,k - K_k (x_k - x_ref,k).
     P : ndarray (M + 1, 10, 10)
         Cost-to-go matrices, P[M] = P_end.
+
+    Raises
+    ------
+    ConfigError
+        ``field="dt"``: the recursion diverges (a step too coarse for the plan).
     """
     M = A.shape[0]
     K = np.zeros((M, B.shape[2], A.shape[1]))
@@ -73,7 +80,14 @@ def riccati(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
     P = Ps[M] = P_end
     for k in range(M - 1, -1, -1):
         BtP = B[k].T @ P
-        K[k] = np.linalg.solve(R + BtP @ B[k], BtP @ A[k])
+        try:
+            K[k] = np.linalg.solve(R + BtP @ B[k], BtP @ A[k])
+        except np.linalg.LinAlgError:
+            K[k] = np.nan
+        if not np.isfinite(K[k]).all():  # the recursion diverged: the step is too coarse
+            raise ConfigError(f"the LQR gains diverge at step {k} of {M} (the plant's "
+                              f"linearisation is unstable at this step): give a smaller "
+                              f"step", field="dt")
         Acl = A[k] - B[k] @ K[k]
         P = (Q if Q.ndim == 2 else Q[k]) + K[k].T @ R @ K[k] + Acl.T @ P @ Acl
         P = 0.5 * (P + P.T)

@@ -292,19 +292,25 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
     Raises
     ------
     ConfigError
-        Unknown task, malformed TOML, unknown or repeated ``--set`` key, a value out of range
-        (said of the override when one gave it), or a user's task file that
-        takes a shipped task's name.
+        Unknown task, malformed TOML, a field of the file out of range (even one an
+        override replaces), unknown or repeated ``--set`` key, a value out of range (said
+        of the override when one gave it), or a user's task file that takes a shipped
+        task's name.
     """
     if not isinstance(name_or_path, str | os.PathLike):
         raise ConfigError(f"expected a task name or a path, got {name_or_path!r}", field="task")
     table, path = _task_table(name_or_path)
+    if overrides:  # the file is refused as written, even where an override would mend it
+        build(Task, table, prefix=f"{path.name}: ")
     if overrides is not None:
         table = apply_overrides(table, overrides)
     try:
         task = build(Task, table, prefix=f"{path.name}: ")
     except ConfigError as exc:
         raise _from_overrides(exc, path, overrides or []) from None
+    if not task.name.strip():
+        raise ConfigError(f"{path.name}: name: empty; a task needs a name (its run folders, "
+                          f"bench rows and reports go by it)")
     if task.name in task_names() and not is_shipped_task(path):
         raise ConfigError(f"{path.name}: name: {task.name!r} is the name of a shipped task "
                           f"(run folders, bench rows and the paper's columns go by it); give "

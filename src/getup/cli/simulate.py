@@ -169,8 +169,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "sample, 2 bad input, 130 interrupted.")
     p.add_argument("run", metavar="RUN", help="run folder")
     p.add_argument("--controller", default="qp",
-                   help="open (the planned torques), tvlqr, or qp (LQR torques kept inside "
-                        "the foot's limits by a QP each step; default)")
+                   help="open (the planned torques), tvlqr, qp (LQR torques kept inside "
+                        "the foot's limits by a QP each step; default) or robot (encoders "
+                        "and the ankle's force sensor, gains free of the contact law, the "
+                        "ankle torque limited by the measured load; docs/mujoco.md)")
     p.add_argument("--label", help="folder name under RUN/sim (default: the controller)")
     p.add_argument("--force", action="store_true",
                    help="replace an earlier simulation (or, with --samples, Monte Carlo) of "

@@ -1,5 +1,6 @@
 """Controllers that play a trajectory on the plant: ``open`` and ``tvlqr`` (``qp`` builds on
-``tvlqr`` in :mod:`getup.sim.foot_qp`).
+``tvlqr`` in :mod:`getup.sim.foot_qp`; ``robot``, on a robot's sensors, is
+:mod:`getup.sim.robot`).
 
 All run at the plant's step (the control period is dt, zero-order hold) and see the
 full state. Their model is the run's nominal body and contact law (never the perturbed
@@ -26,7 +27,7 @@ from getup.sim.lqr import DEFAULT_WEIGHTS, LqrWeights, riccati
 from getup.sim.plant import NX, Plant
 from getup.sim.reference import Reference
 
-KINDS = ("open", "tvlqr", "qp")
+KINDS = ("open", "tvlqr", "qp", "robot")
 """The controllers by name (``getup simulate --controller``)."""
 
 

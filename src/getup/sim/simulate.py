@@ -34,6 +34,7 @@ from getup.sim.plant import (
 )
 from getup.sim.provenance import provenance
 from getup.sim.reference import Reference, from_trajectory
+from getup.sim.robot import RobotController
 
 HOLD = 2.0
 """Seconds the reference holds the final pose after the plan's horizon."""
@@ -143,7 +144,7 @@ def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.nda
 
     Parameters
     ----------
-    kind : {'open', 'tvlqr', 'qp'}
+    kind : {'open', 'tvlqr', 'qp', 'robot'}
     ref : Reference
         The plan on the controller's time axis.
     model_plant : Plant
@@ -166,6 +167,8 @@ def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.nda
         return Tvlqr(ref, model_plant, times, u_max, **options)
     if kind == "qp":
         return FootQp(ref, model_plant, times, u_max, **options)
+    if kind == "robot":
+        return RobotController(ref, model_plant, times, u_max, **options)
     raise ValueError(f"controller: {kind!r} is not one of {', '.join(KINDS)}")
 
 

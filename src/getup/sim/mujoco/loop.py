@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from getup.sim import falls
-from getup.sim.mujoco import footfalls
+from getup.sim.mujoco import footfalls, measure
 from getup.sim.mujoco.engine import FEEDS, MjPlant, plant_for
 from getup.sim.mujoco.estimator import Predictor
 from getup.sim.mujoco.sensors import Observer, Sensors
@@ -26,6 +26,10 @@ from getup.sim.perturb import check_kick
 
 DEFAULT_SETTINGS = MujocoSettings()
 DEFAULT_SENSORS = Sensors()
+ROBOT = "robot"
+ROBOT_SENSORS = {"joint_state": "encoders", "foot": "ankle"}
+"""What the ``robot`` controller reads whatever the sensors say: the joint encoders (q_1
+the ankle's) and the ankle's force sensor (:mod:`getup.sim.robot`)."""
 
 
 def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
@@ -51,6 +55,8 @@ def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
     if controller not in KINDS:
         raise ValueError(f"controller: {controller!r} is not one of {', '.join(KINDS)}")
     check_kick(kick)
+    if controller == ROBOT:
+        sensors = dataclasses.replace(sensors, **ROBOT_SENSORS)
     t_start = time.perf_counter()
     dt, ref = setting.dt, setting.ref
     M = round((ref.T + HOLD) / dt)
@@ -98,6 +104,9 @@ def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall
     touch_limit = TOUCH_FORCE * model_p.weight
     touches: dict[int, float] = {}
     fall, measured, last = None, None, M
+    if hasattr(ctrl, "preflight"):  # the sensors read at rest, before the first torque
+        measured = measure.read(d, idx)[3] if observer.s.foot == "ankle" else None
+        ctrl.preflight(observer(plant.observed(observer.s.joint_state), measured)[1])
     for k in range(M):
         if k == kick_k:
             d.qvel[idx.joint_qvel] += np.asarray(kick["dqd"], dtype=float)

@@ -95,4 +95,13 @@ def test_a_short_mujoco_simulation_end_to_end(small_run, setting):
     qpos, qvel = replay((small_run / "sim" / "mj-robot" / "model.xml").read_text(),
                         arrays["mj_qpos"][0], arrays["mj_qvel"][0], arrays["u"], plant["dt"],
                         plant["substeps"])
-    assert np.array_equal(qpos, arrays["mj_qpos"])
+    assert np.array_equal(qpos, arrays["mj_qpos"]) and np.array_equal(qvel, arrays["mj_qvel"])
+
+
+def test_the_rates_pass_a_first_order_low_pass(robot):
+    tau, dt = robot.settings.rate_filter, robot.nominal.dt
+    robot.rates = None
+    x0, x1 = np.zeros(10), np.r_[np.zeros(5), np.ones(5)]
+    assert np.array_equal(robot.filtered(x0), x0)       # the first measurement starts it
+    np.testing.assert_allclose(robot.filtered(x1)[5:], dt / (tau + dt))
+    assert np.array_equal(robot.filtered(x1)[:5], x1[:5])  # the angles as measured

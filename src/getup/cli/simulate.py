@@ -148,6 +148,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
           f"max error {s['max_error']:.4f} rad, error > 0.1 rad "
           f"{'never' if div is None else f'from {div:.3f} s'}, {s['wall_s']:.2f} s "
           f"-> {Path(args.run) / 'sim' / label}")
+    pre = s["controller"].get("preflight")
+    if pre and not pre["ok"]:
+        print(f"preflight: {pre['detail']}")
     if args.figures:
         from getup.viz.simulation import simulation_figures
 

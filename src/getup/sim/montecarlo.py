@@ -237,6 +237,10 @@ def run_montecarlo(run_path: str | Path, controller: str = "qp", n: int = 100, s
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(f"seed: {seed!r} must be an integer >= 0")
     check_engine(engine, contact)
+    if engine == "mujoco" and "sensors" in options:
+        from getup.sim.mujoco.loop import sensors_for
+
+        options = {**options, "sensors": sensors_for(controller, options["sensors"])}
     folder = Path(run_path) / "sim" / f"mc-{label or controller}"
     check_output(folder, MONTECARLO, force=force)
     t0 = time.perf_counter()

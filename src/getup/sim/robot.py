@@ -8,11 +8,16 @@ measured load lets the sole carry) nor that the plan's load share is true (the p
 contact forces enter only through its torques, the feed-forward).
 
 - **Gains** (:class:`RobotSettings`): a time-varying LQR on the step linearised along the
-  reference with every contact's force removed (the nominal model's law with kappa and f0
-  set to :data:`NO_CONTACT`: a point carries under 1e-6 N at any height the plan reaches).
-  The gains depend on the body and the weights only, never on the plan's penalty
-  stiffness; the weights (q 300, qd 3, u 1) keep them at a few hundred N m/rad and tens of
-  N m s/rad, which the noise and delay of ``--noise --delay 1`` allow.
+  reference under a fixed contact law of the controller's own, kappa = 1e4 N/m and
+  f0 = 20 N at every point (the plan's law has kappa = 1e5 and f0 = 200 N): a loaded point
+  is a spring of about 1e4 N/m to the gains, so they do not drive a limb into the floor
+  nor count on the floor to hold it, and a point in the air carries nothing. The gains
+  depend on the body, this law and the weights only, never on the plan's penalty
+  stiffness (``kappa = 0``: no contact at all, :data:`NO_CONTACT`). The state weight adds
+  the capture point's error where the foot carries the body under that law (as ``tvlqr``
+  does under the plan's). The rates pass a first-order low-pass (``rate_filter``, 10 ms):
+  a robot's differenced encoders are noisy, and 0.02 rad/s of rate noise through the
+  unfiltered rate gains rocks the light foot within 0.05 s.
 - **Ankle limit**: with the measured (ft, fn) (fn floored at 0, |ft| at mu fn), the torque u_1
   the sole can carry with its centre of pressure ``cop_margin`` inside the heel and toe
   is  -(a0b - m) fn + h0 ft <= u_1 <= (a0f - m) fn + h0 ft  (the ``qp`` controller's
@@ -33,12 +38,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from getup.sim.controllers import Controller
+from getup.sim.controllers import Controller, capture_rows
 from getup.sim.lqr import riccati
 from getup.sim.plant import NX, Param
 
 NO_CONTACT = 1.0e-6
-"""kappa (N/m) and f0 (N) of the gains' model: its contact forces vanish."""
+"""kappa (N/m) and f0 (N) of a contact-free gains' model (``RobotSettings.kappa`` 0): a
+point carries under 1e-6 N at any height the plan reaches."""
 
 
 @dataclass(frozen=True)
@@ -53,6 +59,16 @@ class RobotSettings:
         LQR weight of a joint-rate error per step, s^2/rad^2.
     u : float
         LQR weight of a torque per step, 1/(N m)^2.
+    kappa : float
+        Stiffness of the gains' contact law, N/m (0: no contact forces in the gains' model).
+    f0 : float
+        Force at zero gap of the gains' contact law, N (0 with ``kappa`` 0).
+    capture : float
+        Weight of the capture point's error, 1/m^2, scaled by the share of the weight the
+        foot carries under the gains' own law, (fn0 / M g)^2 (as :class:`getup.sim.lqr.LqrWeights`
+        does under the plan's law; 0: off).
+    rate_filter : float
+        Time constant of the first-order low-pass on the measured joint rates, s (0: none).
     cop_margin : float
         m, m: the centre of pressure kept this far inside the heel and the toe.
     friction : float
@@ -65,11 +81,13 @@ class RobotSettings:
         body's weight.
     """
 
-    q: float = 300.0
-    qd: float = 3.0
-    u: float = 1.0
-    kappa: float = 0.0
-    f0: float = 0.0
+    q: float = 1.0e3
+    qd: float = 10.0
+    u: float = 0.1
+    kappa: float = 1.0e4
+    f0: float = 20.0
+    capture: float = 1.0e6
+    rate_filter: float = 0.01
     cop_margin: float = 0.01
     friction: float = 0.8
     fn_on: float = 50.0
@@ -125,9 +143,10 @@ class RobotController(Controller):
         self.settings = settings = robot_settings
         self.model = model_plant.model
         self.ankle_clipped = 0
+        self.rates: np.ndarray | None = None
         self.preflight_report: dict | None = None
         key = ("robot", settings.q, settings.qd, settings.u, settings.kappa, settings.f0,
-               len(times), model_plant.dt)
+               settings.capture, len(times), model_plant.dt)
         if cache is not None and key in cache:
             self.K = cache[key]
         else:
@@ -144,12 +163,18 @@ class RobotController(Controller):
         p[Param.F0] = s.f0 or NO_CONTACT
         M = len(self.times)
         A, B = np.zeros((M, NX, NX)), np.zeros((M, NX, 5))
+        fn0 = np.zeros(M)
         z = model_plant.guess()
         for k in range(M):
             st, A[k], B[k], _, _ = model_plant.linearise(self.x_ref[k], self.u_ff[k], z, p)
-            z = st.z
+            z, fn0[k] = st.z, st.reaction[1]
         Q = np.diag([s.q] * 5 + [s.qd] * 5)
-        K, _ = riccati(A, B, Q, s.u * np.eye(5), Q)
+        Qk = Q
+        if s.capture:
+            share = np.clip(fn0 / self.model.weight, 0.0, 1.0)[:, None]
+            c = capture_rows(self.model, self.x_ref) * share
+            Qk = Q + s.capture * np.einsum("ki,kj->kij", c, c)
+        K, _ = riccati(A, B, Qk, s.u * np.eye(5), Q)
         return K
 
     def params(self) -> dict:
@@ -187,23 +212,37 @@ class RobotController(Controller):
                    "detail": "no force measurement before the first torque"}
         else:
             ft, fn = (float(v) for v in measured)
-            cop = (self.u_ff[0, 0] - m.h0 * ft) / fn if fn > 1e-6 else None
+            cop = (self.u_ff[0, 0] - m.h0 * ft) / fn if fn > 1.0 else None
             why = []
             if abs(fn - fn_plan) > s.load_tol * weight:
                 why.append(f"the foot carries {fn:.1f} N against the plan's {fn_plan:.1f} N")
-            if cop is None or not -m.a0b + s.cop_margin <= cop <= m.a0f - s.cop_margin:
-                where = "no load" if cop is None else f"{cop:+.3f} m"
-                why.append(f"the first ankle torque needs its centre of pressure at {where}, "
-                           f"outside [{-m.a0b + s.cop_margin:+.3f}, {m.a0f - s.cop_margin:+.3f}] m")
+            lo, hi = -m.a0b + s.cop_margin, m.a0f - s.cop_margin
+            if cop is None:
+                why.append(f"the sole is unloaded ({fn:.1f} N) where the plan's first ankle "
+                           f"torque {self.u_ff[0, 0]:.1f} N m needs a load")
+            elif not lo <= cop <= hi:
+                why.append(f"the first ankle torque needs its centre of pressure at "
+                           f"{cop:+.3f} m, outside [{lo:+.3f}, {hi:+.3f}] m")
             rep = {"ok": not why, "fn_measured": fn, "fn_plan": fn_plan, "cop": cop,
                    "detail": "; ".join(why) or "load and centre of pressure as planned"}
         self.preflight_report = rep
         return rep
 
+    def filtered(self, x: np.ndarray) -> np.ndarray:
+        """The state with its rates through the low-pass of ``rate_filter`` (the first
+        measurement starts it)."""
+        tau, dt = self.settings.rate_filter, self.nominal.dt
+        if self.rates is None or tau <= 0:
+            self.rates = x[5:].copy()
+        else:
+            self.rates = self.rates + dt / (tau + dt) * (x[5:] - self.rates)
+        return np.r_[x[:5], self.rates]
+
     def __call__(self, k: int, x: np.ndarray, measured: np.ndarray | None) -> np.ndarray:
         """Torque (5,) of period k: u_ff,k - K_k (x - x_ref,k), u_1 within the measured
         load's limits (:func:`ankle_limits`), clipped. Without a measurement (getup's
         engine at k = 0) u_1 is not limited and the preflight waits for the first one."""
+        x = self.filtered(x)
         u = self.u_ff[k] - self.K[k] @ (x - self.x_ref[k])
         m = self.model
         if measured is None:

@@ -32,6 +32,12 @@ ROBOT_SENSORS = {"joint_state": "encoders", "foot": "ankle"}
 the ankle's) and the ankle's force sensor (:mod:`getup.sim.robot`)."""
 
 
+def sensors_for(controller: str, sensors: Sensors) -> Sensors:
+    """The sensors a controller reads: ``robot`` its own (:data:`ROBOT_SENSORS`, with the
+    given noise, delay and estimator), the others those given."""
+    return dataclasses.replace(sensors, **ROBOT_SENSORS) if controller == ROBOT else sensors
+
+
 def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
              kick: dict | None = None, record: bool = True, stop_on_fall: bool | None = None,
              settings: MujocoSettings = DEFAULT_SETTINGS, sensors: Sensors = DEFAULT_SENSORS,
@@ -55,8 +61,7 @@ def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
     if controller not in KINDS:
         raise ValueError(f"controller: {controller!r} is not one of {', '.join(KINDS)}")
     check_kick(kick)
-    if controller == ROBOT:
-        sensors = dataclasses.replace(sensors, **ROBOT_SENSORS)
+    sensors = sensors_for(controller, sensors)
     t_start = time.perf_counter()
     dt, ref = setting.dt, setting.ref
     M = round((ref.T + HOLD) / dt)

@@ -105,3 +105,17 @@ def test_the_rates_pass_a_first_order_low_pass(robot):
     assert np.array_equal(robot.filtered(x0), x0)       # the first measurement starts it
     np.testing.assert_allclose(robot.filtered(x1)[5:], dt / (tau + dt))
     assert np.array_equal(robot.filtered(x1)[:5], x1[:5])  # the angles as measured
+
+
+def test_the_integral_term_learns_a_steady_error_within_its_bound(robot):
+    s, dt, k = robot.settings, robot.nominal.dt, 300
+    robot.u_int, robot.rates = np.zeros(5), None
+    x = robot.x_ref[k].copy()
+    x[2] += 0.1                                   # the knee 0.1 rad past its reference
+    u0 = robot(k, x, np.array([0.0, 600.0]))
+    np.testing.assert_allclose(robot.u_int, [0, 0, -s.integral * dt * 0.1, 0, 0])
+    for _ in range(int(2 * s.integral_max / (s.integral * dt * 0.1))):  # past the bound
+        robot(k, x, np.array([0.0, 600.0]))
+    assert robot.u_int[2] == -s.integral_max
+    u = robot(k, x, np.array([0.0, 600.0]))
+    assert u[2] == pytest.approx(u0[2] + s.integral * dt * 0.1 - s.integral_max)

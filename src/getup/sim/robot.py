@@ -69,6 +69,11 @@ class RobotSettings:
         does under the plan's law; 0: off).
     rate_filter : float
         Time constant of the first-order low-pass on the measured joint rates, s (0: none).
+    integral : float
+        Integral gain on the joint-angle errors, N m / (rad s) (0: none): the torque the
+        plan's load share got wrong, learnt (each joint's term within +-``integral_max``).
+    integral_max : float
+        Bound of each joint's integral torque, N m.
     cop_margin : float
         m, m: the centre of pressure kept this far inside the heel and the toe.
     friction : float
@@ -88,6 +93,8 @@ class RobotSettings:
     f0: float = 20.0
     capture: float = 1.0e6
     rate_filter: float = 0.01
+    integral: float = 300.0
+    integral_max: float = 30.0
     cop_margin: float = 0.01
     friction: float = 0.8
     fn_on: float = 50.0
@@ -144,6 +151,7 @@ class RobotController(Controller):
         self.model = model_plant.model
         self.ankle_clipped = 0
         self.rates: np.ndarray | None = None
+        self.u_int = np.zeros(5)
         self.preflight_report: dict | None = None
         key = ("robot", settings.q, settings.qd, settings.u, settings.kappa, settings.f0,
                settings.capture, len(times), model_plant.dt)
@@ -243,7 +251,11 @@ class RobotController(Controller):
         load's limits (:func:`ankle_limits`), clipped. Without a measurement (getup's
         engine at k = 0) u_1 is not limited and the preflight waits for the first one."""
         x = self.filtered(x)
-        u = self.u_ff[k] - self.K[k] @ (x - self.x_ref[k])
+        s = self.settings
+        if s.integral:
+            self.u_int = np.clip(self.u_int - s.integral * self.nominal.dt
+                                 * (x[:5] - self.x_ref[k, :5]), -s.integral_max, s.integral_max)
+        u = self.u_ff[k] + self.u_int - self.K[k] @ (x - self.x_ref[k])
         m = self.model
         if measured is None:
             return self.clip(u)

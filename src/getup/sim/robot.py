@@ -17,10 +17,16 @@ contact forces enter only through its torques, the feed-forward).
   the capture point's error where the foot carries the body under that law (as ``tvlqr``
   does under the plan's). The rates pass a first-order low-pass (``rate_filter``, 10 ms):
   a robot's differenced encoders are noisy, and 0.02 rad/s of rate noise through the
-  unfiltered rate gains rocks the light foot within 0.05 s.
-- **Ankle limit**: with the measured (ft, fn) (fn floored at 0, |ft| at mu fn), the torque u_1
-  the sole can carry with its centre of pressure ``cop_margin`` inside the heel and toe
-  is  -(a0b - m) fn + h0 ft <= u_1 <= (a0f - m) fn + h0 ft  (the ``qp`` controller's
+  unfiltered rate gains rocks the light foot within 0.05 s. With the weights q 1e3,
+  qd 10, u 0.1, capture 1e6 the largest gains on the robust plans are 3.7e3-3.9e3 N m/rad
+  and 1.2e3-1.3e3 N m s/rad, whatever the plan's kappa.
+- **Integral term**: u_I,k+1 = u_I,k - k_I dt (q - q_ref), each joint's within
+  +-``integral_max``: the torque the plan's load share got wrong (a lying pose on a hard
+  floor carries its loads elsewhere than the plan's sinking supports) is learnt, not
+  assumed.
+- **Ankle limit**: with the measured (ft, fn) (fn floored at 0, |ft| at ``friction`` fn),
+  the torque u_1 the sole can carry with its centre of pressure ``cop_margin`` inside the
+  heel and toe is  -(a0b - m) fn + h0 ft <= u_1 <= (a0f - m) fn + h0 ft  (the ``qp`` controller's
   centre-of-pressure rows, :mod:`getup.sim.foot_qp`). Below ``fn_on`` the interval is
   also scaled by fn / fn_on, so an unloading sole gets no ankle torque (a free, light foot
   is not spun).

@@ -134,7 +134,8 @@ def ankle_limits(fn: float, ft: float, a0f: float, a0b: float, h0: float,
 
 
 class RobotController(Controller):
-    """Feed-forward plus contact-free LQR, the ankle limited by the measured load.
+    """Feed-forward, an LQR on the controller's own contact law (filtered rates) and a
+    bounded integral term; the ankle limited by the measured load (module docstring).
 
     Parameters
     ----------
@@ -170,7 +171,8 @@ class RobotController(Controller):
         self.wall["setup"] = time.perf_counter() - t0
 
     def gains(self, model_plant) -> np.ndarray:
-        """K (M, 5, 10) of the LQR on the contact-free step along the reference."""
+        """K (M, 5, 10) of the LQR on the step along the reference under the gains' own
+        law (``kappa``, ``f0``; contact-free when 0), with the capture-point weight."""
         s = self.settings
         p = model_plant.p[:Param.DT].copy()
         p[Param.KAPPA] = s.kappa or NO_CONTACT
@@ -253,8 +255,8 @@ class RobotController(Controller):
         return np.r_[x[:5], self.rates]
 
     def __call__(self, k: int, x: np.ndarray, measured: np.ndarray | None) -> np.ndarray:
-        """Torque (5,) of period k: u_ff,k - K_k (x - x_ref,k), u_1 within the measured
-        load's limits (:func:`ankle_limits`), clipped. Without a measurement (getup's
+        """Torque (5,) of period k: u_ff,k + u_I - K_k (x_f - x_ref,k) (x_f: the rates
+        low-passed), u_1 within the measured load's limits (:func:`ankle_limits`), clipped. Without a measurement (getup's
         engine at k = 0) u_1 is not limited and the preflight waits for the first one."""
         x = self.filtered(x)
         s = self.settings
@@ -267,7 +269,7 @@ class RobotController(Controller):
             return self.clip(u)
         if self.preflight_report is None:
             self.preflight(measured)
-        lo, hi = ankle_limits(measured[1], measured[0], m.a0f, m.a0b, m.h0, self.settings)
+        lo, hi = ankle_limits(measured[1], measured[0], m.a0f, m.a0b, m.h0, s)
         if not lo <= u[0] <= hi:
             self.ankle_clipped += 1
             u[0] = min(max(u[0], lo), hi)

@@ -256,8 +256,9 @@ class RobotController(Controller):
 
     def __call__(self, k: int, x: np.ndarray, measured: np.ndarray | None) -> np.ndarray:
         """Torque (5,) of period k: u_ff,k + u_I - K_k (x_f - x_ref,k) (x_f: the rates
-        low-passed), u_1 within the measured load's limits (:func:`ankle_limits`), clipped. Without a measurement (getup's
-        engine at k = 0) u_1 is not limited and the preflight waits for the first one."""
+        low-passed), u_1 within the measured load's limits (:func:`ankle_limits`), clipped.
+        Without a measurement (getup's engine at k = 0) u_1 is not limited and the
+        preflight waits for the first one."""
         x = self.filtered(x)
         s = self.settings
         if s.integral:

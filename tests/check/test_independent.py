@@ -16,10 +16,12 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 CHECKER = "getup.check"
-READERS = {"getup.io", "getup.io.runs", "getup.io.names", "getup.io.outputs", "getup._version"}
-"""What the checker may use besides itself: the run-folder reader, the format's names, the
-destination check of the run-folder writer (standard library only), and the packages that
-holding them runs (``getup`` itself loads its API lazily)."""
+READERS = {"getup.io", "getup.io.runs", "getup.io.run_fields", "getup.io.names",
+           "getup.io.outputs", "getup._version"}
+"""What the checker may use besides itself: the run-folder reader and the checks of its
+fields, the format's names, the destination check of the run-folder writer (standard
+library only), and the packages that holding them runs (``getup`` itself loads its API
+lazily)."""
 THIRD_PARTY = {"numpy", "pinocchio"}
 PLANNER = ("getup.model", "getup.ocp", "getup.solve", "getup.io.records", "getup.io.task")
 

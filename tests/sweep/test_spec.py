@@ -146,6 +146,14 @@ def test_unquoted_dotted_keys_are_the_same_keys(tmp_path):
     (SMALL.replace("samples = 2", "samples = -2"), "monte_carlo.samples",
      "outside the allowed range [0, inf]"),
     (SMALL + "[simulate]\nplant = 1\n", "simulate", "unknown key 'plant'"),
+    (SMALL.replace("set = { N = 40 }", 'set = "N=40"'), "base.set", "expected a table"),
+    ("grid = 3\n" + SMALL.replace('[grid]\n"weights.qd" = [0.05, 0.1]\n"contact.mu" = '
+                                  '[0.8, 1.0]\n', ""), "spec.toml: grid", "expected a table"),
+    (SMALL.replace("samples = 2", "samples = 0"), "monte_carlo.samples", "samples = 0"),
+    (SMALL + "[resources]\ntimeout = inf\n", "resources.timeout", "positive number"),
+    (SMALL + "[resources]\nreports = -1\n", "resources.reports", "integer >= 0"),
+    (SMALL.replace("set = { N = 40 }", 'model = "none.toml"'), "base.model", "no such file"),
+    ('description = 3\n' + SMALL, "spec.toml: description", "expected a string"),
 ])
 def test_spec_errors_exit_2_naming_the_field_and_write_nothing(tmp_path, capsys, text, field,
                                                                what):
@@ -223,3 +231,22 @@ def test_spec_numbers_keep_the_type_they_are_written_in(tmp_path):
     spec = load_spec(_spec(tmp_path, SMALL + "[simulate]\nsamples = 3\nkick = 1.0\n"))
     assert spec.simulate.args("RUN")[-4:] == ["--kick", "1.0", "--jobs", "1"]
     assert load_spec(_spec(tmp_path, SMALL + "[resources]\ntimeout = 60\n")).resources.timeout == 60
+
+
+def test_a_journal_row_of_the_wrong_kinds_is_skipped_and_a_folder_refused(tmp_path):
+    import json
+
+    from getup.sweep.journal import Journal
+
+    good = {"key": "k1", "status": "Solve_Succeeded", "success": True, "check": "pass",
+            "iterations": 83, "wall_s": 2.5, "objective": 9.5, "run": "runs/k1",
+            "stage_iterations": [40, 43]}
+    bad = {**good, "status": [1], "iterations": "many"}
+    (tmp_path / "journal.jsonl").write_bytes(
+        b"\xff\xfe\n" + (json.dumps(good) + "\n" + json.dumps(bad) + "\n"
+                       + json.dumps({**good, "key": ["k2"]}) + "\n").encode())
+    assert Journal(tmp_path).read() == {"k1": good}
+    (tmp_path / "journal.jsonl").unlink()
+    (tmp_path / "journal.jsonl").mkdir()
+    with pytest.raises(ConfigError, match="cannot read the sweep's journal"):
+        Journal(tmp_path).read()

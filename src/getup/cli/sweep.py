@@ -50,8 +50,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     if args.workers is not None:
         check_count(args.workers, "workers", WORKERS)
-    if args.timeout is not None and not args.timeout > 0:
-        raise ConfigError(f"must be positive, got {args.timeout:g}", field="timeout")
+    if args.timeout is not None and not 0 < args.timeout < float("inf"):
+        raise ConfigError(f"must be a positive number of seconds, got {args.timeout:g}",
+                          field="timeout")
     spec = load_spec(args.spec)
     if args.out is None:
         check_name(spec.name, f"{spec.where}name")

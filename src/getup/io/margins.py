@@ -10,7 +10,9 @@ the start pose's holding torques, which satisfy the paper's rows only):
     fn0 >= fn_min
     friction * mu fn0 -+ ft0 >= 0
     centre of pressure (``cop = "exact"``: x_p = (u_1 - h0 ft0) / fn0, ``"paper"``: u_1 / fn0)
-        at least cop_margin inside the sole, multiplied by fn0
+        at least cop_margin inside the sole, multiplied by fn0; with cop_load < 1 it stays
+        inside even if the foot carried only cop_load fn0 (the moment against
+        cop_load fn0: a landing's impact or another load share unloads the foot)
     y_i >= clearance                       for the contact points outside F
     ydot_i + approach_speed (1 + y_i / approach_height) >= 0
                                             for the points in F (a soft landing:
@@ -24,6 +26,14 @@ the start pose's holding torques, which satisfy the paper's rows only):
                                             where fn_i > 0; the floor, N, lets a point slide
                                             at full friction while fn_i <= floor);
                                             contact_friction = 1: off
+
+``goal_box`` (rad, 0: the task's goal_tol) bounds the plan's final pose to that half-width
+around q_goal instead (the plan ends where it is a rest state; a simulation is still judged
+against goal_tol). ``rest_gap`` (m, 0: off) makes ``getup solve --margins`` replace the
+task's lying start and goal poses by rest states on a rigid floor
+(:func:`getup.solve.poses.rest_poses`): the points of F that touch within ``rest_gap`` of
+the ground, the others ``clearance`` above it, the foot carrying at least ``rest_fn_min``
+with its centre of pressure ``rest_cop_margin`` inside the sole.
 
 ``torque`` plans with that fraction of the task's torque limits (the controller keeps the
 full limits for its feedback). ``N`` (0: the task's) sets a finer final grid. ``stages``
@@ -48,6 +58,7 @@ class Margins:
     name: str = spec()
     cop: str = spec(choices=("paper", "exact"), default="exact")
     cop_margin: float = spec(0.0, 0.1, unit="m", default=0.0)
+    cop_load: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
     friction: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
     fn_min: float = spec(0.0, 1e4, unit="N", default=0.0)
     clearance: float = spec(0.0, 0.2, unit="m", default=0.0)
@@ -56,6 +67,10 @@ class Margins:
     torque: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
     contact_friction: float = spec(0.0, 1.0, strict_lo=True, default=1.0)
     contact_friction_floor: float = spec(0.0, 1e4, unit="N", default=0.0)
+    goal_box: float = spec(0.0, 1.0, unit="rad", default=0.0)
+    rest_gap: float = spec(0.0, 0.01, unit="m", default=0.0)
+    rest_fn_min: float = spec(0.0, 1e4, unit="N", default=0.0)
+    rest_cop_margin: float = spec(0.0, 0.1, unit="m", default=0.0)
     N: int = spec(0, 2000, default=0)
     stages: str = spec(default="")
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import os
 import re
 import tomllib
 from collections.abc import Sequence
@@ -19,6 +20,7 @@ from typing import Any
 from getup.io.names import JOINT_NAMES, NLINK
 from getup.io.outputs import write_file
 from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec
+from getup.io.run_fields import T_MAX
 
 
 @dataclass(frozen=True)
@@ -107,7 +109,7 @@ class Task:
 
     name: str = spec()
     description: str = spec()
-    T: float = spec(0.0, 60.0, unit="s", strict_lo=True)
+    T: float = spec(0.0, T_MAX, unit="s", strict_lo=True)
     N: int = spec(4, 2000)
     active_contacts: tuple[int, ...] = spec(1, NLINK)
     q_start: tuple[float, ...] = spec(-10.0, 10.0, unit="rad", length=NLINK)
@@ -120,7 +122,10 @@ class Task:
     poses: PoseMargins = dataclasses.field(default_factory=PoseMargins)
 
     def validate(self, prefix: str = "") -> None:
-        """Contacts are distinct; both poses lie inside the joint bounds."""
+        """Contacts are distinct, at least one; both poses lie inside the joint bounds."""
+        if not self.active_contacts:
+            raise ConfigError(f"{prefix}active_contacts: empty; the set F needs at least one "
+                              f"of 1..{NLINK} (1 knee, 2 hip, 3 shoulder, 4 elbow, 5 hand)")
         if len(set(self.active_contacts)) != len(self.active_contacts):
             raise ConfigError(f"{prefix}active_contacts: repeated index in {self.active_contacts}")
         for key in ("q_start", "q_goal"):
@@ -187,11 +192,17 @@ def parse_overrides(texts: Sequence[str], keys: Sequence[str]) -> list[tuple[str
     Raises
     ------
     ConfigError
-        ``field="overrides"``: not ``key=value``, a key not in ``keys`` (the message lists
-        them), or a key given twice.
+        ``field="overrides"``: not a list of strings (a single string is refused, not
+        split), not ``key=value``, a key not in ``keys`` (the message lists them), or a key
+        given twice.
     """
+    if isinstance(texts, str | bytes) or not isinstance(texts, Sequence):
+        raise ConfigError(f"expected a list of KEY=VALUE strings, got {texts!r} (a single "
+                          f"override is a list of one: [{texts!r}])", field="overrides")
     parsed, seen = [], set()
     for text in texts:
+        if not isinstance(text, str):
+            raise ConfigError(f"{text!r}: expected a KEY=VALUE string", field="overrides")
         key, value = parse_override(text)
         if key not in keys:
             raise ConfigError(f"unknown key (accepted: {', '.join(keys)})", field="overrides",
@@ -270,7 +281,8 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
     overrides : list of str, optional
         ``KEY=VALUE`` strings, as ``getup solve --set`` takes them (``["N=60",
         "weights.qd=0.15", "q_goal=[0, 0, 0, 0, 0]"]``); the keys are listed by
-        ``getup solve --help``. A key may appear once.
+        ``getup solve --help``. A key may appear once. A list even for one override: a
+        single string (``"N=60"``) is refused with a ConfigError.
 
     Returns
     -------
@@ -284,8 +296,10 @@ def load_task(name_or_path: str | Path, overrides: list[str] | None = None) -> T
         (said of the override when one gave it), or a user's task file that
         takes a shipped task's name.
     """
+    if not isinstance(name_or_path, str | os.PathLike):
+        raise ConfigError(f"expected a task name or a path, got {name_or_path!r}", field="task")
     table, path = _task_table(name_or_path)
-    if overrides:
+    if overrides is not None:
         table = apply_overrides(table, overrides)
     try:
         task = build(Task, table, prefix=f"{path.name}: ")

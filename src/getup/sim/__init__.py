@@ -9,3 +9,11 @@ importing it loads no CasADi: the CLI's help and a sweep spec's ``[simulate]`` r
 ENGINES = ("getup", "mujoco")
 """The plants a simulation runs on (SPEC, Simulation, Engines): getup's own (a welded foot,
 the run's contact law) and MuJoCo's (``getup.sim.mujoco``, docs/mujoco.md)."""
+
+DT_RANGE = (0.0005, 0.02)
+"""Allowed step, s (``simulate(dt=...)``, ``--dt``): the plant is stiff (its friction mode is
+about -3.4e3 1/s), so an L-stable scheme is needed below 1 ms, and beyond 20 ms the control
+period is too slow for the foot (an unstable mode doubles in 35-55 ms)."""
+KICK_MAX = 100.0
+"""The largest Monte-Carlo kick, rad/s (``run_montecarlo(kick=...)``, ``--kick``, a sweep's
+``[simulate]``): far beyond any joint's rate limit (20 rad/s), so no plant survives it."""

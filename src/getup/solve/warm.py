@@ -23,20 +23,22 @@ the interval lengths (the objective is a time integral) and of the units of the 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from getup.io.grid import resample
-from getup.io.records import ConfigError
-from getup.io.runs import RunFormatError, read_run
+from getup.io.records import ConfigError, expect
+from getup.io.run_fields import MULTIPLIERS_FORMAT as FORMAT
+from getup.io.run_fields import finite_multipliers
+from getup.io.runs import Run, RunFormatError, as_run
 from getup.io.task import Task
 from getup.model.params import ModelParams
 from getup.ocp.problem import Problem
 from getup.solve.plan import FORCES
 
-FORMAT = "getup.multipliers/1"
 MU_INIT = 1e-4
 """IPOPT's initial barrier parameter for a re-plan (unless the stage sets its own): the
 neighbour's optimum is not this problem's, and 1e-4 re-planned T1-T4 in 3-7 % of the cold
@@ -133,14 +135,15 @@ class Neighbour:
                 "dual": self.multipliers is not None, "looser": list(self.looser)}
 
 
-def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str,
+def load_neighbour(path: Run | str | Path, task: Task, model: ModelParams, forces: str,
                    active_contacts: tuple[int, ...]) -> Neighbour:
     """Read run ``path`` as a warm start for ``task``; refuse what cannot be carried over.
 
     Parameters
     ----------
-    path : str or Path
-        The run folder to start from.
+    path : Run, str or Path
+        The run folder to start from, or a run read from one (as
+        :func:`getup.check.check_run` takes it).
     task : Task
         The task to solve.
     model : ModelParams
@@ -153,10 +156,18 @@ def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str
     Raises
     ------
     ConfigError
-        ``field="warm_start"``: not a run folder, another start pose, another contact set F.
+        ``field="warm_start"``: not a run folder (anything the run reader refuses), another
+        start pose, another contact set F; ``task``, ``model`` or ``active_contacts`` of
+        another kind.
     """
+    expect(task, Task, "task", "a Task (getup.load_task)")
+    expect(model, ModelParams, "model", "a ModelParams (getup.load_model)")
+    if isinstance(active_contacts, str | bytes) or not isinstance(active_contacts, Sequence) \
+            or any(isinstance(i, bool) or not isinstance(i, int) for i in active_contacts):
+        raise ConfigError(f"expected a list of contact numbers 1..5, got {active_contacts!r}",
+                          field="active_contacts")
     try:
-        run = read_run(path)
+        run = as_run(path)
     except RunFormatError as exc:
         raise ConfigError(str(exc), field="warm_start") from None
     s = run.summary
@@ -177,16 +188,12 @@ def load_neighbour(path: str | Path, task: Task, model: ModelParams, forces: str
     if shift > START_TOL:
         looser.append(f"start pose {shift:.3g} rad away: the difference is faded out along "
                       f"the motion")
-    mult = None
-    mpath = run.path / "multipliers.npz"
-    if mpath.exists():
-        with np.load(mpath) as data:
-            mult = {k: data[k] for k in data.files}
-        if str(mult.get("format", "")) != FORMAT:
-            looser.append(f"multipliers.npz of unknown format {mult.get('format')}: not used")
-            mult = None
-    else:
+    mult = run.multipliers  # read and checked with the run (getup.io.run_fields)
+    if mult is None:
         looser.append("no multipliers.npz: primal start only")
+    elif not finite_multipliers(mult):
+        looser.append("multipliers.npz holds non-finite values: primal start only")
+        mult = None
     if s["strategy"]["forces"] != forces:
         looser.append(f"forces {s['strategy']['forces']} -> {forces}: contact forces from "
                       f"the run's trajectory, no multipliers")

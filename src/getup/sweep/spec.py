@@ -20,7 +20,7 @@ from typing import Any, TypeVar
 
 from getup.io.limits import ITEMS, SAMPLES, check_count
 from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec
-from getup.sim import DT
+from getup.sim import DT, DT_RANGE, KICK_MAX
 from getup.solve.overrides import all_keys
 from getup.solve.plan import load_strategy
 from getup.sweep.sampling import Distribution, parse_distribution
@@ -55,7 +55,7 @@ class Resources:
     timeout: float = spec(0.0, None, strict_lo=True, default=900.0)
     isolation: str = spec(choices=ISOLATIONS, default="fork")
     check: bool = spec(default=True)
-    reports: int = spec(None, None, default=5)
+    reports: int = spec(0, None, default=5)
     item_reports: bool = spec(default=False)
 
 
@@ -80,10 +80,10 @@ class Simulate:
 
     controller: str = spec(choices=("open", "tvlqr", "qp"), default="qp")
     contact: str = spec(choices=("nominal", "sharp"), default="nominal")
-    dt: float = spec(0.0005, 0.02, default=DT)
+    dt: float = spec(*DT_RANGE, default=DT)
     samples: int = spec(0, None, default=0)
     seed: int = spec(0, None, default=0)
-    kick: float = spec(0.0, 100.0, default=0.2)
+    kick: float = spec(0.0, KICK_MAX, default=0.2)
 
     def args(self, run: str) -> list[str]:
         """The ``getup simulate`` arguments (after ``getup``) for run folder ``run``."""
@@ -314,6 +314,11 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     task = _task(base.get("task"), folder, f"{where}base.task")
     strategy = _strategy(base.get("strategy", "A:F+C:2S"), folder, f"{where}base.strategy")
     keys = all_keys()
+    for key in ("set", "grid", "monte_carlo"):
+        value = (base if key == "set" else table).get(key)
+        if value is not None and not isinstance(value, dict):
+            raise ConfigError(f"expected a table of KEY = value, got {value!r}",
+                              field=f"{where}{'base.' if key == 'set' else ''}{key}")
     base_set = flatten(base.get("set", {}) or {}, keys)
     for key in base_set:
         if key not in keys:
@@ -324,6 +329,12 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
         if not isinstance(model, str):
             raise ConfigError(f"expected a .toml path, got {model!r}", field=f"{where}base.model")
         model = _relative(model, folder)
+        from getup.model.params import load_model
+
+        try:
+            load_model(model)  # a missing or bad body fails here, before any item
+        except ConfigError as exc:
+            raise ConfigError(str(exc), field=f"{where}base.model") from None
     grid = []
     for key, values in flatten(table.get("grid", {}) or {}, keys).items():
         field_ = f'{where}grid."{key}"'
@@ -351,6 +362,10 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     counts = {k: mc.pop(k) for k in tuple(Draws.__dataclass_fields__) if k in mc}
     draws = _record(Draws, counts, f"{where}monte_carlo", "[monte_carlo]")
     _count_items([len(a.values) for a in grid], draws.samples, where)
+    if mc and not draws.samples:
+        raise ConfigError(f"distributions of {', '.join(mc)} with samples = 0 (no draw would "
+                          f"be made): give samples >= 1, or leave the table out",
+                          field=f"{where}monte_carlo.samples")
     dists = []
     for key, value in flatten(mc, keys).items():
         field_ = f'{where}monte_carlo."{key}"'
@@ -367,7 +382,13 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
         simulate = _record(Simulate, simulate, f"{where}simulate", "[simulate]")
         if simulate.samples:
             check_count(simulate.samples, f"{where}simulate.samples", SAMPLES)
-    return SweepSpec(name, str(table.get("description", "")), path, task, strategy,
+    if not resources.timeout < float("inf"):
+        raise ConfigError(f"must be a positive number of seconds, got {resources.timeout}",
+                          field=f"{where}resources.timeout")
+    description = table.get("description", "")
+    if not isinstance(description, str):
+        raise ConfigError(f"expected a string, got {description!r}", field=f"{where}description")
+    return SweepSpec(name, description, path, task, strategy,
                      tuple(base_set.items()), model, tuple(grid), draws.samples, draws.seed,
                      tuple(dists), resources, simulate, table)
 

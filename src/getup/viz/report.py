@@ -279,6 +279,11 @@ def write_report(runs: Sequence[Run], out_path: str | Path, *, force: bool = Fal
     Path
         ``out_path``. Open it as ``file://<absolute path>`` in any browser; no server and
         no network are needed (images are data URIs, scripts inline).
+
+    Raises
+    ------
+    ConfigError
+        ``field="out"``: a file name not ending in .html or .htm, before anything is drawn.
     """
     out_path = Path(out_path)
     check_output(out_path, REPORT, force=force)

@@ -149,7 +149,7 @@ def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall
 
 def _result(setting, ctrl, loop: dict, M: int, t_start: float, t_loop: float) -> dict:
     """The summary entries of a finished loop (the keys of getup's run_loop)."""
-    from getup.sim.simulate import FINAL_RATE, SUCCESS_ERROR, TRACE_DT
+    from getup.sim.simulate import FINAL_RATE, SUCCESS_ERROR, TRACE_DT, failed_rules
 
     dt, X, last, fall = setting.dt, loop["X"], loop["last"], loop["fall"]
     wall_loop = time.perf_counter() - t_loop
@@ -159,13 +159,15 @@ def _result(setting, ctrl, loop: dict, M: int, t_start: float, t_loop: float) ->
     max_error = float(np.max(err))
     success = (fall is None and max_error < SUCCESS_ERROR and final_error <= setting.goal_tol
                and final_rate < FINAL_RATE)
+    broken = failed_rules(max_error, final_error, final_rate, setting.goal_tol)
     FOOT = loop["FOOT"]
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.abs(FOOT[:, 0]) / np.where(FOOT[:, 1] > 0, FOOT[:, 1], np.nan)
     pose = loop["QPOS"][:, :3]
     result = {
         "controller": ctrl.params(), "duration": float(M * dt), "simulated": float(last * dt),
-        "success": bool(success), "fall": fall, "max_error": max_error,
+        "success": bool(success), "failed_rules": broken, "fall": fall,
+        "max_error": max_error,
         "final_error": final_error, "final_rate": final_rate,
         "divergence_t": float(over[0] * dt) if over.size else None,
         "saturated": float(ctrl.saturated / max(last, 1)),

@@ -91,6 +91,8 @@ def test_a_short_mujoco_simulation_end_to_end(small_run, setting):
     assert ctrl["sensors"]["joint_state"] == "encoders" and ctrl["sensors"]["foot"] == "ankle"
     assert ctrl["preflight"]["fn_measured"] > 0 and isinstance(ctrl["preflight"]["ok"], bool)
     assert ctrl["gain_max"]["angle"] > 0 and len(arrays["u"]) > 0
+    # a MuJoCo summary names the success rules it broke, as getup's does (the CLI prints them)
+    assert on_disk["success"] == (on_disk["fall"] is None and not on_disk["failed_rules"])
     plant = on_disk["plant"]
     qpos, qvel = replay((small_run / "sim" / "mj-robot" / "model.xml").read_text(),
                         arrays["mj_qpos"][0], arrays["mj_qvel"][0], arrays["u"], plant["dt"],

@@ -270,6 +270,10 @@ def run_montecarlo(run_path: Run | str | Path, controller: str = "qp", n: int = 
     if engine == "getup":
         check_contact(contact)
     check_step(dt, method)
+    if engine == "mujoco" and "sensors" in options:
+        from getup.sim.mujoco.loop import sensors_for
+
+        options = {**options, "sensors": sensors_for(controller, options["sensors"])}
     folder = Path(run_path) / "sim" / f"mc-{label or controller}"
     check_output(folder, MONTECARLO, force=force)
     t0 = time.perf_counter()

@@ -34,6 +34,7 @@ from getup.sim.plant import (
 )
 from getup.sim.provenance import provenance
 from getup.sim.reference import Reference, from_trajectory
+from getup.sim.robot import RobotController
 
 HOLD = 2.0
 """Seconds the reference holds the final pose after the plan's horizon."""
@@ -41,7 +42,8 @@ METHOD = "radau2"
 """Default integrator."""
 METHODS = ("radau2", "euler")
 """The integrators of the plant (:mod:`getup.sim.plant`)."""
-OPTIONS = {"open": (), "tvlqr": ("weights",), "qp": ("weights", "settings", "compliance")}
+OPTIONS = {"open": (), "tvlqr": ("weights",), "qp": ("weights", "settings", "compliance"),
+           "robot": ("robot_settings",)}
 """The keyword options each controller takes (:func:`make_controller`, besides ``cache``)."""
 SUCCESS_ERROR = 0.3
 """Largest joint error, rad, over the whole simulation for a success."""
@@ -189,7 +191,7 @@ def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.nda
 
     Parameters
     ----------
-    kind : {'open', 'tvlqr', 'qp'}
+    kind : {'open', 'tvlqr', 'qp', 'robot'}
     ref : Reference
         The plan on the controller's time axis.
     model_plant : Plant
@@ -211,6 +213,8 @@ def make_controller(kind: str, ref: Reference, model_plant: Plant, times: np.nda
         return Controller(ref, model_plant, times, u_max)
     if kind == "tvlqr":
         return Tvlqr(ref, model_plant, times, u_max, cache=cache, **options)
+    if kind == "robot":
+        return RobotController(ref, model_plant, times, u_max, cache=cache, **options)
     return FootQp(ref, model_plant, times, u_max, cache=cache, **options)
 
 

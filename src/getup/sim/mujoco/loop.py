@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from getup.sim import falls
-from getup.sim.mujoco import footfalls
+from getup.sim.mujoco import footfalls, measure
 from getup.sim.mujoco.engine import FEEDS, MjPlant, plant_for
 from getup.sim.mujoco.estimator import Predictor
 from getup.sim.mujoco.sensors import Observer, Sensors
@@ -26,6 +26,16 @@ from getup.sim.perturb import check_kick
 
 DEFAULT_SETTINGS = MujocoSettings()
 DEFAULT_SENSORS = Sensors()
+ROBOT = "robot"
+ROBOT_SENSORS = {"joint_state": "encoders", "foot": "ankle"}
+"""What the ``robot`` controller reads whatever the sensors say: the joint encoders (q_1
+the ankle's) and the ankle's force sensor (:mod:`getup.sim.robot`)."""
+
+
+def sensors_for(controller: str, sensors: Sensors) -> Sensors:
+    """The sensors a controller reads: ``robot`` its own (:data:`ROBOT_SENSORS`, with the
+    given noise, delay and estimator), the others those given."""
+    return dataclasses.replace(sensors, **ROBOT_SENSORS) if controller == ROBOT else sensors
 
 
 def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
@@ -51,6 +61,7 @@ def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
     if controller not in KINDS:
         raise ValueError(f"controller: {controller!r} is not one of {', '.join(KINDS)}")
     check_kick(kick)
+    sensors = sensors_for(controller, sensors)
     t_start = time.perf_counter()
     dt, ref = setting.dt, setting.ref
     M = round((ref.T + HOLD) / dt)
@@ -98,6 +109,9 @@ def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall
     touch_limit = TOUCH_FORCE * model_p.weight
     touches: dict[int, float] = {}
     fall, measured, last = None, None, M
+    if hasattr(ctrl, "preflight"):  # the sensors read at rest, before the first torque
+        measured = measure.read(d, idx)[3] if observer.s.foot == "ankle" else None
+        ctrl.preflight(observer(plant.observed(observer.s.joint_state), measured)[1])
     for k in range(M):
         if k == kick_k:
             d.qvel[idx.joint_qvel] += np.asarray(kick["dqd"], dtype=float)
@@ -135,7 +149,7 @@ def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall
 
 def _result(setting, ctrl, loop: dict, M: int, t_start: float, t_loop: float) -> dict:
     """The summary entries of a finished loop (the keys of getup's run_loop)."""
-    from getup.sim.simulate import FINAL_RATE, SUCCESS_ERROR, TRACE_DT
+    from getup.sim.simulate import FINAL_RATE, SUCCESS_ERROR, TRACE_DT, failed_rules
 
     dt, X, last, fall = setting.dt, loop["X"], loop["last"], loop["fall"]
     wall_loop = time.perf_counter() - t_loop
@@ -145,13 +159,15 @@ def _result(setting, ctrl, loop: dict, M: int, t_start: float, t_loop: float) ->
     max_error = float(np.max(err))
     success = (fall is None and max_error < SUCCESS_ERROR and final_error <= setting.goal_tol
                and final_rate < FINAL_RATE)
+    broken = failed_rules(max_error, final_error, final_rate, setting.goal_tol)
     FOOT = loop["FOOT"]
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.abs(FOOT[:, 0]) / np.where(FOOT[:, 1] > 0, FOOT[:, 1], np.nan)
     pose = loop["QPOS"][:, :3]
     result = {
         "controller": ctrl.params(), "duration": float(M * dt), "simulated": float(last * dt),
-        "success": bool(success), "fall": fall, "max_error": max_error,
+        "success": bool(success), "failed_rules": broken, "fall": fall,
+        "max_error": max_error,
         "final_error": final_error, "final_rate": final_rate,
         "divergence_t": float(over[0] * dt) if over.size else None,
         "saturated": float(ctrl.saturated / max(last, 1)),

@@ -159,8 +159,8 @@ def test_an_animation_file_of_another_suffix_is_refused_before_any_frame(
 @pytest.mark.parametrize(("args", "flag", "words"), [
     (["plot", "--out", "figs", "--strip", "strip.xyz"], "--strip",
      "an image is written in the format of its suffix"),
-    (["report", "--out", "r.xyz"], "--out", "a report is an HTML file"),
-    (["report", "--out", "report"], "--out", "(not none)"),
+    (["report", "--out", "r.xyz"], "--out", "a report is written to a .html or .htm file"),
+    (["report", "--out", "report"], "--out", "a report is written to a .html or .htm file"),
 ])
 def test_an_output_of_an_unknown_format_is_refused_before_anything_is_written(
         run_dir: Path, tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch, args, flag,

@@ -99,8 +99,10 @@ def test_goal_box_bounds_the_final_pose_only_where_margins_hold():
 def test_hard_floor_set_is_robust_with_rest_poses_and_slow_landings():
     for t in ("T1", "T2", "T3", "T4"):
         r, h = load_margins("robust", t), load_margins("hard-floor", t)
-        assert (h.cop_margin, h.friction, h.fn_min, h.torque) == (
-            r.cop_margin, r.friction, r.fn_min, r.torque)
+        assert (h.cop_margin, h.fn_min, h.torque) == (r.cop_margin, r.fn_min, r.torque)
+        # robust's T3 plans at 0.6 mu (its 3S-E stage failed at 0.7); hard-floor's T3 keeps
+        # 3S-E at 0.7 (at 0.6 with 4S-FM its final stage ends infeasible from the rest poses)
+        assert h.friction == (0.7 if t == "T3" else r.friction)
         assert h.rest_gap > 0 and r.rest_gap == 0 and r.goal_box == 0
     # the hand (T2) and the hip (T4) land: slower than robust's 0.3 m/s, and their lying
     # goals are rest states the plan ends at

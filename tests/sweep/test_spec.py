@@ -150,8 +150,8 @@ def test_unquoted_dotted_keys_are_the_same_keys(tmp_path):
     ("grid = 3\n" + SMALL.replace('[grid]\n"weights.qd" = [0.05, 0.1]\n"contact.mu" = '
                                   '[0.8, 1.0]\n', ""), "spec.toml: grid", "expected a table"),
     (SMALL.replace("samples = 2", "samples = 0"), "monte_carlo.samples", "samples = 0"),
-    (SMALL + "[resources]\ntimeout = inf\n", "resources.timeout", "positive number"),
-    (SMALL + "[resources]\nreports = -1\n", "resources.reports", "integer >= 0"),
+    (SMALL + "[resources]\ntimeout = inf\n", "resources.timeout", "must be finite"),
+    (SMALL + "[resources]\nreports = -1\n", "resources.reports", "outside the allowed range"),
     (SMALL.replace("set = { N = 40 }", 'model = "none.toml"'), "base.model", "no such file"),
     ('description = 3\n' + SMALL, "spec.toml: description", "expected a string"),
 ])

@@ -127,8 +127,14 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     from rich.console import Console
 
     from getup.solve.overrides import CONTACT_PREFIX, MODEL_PREFIX
-    from getup.solve.setup import setup_solve
+    from getup.solve.setup import input_files, setup_solve
 
+    if out:  # a destination holding an input is refused before the inputs are read
+        try:
+            check_output(out, RUN, force=force,
+                         inputs=input_files(task_arg, stages, model_path, margins, warm_start))
+        except RunDestinationError as exc:
+            raise UsageError(f"--out: {exc.say('--force')}") from None
     setup = setup_solve(task_arg, forces=forces, contacts=contacts, stages=stages,
                         overrides=overrides or [], model=model_path, margins=margins,
                         warm_start=warm_start)

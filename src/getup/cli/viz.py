@@ -84,7 +84,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 def cmd_animate(args: argparse.Namespace) -> int:
     """``getup animate RUN [--format F] [--fps n] [--out FILE]``; prints the path."""
-    from getup.viz.animate import write_animation
+    from getup.viz.animate import check_format, write_animation
 
     lo, hi = FPS_RANGE
     if args.fps is not None and not lo <= args.fps <= hi:
@@ -94,6 +94,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
     if args.sim is not None:
         return _animate_simulation(run, args)
     out = Path(args.out) if args.out else run.path / f"animation.{args.format}"
+    check_format(out, args.format)  # the format's suffix, said as the format's
     _check_out(out, animation(args.format), args.force)
     try:
         path = write_animation(run, out, fmt=args.format, fps=args.fps, force=args.force)
@@ -105,6 +106,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
 
 def _animate_simulation(run: Run, args: argparse.Namespace) -> int:
     """``getup animate RUN --sim LABEL``: the simulation ``RUN/sim/LABEL`` over its plan."""
+    from getup.viz.animate import check_format
     from getup.viz.sim_animation import FPS, write_simulation_animation
 
     folder = run.path / "sim" / args.sim
@@ -114,6 +116,7 @@ def _animate_simulation(run: Run, args: argparse.Namespace) -> int:
         raise UsageError(f"--sim: {args.sim!r} is not a simulation of {run.path} (have: "
                          f"{', '.join(known) or 'none; run getup simulate first'})")
     out = Path(args.out) if args.out else folder / f"animation.{args.format}"
+    check_format(out, args.format)
     _check_out(out, animation(args.format), args.force)
     try:
         path = write_simulation_animation(folder, out, args.format, args.fps or FPS,

@@ -37,7 +37,7 @@ from getup.io.limits import SAMPLES, WORKERS, check_count
 from getup.io.names import NLINK
 from getup.io.outputs import MONTECARLO, check_output
 from getup.io.records import ConfigError
-from getup.io.runs import Run
+from getup.io.runs import Run, as_run
 from getup.io.sims import check_label, write_montecarlo
 from getup.model.kinematics import capture_point
 from getup.sim import DT, KICK_MAX
@@ -274,7 +274,7 @@ def run_montecarlo(run_path: Run | str | Path, controller: str = "qp", n: int = 
         from getup.sim.mujoco.loop import sensors_for
 
         options = {**options, "sensors": sensors_for(controller, options["sensors"])}
-    folder = Path(run_path) / "sim" / f"mc-{label or controller}"
+    folder = as_run(run_path).path / "sim" / f"mc-{label or controller}"
     check_output(folder, MONTECARLO, force=force)
     t0 = time.perf_counter()
     setting = load_setting(run_path, dt, method)

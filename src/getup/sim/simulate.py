@@ -447,7 +447,7 @@ def simulate(run_path: Run | str | Path, controller: str = "qp", dt: float = DT,
     check_contact(contact)
     check_perturbation(perturbation or {})
     check_kick(kick)
-    check_output(Path(run_path) / "sim" / (label or controller), SIMULATION, force=force)
+    check_output(as_run(run_path).path / "sim" / (label or controller), SIMULATION, force=force)
     t0 = time.perf_counter()
     setting = setting or load_setting(run_path, dt, method)
     result, arrays = run_loop(setting, controller, contact, perturbation, kick, **options)

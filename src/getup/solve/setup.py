@@ -166,14 +166,25 @@ def setup_solve(task: str, *, forces: str = "A", contacts: str = "F+C",
     if warm_start is not None:
         neighbour = load_neighbour(warm_start, the_task, body, forces,
                                    active_contacts_of(the_task, contacts))
-    inputs = [task_path(task), plan_path(plan),
-              Path(model) if model else data_path("model.toml")]
+    inputs = input_files(task, plan, model, margins, warm_start)
+    return SolveSetup(the_task, strategy, body, laws, tuple(split.contact), margin_set,
+                      neighbour, inputs, notes)
+
+
+def input_files(task: str, stages: str | None, model: str | Path | None = None,
+                margins: str | Path | None = None,
+                warm_start: str | Path | None = None) -> tuple[Path, ...]:
+    """The files a solve reads: its task, stage plan (when named), body and margin set (the
+    shipped ones or the user's), and the warm-start run's summary (so that its folder is an
+    input too); a destination may hold none of them."""
+    inputs = [task_path(task), Path(model) if model else data_path("model.toml")]
+    if stages is not None:
+        inputs.insert(1, plan_path(stages))
     if margins is not None and Path(margins).suffix == ".toml":
         inputs.append(Path(margins))
     if warm_start is not None:
         inputs.append(Path(warm_start) / "summary.json")
-    return SolveSetup(the_task, strategy, body, laws, tuple(split.contact), margin_set,
-                      neighbour, tuple(inputs), notes)
+    return tuple(inputs)
 
 
 def _rest_task(body: ModelParams, law: ContactParams, task: Task, margin_set: Margins,

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -262,13 +261,14 @@ def simulate(run_path, controller: str = "qp", dt: float | None = None,
         The summary written.
     """
     from getup.io.outputs import SIMULATION, check_output
+    from getup.io.runs import as_run
     from getup.io.sims import check_label, write_simulation
     from getup.sim import DT
     from getup.sim.provenance import provenance
     from getup.sim.simulate import load_setting
 
     check_label(label)
-    check_output(Path(run_path) / "sim" / (label or controller), SIMULATION, force=force)
+    check_output(as_run(run_path).path / "sim" / (label or controller), SIMULATION, force=force)
     t0 = time.perf_counter()
     setting = setting or load_setting(run_path, DT if dt is None else dt)
     result, arrays = run_loop(setting, controller, perturbation, kick, settings=settings,

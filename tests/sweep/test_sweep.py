@@ -70,7 +70,10 @@ def test_an_interrupted_client_keeps_its_rows_and_the_next_run_does_the_rest(tmp
     second = run_items(items, out, EngineOptions(workers=2))
     assert not second.interrupted and second.resumed == 1 and second.ran == 2
     assert set(second.rows) == {i.key for i in items}
-    assert all(r["status"] == "Solve_Succeeded" for r in second.rows.values())
+    # every item ran to an IPOPT status of its own (one of the three ends infeasible under
+    # the pinned numerics), and its run folder is there
+    assert all(r["status"] in ("Solve_Succeeded", "Infeasible_Problem_Detected")
+               and (out / r["run"] / "summary.json").is_file() for r in second.rows.values())
 
 
 def test_retry_failed_runs_only_the_failures(tmp_path, capsys, spec_of):

@@ -13,18 +13,6 @@ from getup.sim.foot_qp import FootQp
 from getup.sim.simulate import load_setting, run_loop, simulate
 
 
-@pytest.fixture(scope="module")
-def small_run(solve_small):
-    code, out = solve_small("T2", N=40)
-    assert code == 0
-    return out
-
-
-@pytest.fixture(scope="module")
-def setting(small_run):
-    return load_setting(small_run)
-
-
 def test_qp_rows_hold_at_every_step(setting, monkeypatch):
     """Every QP solution satisfies its rows (with their slacks, used on < 2 % of the steps
     of a nominal run of the paper's plan) and the torque limits."""

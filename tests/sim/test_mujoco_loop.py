@@ -10,7 +10,6 @@ from getup.sim.mujoco import footfalls
 from getup.sim.mujoco.engine import replay
 from getup.sim.mujoco.loop import simulate
 from getup.sim.mujoco.settings import MujocoSettings
-from getup.sim.simulate import load_setting
 
 A0F, A0B, DT = 0.2, 0.058, 0.0025
 
@@ -73,18 +72,6 @@ def test_the_first_condition_to_last_wins():
     pose[3:5, 0] = 0.0         # the slip restarts at step 5: still before the lift
     pose[10, 0] = 0.0          # and again at step 11: the lift is now first
     assert _fall((t, pose))["kind"] == "lift"
-
-
-@pytest.fixture(scope="module")
-def small_run(solve_small):
-    code, out = solve_small("T2", N=40)
-    assert code == 0
-    return out
-
-
-@pytest.fixture(scope="module")
-def setting(small_run):
-    return load_setting(small_run)
 
 
 @pytest.mark.parametrize("kick", [None, {"t": 0.3, "dqd": [0.1, -0.1, 0.05, 0.0, 0.2]}])

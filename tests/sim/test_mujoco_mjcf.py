@@ -26,13 +26,6 @@ Q_TEST = np.array([[0.3, 1.2, -0.7, -1.9, 0.4], [np.pi / 2, 0.0, 0.0, -np.pi, 0.
 
 
 @pytest.fixture(scope="module")
-def small_run(solve_small):
-    code, out = solve_small("T2", N=40)
-    assert code == 0
-    return out
-
-
-@pytest.fixture(scope="module")
 def body(small_run):
     summary = json.loads((small_run / "summary.json").read_text())
     model = model_from_summary(summary)[0]

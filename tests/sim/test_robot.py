@@ -13,7 +13,7 @@ from getup.sim.mujoco.engine import replay
 from getup.sim.mujoco.loop import simulate
 from getup.sim.plant import Plant
 from getup.sim.robot import RobotController, RobotSettings, ankle_limits
-from getup.sim.simulate import HOLD, load_setting
+from getup.sim.simulate import HOLD
 
 A0F, A0B, H0 = 0.2, 0.058, 0.084
 
@@ -33,18 +33,6 @@ def test_ankle_limits_by_hand():
 @pytest.mark.parametrize("fn", [0.0, -30.0])
 def test_an_unloaded_sole_gets_no_ankle_torque(fn):
     assert ankle_limits(fn, 12.0, A0F, A0B, H0) == (0.0, 0.0)
-
-
-@pytest.fixture(scope="module")
-def small_run(solve_small):
-    code, out = solve_small("T2", N=40)
-    assert code == 0
-    return out
-
-
-@pytest.fixture(scope="module")
-def setting(small_run):
-    return load_setting(small_run)
 
 
 def _build(setting, kappa_factor, kind=RobotController):

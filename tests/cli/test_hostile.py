@@ -77,7 +77,7 @@ def test_a_run_a_simulation_cannot_use_is_one_line(work, capsys, extra):
 
 
 @pytest.mark.parametrize(("old", "new", "flag", "words"), [
-    ("N = 100", "N = 3.5", ["--N", "20"], "N: expected an integer, got 3.5"),
+    ("N = 100", "N = 3.5", ["--N", "20"], "N: expected an integer in [4, 2000], got 3.5"),
     ("N = 100", "N = 1000000000", ["--set", "N=20"], "N: 1e+09 is outside"),
     ("T = 5.0", "T = nan", ["--T", "2"], "T: must be finite"),
 ], ids=["N-float", "N-huge", "T-nan"])

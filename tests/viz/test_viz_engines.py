@@ -136,7 +136,8 @@ def test_the_foot_figure_of_a_free_foot_shows_its_motion(run_dir) -> None:
 
 def _montecarlo(run_dir: Path, label: str, engine: str, ok: int, n: int = 4) -> None:
     samples = [{"index": i, "success": i < ok, "fall": None if i < ok else {"kind": "lift"},
-                "max_error": 0.1 + i / 100, "final_error": 0.01} for i in range(n)]
+                "max_error": 0.1 + i / 100, "final_error": 0.01, "perturbation": {}}
+               for i in range(n)]
     write_montecarlo(run_dir / "sim" / label, {
         "run": str(run_dir), "controller": {"kind": "qp"}, "n": n, "seed": 0, "kick": 0.2,
         "success_rate": ok / n, "ci95": [0.1, 0.9], "success_rate_recoverable": None,

@@ -33,12 +33,6 @@ def _progress_printer(status):
     return progress
 
 
-def _stage_line(index: int, s: dict) -> str:
-    """The one-line result of a finished stage."""
-    return (f"stage {index + 1} {s['name']:14s} N={s['N']:<4d} {s['status']:28s} "
-            f"{s['iterations']:5d} it  {s['wall_s']:7.2f} s  objective {s['objective']:.6g}")
-
-
 def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str | None,
                            law=None, sets: tuple[str, ...] = ()) -> None:
     """Say on stderr when a pose of the task does not balance this body under the final
@@ -127,7 +121,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     from rich.console import Console
 
     from getup.solve.overrides import CONTACT_PREFIX, MODEL_PREFIX
-    from getup.solve.setup import input_files, setup_solve
+    from getup.solve.setup import input_files, result_line, setup_solve, stage_line
 
     if out:  # a destination holding an input is refused before the inputs are read
         try:
@@ -139,7 +133,6 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
                         overrides=overrides or [], model=model_path, margins=margins,
                         warm_start=warm_start)
     task, strategy, model = setup.task, setup.strategy, setup.model
-    margin_set, neighbour = setup.margins, setup.neighbour
     folder = Path(out) if out else setup.default_out()
     for note in setup.notes:
         print(note, flush=True)
@@ -153,17 +146,11 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, setup.laws[-1],
                            body_sets)
     console = Console(stderr=True, quiet=quiet)
-    with_margins = f", margins {margin_set.name}" if margin_set is not None else ""
-    print(f"getup solve {task.name} ({task.description}) with {strategy.label()}"
-          f"{with_margins}, N={task.N}, T={task.T:g} s", flush=True)
-    if neighbour is not None:
-        print(f"final stage only, warm-started from {neighbour.path}"
-              + (f" (looser: {'; '.join(neighbour.looser)})" if neighbour.looser else ""),
-              flush=True)
+    for line in setup.header():
+        print(line, flush=True)
     with console.status("building the problem ...") as status:
         outcome = setup.solve(progress=_progress_printer(status),
-                              on_stage=lambda i, s: print(_stage_line(i, s), flush=True))
-    summary = outcome.summary
+                              on_stage=lambda i, s: print(stage_line(i, s), flush=True))
     try:
         outcome.write(folder, force=force)
     except (OSError, RunDestinationError) as exc:  # the destination changed during the solve
@@ -172,10 +159,7 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
         print(f"getup: error: {folder} could not be written after the solve ({why}); the run "
               f"is saved in {spare}", file=sys.stderr)
         return 130 if outcome.interrupted else 1
-    word = "interrupted" if outcome.interrupted else ("solved" if outcome.success else "FAILED")
-    if summary["strategy"].get("fallback"):
-        word += f" after a failed stage ({'; '.join(summary['strategy']['fallback'])})"
-    print(f"{word}: {summary['iterations']} iterations, {summary['wall_s']:.2f} s -> {folder}")
+    print(result_line(outcome, folder))
     if outcome.interrupted:
         return 130
     return 0 if outcome.success else 1

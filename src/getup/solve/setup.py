@@ -82,6 +82,18 @@ class SolveSetup:
         return Path("runs") / (f"{self.task.name}-{s.forces}-{s.contacts.replace('+', '')}-"
                                f"{s.plan.name}")
 
+    def header(self) -> list[str]:
+        """The lines ``getup solve`` prints before the solve: the problem, and the neighbour
+        it re-plans from."""
+        with_margins = f", margins {self.margins.name}" if self.margins is not None else ""
+        lines = [f"getup solve {self.task.name} ({self.task.description}) with "
+                 f"{self.strategy.label()}{with_margins}, N={self.task.N}, T={self.task.T:g} s"]
+        if self.neighbour is not None:
+            looser = self.neighbour.looser
+            lines.append(f"final stage only, warm-started from {self.neighbour.path}"
+                         + (f" (looser: {'; '.join(looser)})" if looser else ""))
+        return lines
+
     def solve(self, *, progress: StageProgress | None = None,
               on_stage: Callable[[int, dict], None] | None = None) -> RunOutcome:
         """Solve it (:func:`getup.solve_task` with this setup's records).
@@ -96,6 +108,22 @@ class SolveSetup:
         return solve_task(self.task, self.strategy, self.model, progress=progress,
                           on_stage=on_stage, contact_overrides=self.contact_overrides,
                           margins=self.margins, neighbour=self.neighbour)
+
+
+def stage_line(index: int, s: dict) -> str:
+    """The one-line result of a finished stage (``on_stage``'s summary ``s``)."""
+    return (f"stage {index + 1} {s['name']:14s} N={s['N']:<4d} {s['status']:28s} "
+            f"{s['iterations']:5d} it  {s['wall_s']:7.2f} s  objective {s['objective']:.6g}")
+
+
+def result_line(outcome: RunOutcome, folder: str | Path) -> str:
+    """The run's one-line result: solved, FAILED or interrupted, each failed stage and what
+    followed it (the plan's ``on_failure``), iterations and seconds."""
+    summary = outcome.summary
+    word = "interrupted" if outcome.interrupted else ("solved" if outcome.success else "FAILED")
+    if summary["strategy"].get("fallback"):
+        word += f" after a failed stage ({'; '.join(summary['strategy']['fallback'])})"
+    return f"{word}: {summary['iterations']} iterations, {summary['wall_s']:.2f} s -> {folder}"
 
 
 def setup_solve(task: str, *, forces: str = "A", contacts: str = "F+C",

@@ -1,4 +1,5 @@
-"""What one item's child process does: recompute the poses if asked, ``getup solve``, check.
+"""What one item's child process does: recompute the poses if asked, solve (the library's
+:func:`getup.solve.setup.setup_solve`, what ``getup solve`` does), check.
 
 :func:`run` is the body of the child (forked by :mod:`getup.sweep.forkserver`, or a fresh
 ``python -m getup.sweep.child REQUEST.json``). Its output goes to the item's log; what it
@@ -117,6 +118,34 @@ def _simulate(folder: Path, options: list[str]) -> dict[str, Any]:
     return {"simulation": out, "simulate_s": time.perf_counter() - t0}
 
 
+def _solve(item: dict[str, Any], folder: Path, extra: list[str]) -> int:
+    """Solve an item as ``getup solve`` does (:func:`getup.solve.setup.setup_solve` on the
+    item's task, strategy, overrides and body, the run folder replaced as with ``--force``),
+    printing what the command prints; its exit code: 0 solved, 1 not, 2 bad input, 130
+    interrupted."""
+    from getup.io.outputs import RUN, RunDestinationError, check_output
+    from getup.io.records import ConfigError
+    from getup.io.runs import RunFormatError
+    from getup.solve.setup import result_line, setup_solve, stage_line
+
+    forces, contacts, stages = item["strategy"].split(":", 2)
+    try:
+        check_output(folder, RUN, force=True)  # before the solve, as the command checks it
+        setup = setup_solve(item["task"], forces=forces, contacts=contacts, stages=stages,
+                            overrides=[*item["set"], *extra], model=item.get("model") or None)
+        for line in [*setup.notes, *setup.header()]:
+            print(line, flush=True)
+        outcome = setup.solve(on_stage=lambda i, s: print(stage_line(i, s), flush=True))
+        outcome.write(folder, force=True)
+    except (ConfigError, RunFormatError, RunDestinationError) as exc:
+        print(f"getup sweep: error: {exc}", flush=True)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    print(result_line(outcome, folder), flush=True)
+    return 130 if outcome.interrupted else (0 if outcome.success else 1)
+
+
 def _getup(args: list[str]) -> int:
     """Run the ``getup`` program with ``args`` in this process, as ``python -m getup`` does
     (its ``__main__`` module, by name: the sweep runs the command line, it does not import
@@ -159,9 +188,9 @@ def run(request: dict[str, Any]) -> int:
         Path(request["facts"]).write_text(json.dumps(facts))  # kept if the solve is killed
     code = 3
     if "pose_error" not in facts:
-        args = solve_args(item, folder, extra)
+        args = solve_args(item, folder, extra)  # the command that does the same, for the log
         print(f"$ {shlex.join([sys.executable, '-m', 'getup', *args])}", flush=True)
-        code = _getup(args)
+        code = _solve(item, folder, extra)
         sys.stdout.flush()
         facts["exit_code"] = code
         if request.get("check") and code in (0, 1):

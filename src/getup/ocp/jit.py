@@ -40,6 +40,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from getup import numerics
 from getup.io.records import ConfigError
 from getup.ocp.lift import LiftError, c_source, lift_numbers
 
@@ -234,10 +235,15 @@ RECIPE_VERSION = "1"
 
 @functools.cache
 def source_digest() -> str:
-    """SHA-256 of getup's sources that build stage graphs (io, model, ocp) and of CasADi's
-    version: part of every recipe key, so that an edit of the code makes new recipes."""
+    """SHA-256 of getup's sources that build stage graphs (io, model, ocp), of CasADi's
+    version and of the process's numerics (pinned or not, libm's variant): part of every
+    recipe key, so that an edit of the code, or a process under other numerics, makes new
+    recipes."""
     root = Path(__file__).resolve().parents[1]  # the getup package
     h = hashlib.sha256(f"{RECIPE_VERSION}\n{ca.__version__}\n".encode())
+    # a recipe holds numbers this process computed: one built under other numerics (libm's
+    # FMA variants, say) is another recipe (getup.numerics)
+    h.update(f"numerics {numerics.started_pinned()} {numerics.report()['libm']}\n".encode())
     for sub in ("io", "model", "ocp"):
         for path in sorted((root / sub).glob("*.py")):
             h.update(path.name.encode())

@@ -59,3 +59,15 @@ def test_one_solve_takes_the_same_iterates_under_every_kernel_choice(tmp_path):
         assert summary["stages"][0]["objective"] == ref_summary["stages"][0]["objective"], name
         for key, value in ref_arrays.items():
             assert np.array_equal(arrays[key], value), (name, key)
+
+
+def test_a_recipe_built_under_other_numerics_is_another_recipe():
+    """The JIT cache holds numbers its building process computed: a pinned process and an
+    unpinned one (libm's FMA variants) key their recipes apart."""
+    code = "from getup.ocp.jit import source_digest; print(source_digest())"
+    pinned = subprocess.run([sys.executable, "-m", "getup.numerics", sys.executable, "-c", code],
+                            capture_output=True, text=True, check=True).stdout
+    native = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True, env={k: v for k, v in os.environ.items()
+                                             if k != "GLIBC_TUNABLES"}).stdout
+    assert pinned.strip() and native.strip() and pinned != native

@@ -16,10 +16,9 @@ def test_robust_set_and_task_override():
     assert base.name == "robust" and base.cop == "exact"
     assert t4.cop_margin < base.cop_margin and t4.friction == base.friction
     # the plans that execute best and solve every stage (docs/simulation.md): 2S on T2,
-    # 4S-FM at 0.6 mu on T3, else the default 4S-FM
+    # else 4S-FM (named on T3, where 3S-E's coarse stage ends infeasible)
     assert [load_margins("robust", t).stages for t in ("T1", "T2", "T3", "T4")] == [
         "", "2S", "4S-FM", ""]
-    assert load_margins("robust", "T3").friction == 0.6
 
 
 def test_unknown_set_and_bad_value(tmp_path):
@@ -100,9 +99,7 @@ def test_hard_floor_set_is_robust_with_rest_poses_and_slow_landings():
     for t in ("T1", "T2", "T3", "T4"):
         r, h = load_margins("robust", t), load_margins("hard-floor", t)
         assert (h.cop_margin, h.fn_min, h.torque) == (r.cop_margin, r.fn_min, r.torque)
-        # robust's T3 plans at 0.6 mu (its 3S-E stage failed at 0.7); hard-floor's T3 keeps
-        # 3S-E at 0.7 (at 0.6 with 4S-FM its final stage ends infeasible from the rest poses)
-        assert h.friction == (0.7 if t == "T3" else r.friction)
+        assert h.friction == r.friction
         assert h.rest_gap > 0 and r.rest_gap == 0 and r.goal_box == 0
     # the hand (T2) and the hip (T4) land: slower than robust's 0.3 m/s, and their lying
     # goals are rest states the plan ends at

@@ -274,7 +274,8 @@ def run_montecarlo(run_path: Run | str | Path, controller: str = "qp", n: int = 
         from getup.sim.mujoco.loop import sensors_for
 
         options = {**options, "sensors": sensors_for(controller, options["sensors"])}
-    folder = as_run(run_path).path / "sim" / f"mc-{label or controller}"
+    run_path = as_run(run_path)  # read once: the destination's run, and the setting's
+    folder = run_path.path / "sim" / f"mc-{label or controller}"
     check_output(folder, MONTECARLO, force=force)
     t0 = time.perf_counter()
     setting = load_setting(run_path, dt, method)

@@ -447,7 +447,8 @@ def simulate(run_path: Run | str | Path, controller: str = "qp", dt: float = DT,
     check_contact(contact)
     check_perturbation(perturbation or {})
     check_kick(kick)
-    check_output(as_run(run_path).path / "sim" / (label or controller), SIMULATION, force=force)
+    run_path = as_run(run_path)  # read once: the destination's run, and the setting's
+    check_output(run_path.path / "sim" / (label or controller), SIMULATION, force=force)
     t0 = time.perf_counter()
     setting = setting or load_setting(run_path, dt, method)
     result, arrays = run_loop(setting, controller, contact, perturbation, kick, **options)

@@ -268,7 +268,8 @@ def simulate(run_path, controller: str = "qp", dt: float | None = None,
     from getup.sim.simulate import load_setting
 
     check_label(label)
-    check_output(as_run(run_path).path / "sim" / (label or controller), SIMULATION, force=force)
+    run_path = as_run(run_path)  # read once: the destination's run, and the setting's
+    check_output(run_path.path / "sim" / (label or controller), SIMULATION, force=force)
     t0 = time.perf_counter()
     setting = setting or load_setting(run_path, DT if dt is None else dt)
     result, arrays = run_loop(setting, controller, perturbation, kick, settings=settings,

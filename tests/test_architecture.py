@@ -1,8 +1,12 @@
-"""The architecture, from the code's own imports: dependencies point one way, no cycles.
+"""The architecture, from the code's own imports: dependencies point one way, no cycles,
+and the command line uses only the public API.
 
 Every ``import`` and ``from ... import`` of every module under src/getup (at module level
 and inside functions) is read with :mod:`ast`, and so is every string constant that names a
 getup module (what ``importlib.import_module`` would load); nothing is imported or executed.
+A package's ``__init__.py`` names its public names' modules as strings (:mod:`getup._lazy`):
+those are loaded on first use, never while the package is imported, so they count for the
+rooms' rules but not for import cycles.
 """
 
 from __future__ import annotations
@@ -31,12 +35,13 @@ ALLOWED = {
 Layers: io <- model <- ocp <- solve <- {sim, sweep, bench} <- cli; check and viz read run
 folders (io) and viz draws with the model's kinematics; nothing below cli imports cli."""
 
-BY_NAME = {("getup.sweep.forkserver", "getup.cli"):
-           "the fork server preloads the program its children run (python -m getup)"}
-"""Imports by name that cross the layers on purpose, each with its reason."""
-
-LEAVES = {"getup._version", "getup.numerics"}
+LEAVES = {"getup._version", "getup.numerics", "getup._lazy"}
 """Modules any module may import: they import nothing of getup."""
+
+CLI_API = {"getup", "getup._version", "getup.numerics",
+           *(f"getup.{room}" for room in ALLOWED if room != "cli")}
+"""What ``getup.cli`` may import besides its own modules: the package's public API and each
+room's (its ``__init__``), and the pinned numerics."""
 
 SOLVER_MODULE = "getup.solve.ipopt"
 """The one module that calls CasADi's ``nlpsol``."""
@@ -57,17 +62,19 @@ def _resolve(name: str) -> str:
     return name
 
 
-def _imports(module: str) -> set[str]:
-    """The getup modules ``module`` imports (absolute and relative, anywhere in the file)."""
+def _imports(module: str, lazy: bool = True) -> set[str]:
+    """The getup modules ``module`` imports (absolute and relative, anywhere in the file);
+    without ``lazy``, not the modules a package's ``__init__`` names as strings."""
     path = MODULES[module]
     tree = ast.parse(path.read_text(), filename=str(path))
     package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    by_name = lazy or path.name != "__init__.py"
     out = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
         elif isinstance(node, ast.Constant) and isinstance(node.value, str):
-            names = [node.value] if "." in node.value and node.value in MODULES else []
+            names = [node.value] if by_name and "." in node.value and node.value in MODULES else []
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:
@@ -81,6 +88,8 @@ def _imports(module: str) -> set[str]:
 
 
 GRAPH = {m: _imports(m) for m in MODULES}
+EAGER = {m: _imports(m, lazy=False) for m in MODULES}
+"""The imports done while a module is imported (no package's lazy names)."""
 
 
 def _subpackage(module: str) -> str | None:
@@ -101,8 +110,6 @@ def violations(graph: dict[str, set[str]], room: str) -> list[str]:
         if _subpackage(module) != room:
             continue
         for target in sorted(targets - LEAVES):
-            if (module, target) in BY_NAME:
-                continue
             if target == "getup" or _subpackage(target) not in ALLOWED[room]:
                 bad.append(f"{module} imports {target}")
     return bad
@@ -142,9 +149,21 @@ def test_leaves_import_nothing_of_getup():
 
 
 def test_no_import_cycle():
-    """Among the imports proper (a fork server's preload runs in a process of its own)."""
-    cycle = find_cycle({m: {t for t in ts if (m, t) not in BY_NAME} for m, ts in GRAPH.items()})
+    cycle = find_cycle(EAGER)
     assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
+
+
+def cli_violations(graph: dict[str, set[str]]) -> list[str]:
+    """The imports of ``getup.cli``'s modules beyond :data:`CLI_API` and ``getup.cli``."""
+    return [f"{module} imports {target}" for module, targets in sorted(graph.items())
+            if _subpackage(module) == "cli"
+            for target in sorted(targets)
+            if target not in CLI_API and _subpackage(target) != "cli"]
+
+
+def test_the_command_line_uses_only_the_public_api():
+    bad = cli_violations(GRAPH)
+    assert not bad, "\n".join(bad)
 
 
 def test_the_rules_see_a_wrong_import_and_a_cycle():
@@ -153,7 +172,11 @@ def test_the_rules_see_a_wrong_import_and_a_cycle():
     assert violations(fake, "model") == ["getup.model.kinematics imports getup.solve.ipopt"]
     assert violations({**GRAPH, "getup.viz.plots": {"getup.cli"}}, "viz") == [
         "getup.viz.plots imports getup.cli"]
-    assert "getup.cli" in GRAPH["getup.sweep.forkserver"]  # a string constant is an import
+    assert "getup.sim.setup" in GRAPH["getup.sweep.forkserver"]  # a string constant is one
+    assert "getup.sim.setup" in GRAPH["getup.sim"] and "getup.sim.setup" not in EAGER["getup.sim"]
+    deep = {**GRAPH, "getup.cli.simulate": GRAPH["getup.cli.simulate"] | {"getup.sim.plant"}}
+    assert cli_violations(deep) == ["getup.cli.simulate imports getup.sim.plant"]
+    assert "getup.viz" in GRAPH["getup.cli.simulate"]  # imported inside cmd_simulate
     assert violations({**GRAPH, "getup.sweep.run": {"getup.cli"}}, "sweep") == [
         "getup.sweep.run imports getup.cli"]
     looped = {"getup.io.task": {"getup.io.runs"}, "getup.io.runs": {"getup.io.task"}}

@@ -15,7 +15,7 @@ import sys
 from getup import numerics
 from getup._version import __version__
 from getup.cli.errors import OneLineParser, UsageError, usage_text
-from getup.io.records import ConfigError
+from getup.io import ConfigError
 
 COMMAND_MODULES = ("getup.cli.solve", "getup.cli.simulate", "getup.cli.viz", "getup.cli.bench",
                    "getup.cli.cache", "getup.cli.sweep", "getup.cli.export")
@@ -29,14 +29,12 @@ def refusal(exc: ValueError) -> str | None:
     refuses (:class:`~getup.io.runs.RunFormatError`) or a destination that may not be
     written (:class:`~getup.io.outputs.RunDestinationError`); None for any other error (a
     bug, shown with its traceback)."""
-    from getup.io.outputs import RunDestinationError  # the standard library only
+    from getup.io import RunDestinationError, RunFormatError
 
     if isinstance(exc, RunDestinationError):
         return exc.say("--force")
-    for name in ("getup.io.runs", "getup.io.run_fields"):  # loaded if one was raised
-        kind = getattr(sys.modules.get(name), "RunFormatError", None)
-        if kind is not None and isinstance(exc, kind):
-            return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    if isinstance(exc, RunFormatError):
+        return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
     return None
 
 

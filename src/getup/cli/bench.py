@@ -3,20 +3,17 @@
 from __future__ import annotations
 
 import argparse
-import time
 
-from getup.bench.cells import Execution, make_config, run_cells
+from getup import bench, io, solve
+from getup.cli.errors import UsageError
 from getup.cli.values import given
-from getup.io.limits import REPEAT, WORKERS
-from getup.io.task import task_names
-from getup.solve.overrides import all_keys
-from getup.solve.plan import plan_names
 
 DEFAULT_OUT = "bench"
 
 
-def _cell_line(e: Execution) -> str:
-    """One finished cell: name, status, iterations, seconds, check."""
+def _cell_line(e) -> str:
+    """One finished cell (an :class:`getup.bench.Execution`): name, status, iterations,
+    seconds, check."""
     s = e.summary
     if s is None:
         return f"{e.cell.folder.name:24s} {e.status}  (log: {e.cell.log})"
@@ -28,64 +25,39 @@ def _cell_line(e: Execution) -> str:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """``getup bench``: run the cells, write results.json, table.csv, table.md.
+    """``getup bench``: run the cells, write results.json, table.csv, table.md
+    (:func:`getup.bench.make_config`, :func:`getup.bench.run_bench`).
 
     Returns 0 when the bench ran (failed cells are rows of the table), 130 if interrupted;
     bad input raises (exit 2) before any solve.
     """
     from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-    )
-
-    from getup.bench.results import bench_results, git_state
-    from getup.bench.tables import write_outputs
-    from getup.cli.errors import UsageError
-    from getup.io.outputs import RunDestinationError
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     try:
-        config = make_config(args.tasks, args.strategies, out=args.out, jobs=args.jobs,
-                             repeat=args.repeat, overrides=args.set or [],
-                             timeout=args.timeout, reports=not args.no_reports,
-                             model=args.model, scheduler=args.scheduler, force=args.force)
-    except RunDestinationError as exc:
+        config = bench.make_config(args.tasks, args.strategies, out=args.out, jobs=args.jobs,
+                                   repeat=args.repeat, overrides=args.set or [],
+                                   timeout=args.timeout, reports=not args.no_reports,
+                                   model=args.model, scheduler=args.scheduler,
+                                   force=args.force)
+    except io.RunDestinationError as exc:
         raise UsageError(f"--out: {exc.say('--force')}") from None
-    k = len(config.tasks) * len(config.columns)
-    n = k * config.repeat
     console = Console(stderr=True)
-    each = f", {config.repeat} runs each" if config.repeat > 1 else ""
-    console.print(f"getup bench: {k} cell{'' if k == 1 else 's'} "
-                  f"({', '.join(t.name for t in config.tasks)} x "
-                  f"{', '.join(c.key for c in config.columns)}){each}, "
-                  f"{config.jobs} at a time -> {config.out}"
-                  + (" (replacing its bench: --force)" if (config.out / "results.json").exists()
-                     else ""),
-                  highlight=False, soft_wrap=True)
-    git_start = git_state()
-    t0 = time.perf_counter()
+    console.print(bench.start_line(config), highlight=False, soft_wrap=True)
     columns = (TextColumn("cells"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     with Progress(*columns, console=console) as progress:
-        bar = progress.add_task("cells", total=n)
+        bar = progress.add_task("cells", total=len(config.tasks) * len(config.columns)
+                                * config.repeat)
 
-        def on_done(e: Execution, done: int, total: int) -> None:
+        def on_done(e, done: int, total: int) -> None:
             progress.advance(bar)
             progress.console.print(_cell_line(e), highlight=False, soft_wrap=True)
 
-        executions, interrupted = run_cells(config, on_done)
-    results = bench_results(config, executions, time.perf_counter() - t0, interrupted,
-                            git_start)
-    for path in write_outputs(results, config.out):
+        done = bench.run_bench(config, on_done)
+    for path in done.paths:
         print(path)
-    solved = sum(c["success"] for c in results["cells"])
-    k = len(results["cells"])
-    runs = f" ({k} x {config.repeat} runs)" if config.repeat > 1 else ""
-    console.print(f"{solved} of {k} cell{'' if k == 1 else 's'}{runs} solved in "
-                  f"{results['wall_s']:.1f} s", highlight=False)
-    return 130 if interrupted else 0
+    console.print(bench.summary_line(done), highlight=False)
+    return 130 if done.interrupted else 0
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -98,16 +70,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "with its status. Exit 0 when the bench ran, 2 on bad input (checked "
                     "before any solve), 130 interrupted.",
         epilog=f"A strategy is FORCES:CONTACTS:STAGES with forces E|A, contacts F|F+C and "
-               f"stages a plan ({', '.join(plan_names())}) or a stage-plan .toml path. "
-               f"--set keys: {', '.join(all_keys())}.")
+               f"stages a plan ({', '.join(solve.plan_names())}) or a stage-plan .toml path. "
+               f"--set keys: {', '.join(solve.all_keys())}.")
     p.add_argument("--tasks", metavar="T1,T2,...",
-                   help=f"tasks (names or .toml paths; default all: {','.join(task_names())})")
+                   help=f"tasks (names or .toml paths; default all: {','.join(io.task_names())})")
     p.add_argument("--strategies", metavar="A:F+C:2S,...",
                    help="strategies (default: the columns of getup/data/bench.toml)")
     p.add_argument("--jobs", type=int, default=None,
-                   help=f"cells running at a time, 1 to {WORKERS} (default: the number of CPUs)")
+                   help=f"cells running at a time, 1 to {io.WORKERS} (default: the number of CPUs)")
     p.add_argument("--repeat", type=int, default=1,
-                   help=f"runs of each cell, 1 to {REPEAT} (default 1)")
+                   help=f"runs of each cell, 1 to {io.REPEAT} (default 1)")
     p.add_argument("--out", type=given, metavar="DIR", default=DEFAULT_OUT,
                    help=f"bench folder (default {DEFAULT_OUT}); cells go to DIR/cells")
     p.add_argument("--force", action="store_true",

@@ -13,8 +13,6 @@ import argparse
 import sys
 import time
 
-from getup.ocp.jit import cache_dir, cache_entries, prune_cache
-
 
 def _days(text: str) -> float:
     try:
@@ -43,6 +41,8 @@ def run_cache(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
+    from getup.ocp import cache_dir, cache_entries, prune_cache
+
     if args.clear or args.older_than is not None:
         files, nbytes = prune_cache(None if args.clear else args.older_than)
         print(f"removed {files} compiled libraries ({_size(nbytes)}) from {cache_dir()}")

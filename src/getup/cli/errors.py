@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from typing import NoReturn
 
-from getup.io.records import ConfigError
+from getup.io import ConfigError
 
 
 class UsageError(Exception):
@@ -33,7 +33,9 @@ FLAGS = {"forces": "--forces", "contacts": "--contacts", "stages": "--stages",
          "warm_start": "--warm-start", "neighbour": "--warm-start", "label": "--label",
          "dt": "--dt", "controller": "--controller", "contact": "--contact",
          "samples": "--samples", "seed": "--seed", "kick": "--kick", "format": "--format",
-         "fps": "--fps", "strip": "--strip"}
+         "fps": "--fps", "strip": "--strip", "sim": "--sim", "engine": "--engine",
+         "geometry": "--geometry", "noise": "--noise", "delay": "--delay",
+         "estimator": "--estimator"}
 """The flag of each library argument the command line passes on; other fields (a task's
 ``task``, a file's field path) are named as the library names them."""
 

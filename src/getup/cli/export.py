@@ -9,17 +9,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from getup import io, sim
 from getup.cli.errors import UsageError
-from getup.io.runs import RunFormatError, read_run
 
 
 def cmd_export(args: argparse.Namespace) -> int:
     """``getup export RUN --mjcf FILE [--geometry G] [--force]``; prints the file written."""
-    from getup.cli.simulate import GEOMETRIES, mujoco_model
-    from getup.sim.mujoco.mjcf import write_mjcf
-
-    if args.geometry is not None and args.geometry not in GEOMETRIES:
-        raise UsageError(f"--geometry: {args.geometry!r} is not one of {', '.join(GEOMETRIES)}")
+    if args.geometry is not None and args.geometry not in sim.GEOMETRIES:
+        raise UsageError(f"--geometry: {args.geometry!r} is not one of "
+                         f"{', '.join(sim.GEOMETRIES)}")
     out = Path(args.mjcf)
     if out.is_dir():
         raise UsageError(f"--mjcf: {out} is a folder")
@@ -28,12 +26,15 @@ def cmd_export(args: argparse.Namespace) -> int:
     if not out.parent.is_dir():
         raise UsageError(f"--mjcf: {out.parent} is not a folder")
     try:
-        run = read_run(args.run)
-    except RunFormatError as exc:
+        run = io.read_run(args.run)
+    except io.RunFormatError as exc:
         raise UsageError(str(exc)) from None
-    xml = mujoco_model(run.summary, args.geometry, where=args.run)
     try:
-        write_mjcf(out, xml, force=args.force)
+        xml = sim.mujoco_xml(run.summary, args.geometry)
+    except io.ConfigError as exc:
+        raise UsageError(f"{args.run}: {exc}") from None
+    try:
+        sim.write_mjcf(out, xml, force=args.force)
     except (OSError, FileExistsError) as exc:
         raise UsageError(f"--mjcf: {exc}") from None
     print(out)

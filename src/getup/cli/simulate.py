@@ -8,41 +8,34 @@ Ctrl-C (a Monte Carlo keeps the samples done).
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
+from getup import io, sim
 from getup.cli.errors import UsageError
-from getup.io.limits import SAMPLES, WORKERS, check_count
-from getup.io.outputs import MONTECARLO, SIMULATION, RunDestinationError, check_output
-from getup.io.records import ConfigError
-from getup.io.runs import RunFormatError, read_run
-from getup.io.sims import check_label
-from getup.sim import DT, DT_RANGE, ENGINES, KICK_MAX
-from getup.sim.mujoco.settings import GEOMETRIES
+from getup.sim import DT, DT_RANGE, KICK_MAX
 
 CONTACTS = ("nominal", "sharp")
 
 
 def _check(args: argparse.Namespace) -> None:
     """Refuse bad flag values with one line (before anything is compiled or written)."""
-    from getup.sim.controllers import KINDS
-
     lo, hi = DT_RANGE
-    if args.controller not in KINDS:
-        raise UsageError(f"--controller: {args.controller!r} is not one of {', '.join(KINDS)}")
+    if args.controller not in sim.KINDS:
+        raise UsageError(f"--controller: {args.controller!r} is not one of "
+                         f"{', '.join(sim.KINDS)}")
     if not lo <= args.dt <= hi:
         raise UsageError(f"--dt: {args.dt:g} s is outside the allowed range [{lo:g}, {hi:g}]")
     try:
         if args.samples is not None:
-            check_count(args.samples, "samples", SAMPLES)
-        check_count(args.jobs, "jobs", WORKERS)
-    except ConfigError as exc:
+            io.check_count(args.samples, "samples", io.SAMPLES)
+        io.check_count(args.jobs, "jobs", io.WORKERS)
+    except io.ConfigError as exc:
         raise UsageError(f"--{exc.field}: {exc.message}") from None
     if not args.kick >= 0:
         raise UsageError(f"--kick: {args.kick:g} rad/s must be a number >= 0")
     if args.seed < 0:
         raise UsageError(f"--seed: {args.seed} must be an integer >= 0")
-    if args.engine not in ENGINES:
-        raise UsageError(f"--engine: {args.engine!r} is not one of {', '.join(ENGINES)}")
+    if args.engine not in sim.ENGINES:
+        raise UsageError(f"--engine: {args.engine!r} is not one of {', '.join(sim.ENGINES)}")
     if args.engine != "mujoco" and args.geometry is not None:
         raise UsageError("--geometry: only with --engine mujoco")
     if args.engine == "mujoco" and args.contact != "nominal":
@@ -56,110 +49,40 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--estimator: {args.estimator!r} is not one of none, predict")
     if args.delay not in (0, 1):
         raise UsageError(f"--delay: {args.delay} is not 0 or 1 control period")
-    if args.geometry is not None and args.geometry not in GEOMETRIES:
-        raise UsageError(f"--geometry: {args.geometry!r} is not one of {', '.join(GEOMETRIES)}")
-    check_label(args.label)
+    if args.geometry is not None and args.geometry not in sim.GEOMETRIES:
+        raise UsageError(f"--geometry: {args.geometry!r} is not one of "
+                         f"{', '.join(sim.GEOMETRIES)}")
+
+
+def _setup(args: argparse.Namespace):
+    """:func:`getup.sim.setup_simulation` of the flags, its refusals said as the command's:
+    a run the reader refuses, a destination naming ``--label``."""
     try:
-        run = read_run(args.run)
-    except RunFormatError as exc:
+        return sim.setup_simulation(
+            args.run, args.controller, label=args.label, dt=args.dt, contact=args.contact,
+            engine=args.engine, geometry=args.geometry, noise=args.noise, delay=args.delay,
+            estimator=args.estimator, samples=args.samples, seed=args.seed, kick=args.kick,
+            jobs=args.jobs, force=args.force)
+    except io.RunFormatError as exc:
         raise UsageError(str(exc)) from None
-    label = args.label or args.controller
-    folder, kind = ((Path(args.run) / "sim" / f"mc-{label}", MONTECARLO) if args.samples else
-                    (Path(args.run) / "sim" / label, SIMULATION))
-    try:
-        check_output(folder, kind, force=args.force)
-    except RunDestinationError as exc:
+    except io.RunDestinationError as exc:
         raise UsageError(f"--label: {exc.say('--force')}") from None
-    if args.engine == "mujoco":
-        mujoco_model(run.summary, args.geometry, where=args.run)  # a body MuJoCo refuses
-
-
-def mujoco_model(summary: dict, geometry: str | None, where) -> str:
-    """The run's MJCF (the default MuJoCo settings, ``geometry`` if given); a body MuJoCo
-    cannot take is a UsageError naming the run."""
-    from getup.io.records import ConfigError
-    from getup.sim.mujoco.mjcf import compile_mjcf, mjcf_from_summary
-
-    try:
-        xml = mjcf_from_summary(summary, _settings(geometry))
-        compile_mjcf(xml)
-    except ConfigError as exc:
-        raise UsageError(f"{where}: {exc}") from None
-    return xml
-
-
-def _sensors(args: argparse.Namespace):
-    from getup.sim.mujoco.sensors import NOISE, Sensors
-
-    return Sensors(**(NOISE if args.noise else {}), delay=args.delay,
-                   estimator=args.estimator or "none")
-
-
-def _settings(geometry: str | None):
-    from getup.sim.mujoco.settings import MujocoSettings
-
-    return MujocoSettings() if geometry is None else MujocoSettings(geometry=geometry)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """``getup simulate RUN ...``: one simulation, or ``--samples`` of them; prints a line."""
     _check(args)
-    label = args.label or args.controller
-    if args.samples:
-        from getup.sim.montecarlo import run_montecarlo
-
-        extra = ({"engine": "mujoco", "settings": _settings(args.geometry),
-                  "sensors": _sensors(args)} if args.engine == "mujoco" else {})
-        r = run_montecarlo(args.run, args.controller, n=args.samples, seed=args.seed,
-                           kick=args.kick, label=args.label, dt=args.dt, jobs=args.jobs,
-                           contact=args.contact, force=args.force, **extra)
-        rec = r["success_rate_recoverable"]
-        print(f"{r['done']}/{r['n']} samples, success {r['success_rate']:.3f} (95 % CI "
-              f"{r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}); recoverable kicks {r['recoverable']}: "
-              f"{'—' if rec is None else f'{rec:.3f}'}; {r['wall_s']:.1f} s "
-              f"-> {Path(args.run) / 'sim' / f'mc-{label}'}")
-        if args.figures:
-            from getup.viz.simulation import montecarlo_figures
-
-            for path in montecarlo_figures(Path(args.run) / "sim" / f"mc-{label}"):
-                print(path)
-        if r["interrupted"]:
-            return 130
-        return 0 if r["success_rate"] == 1 else 1
-    if args.engine == "mujoco":
-        from getup.sim.mujoco.loop import simulate as simulate_mujoco
-
-        s = simulate_mujoco(args.run, args.controller, dt=args.dt, label=args.label,
-                            settings=_settings(args.geometry), sensors=_sensors(args),
-                            force=args.force)
-    else:
-        from getup.sim.simulate import simulate
-
-        s = simulate(args.run, args.controller, dt=args.dt, contact=args.contact,
-                     label=args.label, force=args.force)
-    fall = s["fall"]
-    what = "no fall" if fall is None else f"fall ({fall['kind']}) at {fall['t']:.3f} s"
-    div = s["divergence_t"]
-    verdict = "success" if s["success"] else "FAILED"
-    if s["failed_rules"]:
-        verdict += f" ({'; '.join(s['failed_rules'])})"
-    print(f"{s['controller']['kind']}: {verdict}, {what}, "
-          f"max error {s['max_error']:.4f} rad, error > 0.1 rad "
-          f"{'never' if div is None else f'from {div:.3f} s'}, {s['wall_s']:.2f} s "
-          f"-> {Path(args.run) / 'sim' / label}")
-    pre = s["controller"].get("preflight")
-    if pre and not pre["ok"]:
-        print(f"preflight: {pre['detail']}")
-    if (Path(args.run) / "sim" / label / "summary.json").is_file():  # what was written
-        from getup.sim.landings import landings_line, simulation_landings
-
-        print(landings_line(simulation_landings(args.run, label)))
+    setup = _setup(args)
+    result = setup.simulate()
+    for line in setup.lines(result):
+        print(line)
     if args.figures:
-        from getup.viz.simulation import simulation_figures
+        from getup import viz
 
-        for path in simulation_figures(Path(args.run) / "sim" / label):
+        figures = viz.montecarlo_figures if setup.samples else viz.simulation_figures
+        for path in figures(setup.folder):
             print(path)
-    return 0 if s["success"] else 1
+    return setup.exit_code(result)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -210,12 +133,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "they come; default) or predict (its own model's one-step prediction "
                         "corrected by them, carried over the delay)")
     p.add_argument("--samples", type=int,
-                   help=f"Monte Carlo: the number of perturbed samples (1 to {SAMPLES:,})")
+                   help=f"Monte Carlo: the number of perturbed samples (1 to {io.SAMPLES:,})")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     p.add_argument("--kick", type=float, default=0.2,
                    help=f"Monte Carlo: norm of the joint-rate kick, rad/s, 0 to {KICK_MAX:g} "
                         f"(default 0.2)")
     p.add_argument("--jobs", type=int, default=2,
-                   help=f"Monte Carlo: samples simulated at a time, 1 to {WORKERS} (default 2)")
+                   help=f"Monte Carlo: samples simulated at a time, 1 to {io.WORKERS} (default 2)")
     p.add_argument("--figures", action="store_true", help="also write the figures")
     p.set_defaults(handler=cmd_simulate)

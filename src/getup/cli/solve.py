@@ -6,19 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from getup import io, solve
 from getup.cli.errors import UsageError, usage_text
 from getup.cli.values import given
-from getup.io.outputs import RUN, RunDestinationError, check_output, replaced_entries
-from getup.io.records import ConfigError, data_path
-from getup.io.runs import RunFormatError, read_run
-from getup.io.task import load_task, override_keys, task_names
-from getup.solve.plan import (
-    CONTACTS,
-    DEFAULT_PLAN,
-    FORCES,
-    load_plan,
-    plan_names,
-)
 
 MODEL_HELP = ("body model: a TOML file with the fields of src/getup/data/model.toml (Table I, "
               "h0, the sole, g); default that file")
@@ -31,41 +21,6 @@ def _progress_printer(status):
         status.update(f"stage {index + 1} {stage.name}: iter {it:4d}  objective {obj:11.4e}  "
                       f"inf_pr {pr:8.2e}  inf_du {du:8.2e}")
     return progress
-
-
-def _warn_unbalanced_poses(model, task, strategy, task_arg: str, model_path: str | None,
-                           law=None, sets: tuple[str, ...] = ()) -> None:
-    """Say on stderr when a pose of the task does not balance this body under the final
-    stage's contact law ``law`` (default the plan's; the solve is then likely infeasible
-    from its first interval), and the ``getup poses`` command that fixes it (with the
-    ``model.*`` and ``contact.*`` overrides ``sets`` of this solve)."""
-    from getup.model.balance import unbalanced
-    from getup.model.params import load_contact
-    from getup.solve.runner import active_contacts_of
-
-    law = law or load_contact(strategy.plan.final_stage.contact)
-    active_contacts = active_contacts_of(task, strategy.contacts)
-    for key in ("q_start", "q_goal"):
-        why = unbalanced(model, law, active_contacts, getattr(task, key), task.bounds.u_max)
-        if why:
-            what = "body and contact law" if sets or model_path else "the task's contact law"
-            print(f"getup: warning: {key} is not a static equilibrium of this {what}: {why}; "
-                  f"{_poses_recipe(task_arg, model_path, sets)}", file=sys.stderr)
-
-
-def _poses_recipe(task_arg: str, model_path: str | None, sets: tuple[str, ...] = ()) -> str:
-    """How to recompute a task's poses for this body and law, as a user would type it."""
-    import shlex
-
-    from getup.io.task import is_shipped_task, task_path
-
-    path = task_path(task_arg)
-    model = f" --model {model_path}" if model_path else ""
-    model += "".join(f" --set {shlex.quote(s)}" for s in sets)
-    if is_shipped_task(path):  # a shipped task: copy it
-        return (f"copy {path} to a file of yours (say mine.toml), change its `name`, then run "
-                f"`getup poses mine.toml{model} --write`")
-    return f"`getup poses {task_arg}{model} --write` recomputes the poses"
 
 
 def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
@@ -120,56 +75,59 @@ def run_solve(task_arg: str, *, forces: str = "A", contacts: str = "F+C",
     """
     from rich.console import Console
 
-    from getup.solve.overrides import CONTACT_PREFIX, MODEL_PREFIX
-    from getup.solve.setup import input_files, result_line, setup_solve, stage_line
-
     if out:  # a destination holding an input is refused before the inputs are read
-        try:
-            check_output(out, RUN, force=force,
-                         inputs=input_files(task_arg, stages, model_path, margins, warm_start))
-        except RunDestinationError as exc:
-            raise UsageError(f"--out: {exc.say('--force')}") from None
-    setup = setup_solve(task_arg, forces=forces, contacts=contacts, stages=stages,
-                        overrides=overrides or [], model=model_path, margins=margins,
-                        warm_start=warm_start)
-    task, strategy, model = setup.task, setup.strategy, setup.model
+        _check_destination(out, force, solve.input_files(task_arg, stages, model_path, margins,
+                                                         warm_start))
+    setup = solve.setup_solve(task_arg, forces=forces, contacts=contacts, stages=stages,
+                              overrides=overrides or [], model=model_path, margins=margins,
+                              warm_start=warm_start)
     folder = Path(out) if out else setup.default_out()
     for note in setup.notes:
         print(note, flush=True)
-    try:
-        target = check_output(folder, RUN, force=force, inputs=setup.inputs)
-    except RunDestinationError as exc:
-        raise UsageError(f"--out: {exc.say('--force')}") from None
-    _say_replaced(folder, target)
-    body_sets = tuple(o for o in overrides or [] if o.split("=")[0].strip().startswith(
-        (MODEL_PREFIX, CONTACT_PREFIX)))
-    _warn_unbalanced_poses(model, task, strategy, task_arg, model_path, setup.laws[-1],
-                           body_sets)
+    _say_replaced(folder, _check_destination(folder, force, setup.inputs))
+    for line in solve.pose_warnings(setup, task_arg, model_path, overrides or []):
+        print(f"getup: warning: {line}", file=sys.stderr)
     console = Console(stderr=True, quiet=quiet)
     for line in setup.header():
         print(line, flush=True)
     with console.status("building the problem ...") as status:
         outcome = setup.solve(progress=_progress_printer(status),
-                              on_stage=lambda i, s: print(stage_line(i, s), flush=True))
-    try:
-        outcome.write(folder, force=force)
-    except (OSError, RunDestinationError) as exc:  # the destination changed during the solve
-        spare = _save_elsewhere(folder, outcome)
-        why = exc.say("--force") if isinstance(exc, RunDestinationError) else exc
-        print(f"getup: error: {folder} could not be written after the solve ({why}); the run "
-              f"is saved in {spare}", file=sys.stderr)
+                              on_stage=lambda i, s: print(solve.stage_line(i, s), flush=True))
+    if not _write(folder, outcome, force):
         return 130 if outcome.interrupted else 1
-    print(result_line(outcome, folder))
+    print(solve.result_line(outcome, folder))
     if outcome.interrupted:
         return 130
     return 0 if outcome.success else 1
+
+
+def _check_destination(folder: str | Path, force: bool, inputs) -> Path:
+    """:func:`getup.io.outputs.check_output` of a run folder, said as ``--out``'s refusal."""
+    try:
+        return io.check_output(folder, io.RUN, force=force, inputs=inputs)
+    except io.RunDestinationError as exc:
+        raise UsageError(f"--out: {exc.say('--force')}") from None
+
+
+def _write(folder: Path, outcome, force: bool) -> bool:
+    """Write the run into ``folder``; False (and a line on stderr) when the destination
+    changed during the solve and the run went to a new folder beside it."""
+    try:
+        outcome.write(folder, force=force)
+    except (OSError, io.RunDestinationError) as exc:
+        spare = _save_elsewhere(folder, outcome)
+        why = exc.say("--force") if isinstance(exc, io.RunDestinationError) else exc
+        print(f"getup: error: {folder} could not be written after the solve ({why}); the run "
+              f"is saved in {spare}", file=sys.stderr)
+        return False
+    return True
 
 
 def _say_replaced(folder: Path, target: Path) -> None:
     """One line on stderr when ``--force`` is about to replace an existing run folder."""
     if not target.is_dir() or not any(target.iterdir()):
         return
-    own, kept = replaced_entries(target)
+    own, kept = io.replaced_entries(target)
     print(f"getup: --force: {folder} will be replaced ({', '.join(own) or 'nothing'})"
           + (f"; kept: {', '.join(kept)}" if kept else ""), file=sys.stderr)
 
@@ -182,7 +140,7 @@ def _save_elsewhere(folder: Path, outcome) -> Path:
         try:
             spare = Path(tempfile.mkdtemp(prefix=f"{folder.name}-unsaved-", dir=where))
             return outcome.write(spare, force=True)
-        except (OSError, RunDestinationError):
+        except (OSError, io.RunDestinationError):
             continue
     raise UsageError(f"{folder}: the run could not be written anywhere")
 
@@ -200,19 +158,19 @@ def cmd_solve(args: argparse.Namespace) -> int:
                          stages=args.stages, overrides=overrides, out=args.out,
                          force=args.force, quiet=args.quiet, model_path=args.model,
                          margins=args.margins, warm_start=args.warm_start)
-    except ConfigError as exc:
+    except io.ConfigError as exc:
         raise UsageError(usage_text(exc, given)) from None
 
 
 def cmd_tasks(args: argparse.Namespace) -> int:
     """``getup tasks``: the shipped tasks, a line each, and the shipped stage plans."""
-    for name in task_names():
-        task = load_task(name)
+    for name in io.task_names():
+        task = io.load_task(name)
         print(f"{name}  {task.description:22s} T={task.T:g} s  N={task.N}  "
-              f"F={set(task.active_contacts)}  {data_path('tasks', name + '.toml')}")
+              f"F={set(task.active_contacts)}  {io.data_path('tasks', name + '.toml')}")
     print("stage plans:")
-    for name in plan_names():
-        text = " ".join(load_plan(name).description.split()).removeprefix("Ours: ")
+    for name in solve.plan_names():
+        text = " ".join(solve.load_plan(name).description.split()).removeprefix("Ours: ")
         first = text.split(". ")[0].rstrip(".")
         print(f"  {name:6s} {first if len(first) <= 84 else first[:81] + '...'}")
     return 0
@@ -223,9 +181,9 @@ def cmd_check(args: argparse.Namespace) -> int:
     from getup.check import check_run
 
     try:
-        run = read_run(args.run)
+        run = io.read_run(args.run)
         results = check_run(run)
-    except RunFormatError as exc:
+    except io.RunFormatError as exc:
         raise UsageError(str(exc)) from None
     print(f"getup check {run.path}: task {run.summary['task']}, N={run.N}, "
           f"recomputed independently (Pinocchio dynamics, the contact law in NumPy)")
@@ -242,60 +200,50 @@ def cmd_poses(args: argparse.Namespace) -> int:
     The files are written only once every task's poses are computed, each to the file
     :func:`getup.io.task.load_task` read (a shipped task or the user's .toml path).
     """
-    import numpy as np
+    from getup import model as body
 
-    from getup.io.task import is_shipped_task, task_path, write_poses
-    from getup.model.balance import balance
-    from getup.model.params import load_contact, load_model
-    from getup.solve.overrides import apply_contact, apply_model, split_overrides
-    from getup.solve.poses import task_poses
-
-    split = split_overrides(args.set or [])
+    split = solve.split_overrides(args.set or [])
     if split.task:
         raise UsageError(f"--set {split.task[0].split('=')[0].strip()}: getup poses takes "
                          f"model.* and contact.* keys only")
-    model = apply_model(load_model(args.model, field="model"), split.model)
-    cp = apply_contact(load_contact("nominal"), split.contact)
-    paths = {name: task_path(name) for name in args.tasks or task_names()}
-    shipped = [name for name, path in paths.items() if is_shipped_task(path)]
+    model = solve.apply_model(body.load_model(args.model, field="model"), split.model)
+    cp = solve.apply_contact(body.load_contact("nominal"), split.contact)
+    paths = {name: io.task_path(name) for name in args.tasks or io.task_names()}
+    shipped = [name for name, path in paths.items() if io.is_shipped_task(path)]
     if args.write and (args.model or args.set) and shipped:
         raise UsageError(f"--write with --model or --set would rewrite the shipped task "
                          f"{shipped[0]} with another body's or law's poses: copy it to a .toml "
                          f"of yours, change its `name`, and give that file's path")
     writes = []
     for name, path in paths.items():
-        task = load_task(path)
+        task = io.load_task(path)
         try:
-            start, goal = task_poses(model, cp, task)
+            start, goal = solve.task_poses(model, cp, task)
         except RuntimeError as exc:
             print(f"{name}: {exc}", file=sys.stderr)
             return 1
         for label, q in (("start", start), ("goal", goal)):
-            b = balance(model, cp, task.active_contacts, q)
-            print(f"{name} {label:5s} q = {np.array2string(q, precision=4)}  fn0 = {b.fn0:6.1f} N"
-                  f"  cop = {b.cop:+.3f} m")
+            print(f"{name} {label:5s} {solve.pose_line(model, cp, task.active_contacts, q)}")
         writes.append((path, start, goal))
     if args.write:
         for path, start, goal in writes:
-            write_poses(path, start, goal)
+            io.write_poses(path, start, goal)
             print(f"wrote the start and goal poses into {path}")
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add solve, tasks, check and poses to the ``getup`` parser."""
-    from getup.solve.overrides import contact_keys, model_keys
-
-    keys = ", ".join(override_keys())
+    keys = ", ".join(io.override_keys())
     p = sub.add_parser(
         "solve", help="plan a motion and write its run folder",
         description="Plan a motion for TASK (a shipped task name or a .toml path) and write "
                     "its run folder (docs/conventions.md). Exit 0 solved, 1 solver failure "
                     "(or the run saved elsewhere, as the message says), 2 bad input, 130 "
                     "interrupted.",
-        epilog=f"--set accepts the task keys: {keys}; the body's: {', '.join(model_keys())} "
+        epilog=f"--set accepts the task keys: {keys}; the body's: {', '.join(solve.model_keys())} "
                f"(the fields of data/model.toml, list-valued ones as lists of five); and the "
-               f"contact law's: {', '.join(contact_keys())}. contact.kappa, contact.f0 and "
+               f"contact law's: {', '.join(solve.contact_keys())}. contact.kappa, contact.f0 and "
                f"contact.xdot_hat change the final stage's law (the paper's problem) and every "
                f"stage using the same contact set, not the relaxed law of a pseudo-static "
                f"stage; contact.mu changes every stage's law. The task's poses stay those of "
@@ -303,16 +251,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                f"getup sweep recomputes them). Values are TOML values, e.g. "
                f"--set weights.qd=0.2 --set 'bounds.u_max=[300, 500, 500, 200, 150]' "
                f"--set 'model.m=[6.32, 22, 36.8, 3.96, 3.26]' --set contact.mu=0.8.")
-    p.add_argument("task", help=f"task name ({', '.join(task_names())}) or path to a task .toml")
-    p.add_argument("--forces", choices=FORCES, default="A",
+    p.add_argument("task", help=f"task name ({', '.join(io.task_names())}) or path to a task .toml")
+    p.add_argument("--forces", choices=solve.FORCES, default="A",
                    help="E: contact forces inside Q; A: forces as variables (default A)")
-    p.add_argument("--contacts", choices=CONTACTS, default="F+C",
+    p.add_argument("--contacts", choices=solve.CONTACTS, default="F+C",
                    help="F: all five contacts; F+C: the task's set F, others y >= 0 (default "
                         "F+C); auto: F+C with F picked from the supports of a cheap "
                         "all-contacts stage (recorded in summary.json)")
     p.add_argument("--stages", type=given,
-                   help=f"stage plan: {', '.join(plan_names())} or a .toml path "
-                        f"(default {DEFAULT_PLAN}, or the plan a --margins set names; the "
+                   help=f"stage plan: {', '.join(solve.plan_names())} or a .toml path "
+                        f"(default {solve.DEFAULT_PLAN}, or the plan a --margins set names; the "
                         f"paper's is 2S)")
     p.add_argument("--N", type=int, help="intervals of the final stage (task default 100)")
     p.add_argument("--T", type=float, help="time horizon, s (task default 5)")

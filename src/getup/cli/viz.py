@@ -1,11 +1,12 @@
 """Sub-commands ``getup plot``, ``getup animate`` and ``getup report`` (read run folders only).
 
-A missing, corrupted or unknown-format run folder, an ``--fps`` outside :data:`FPS_RANGE`
-and an output that may not or cannot be written are usage errors: one line on stderr and
-exit code 2 (via :class:`getup.cli.UsageError`), no traceback, nothing written. Every
-destination is checked before any drawing by :func:`getup.io.outputs.check_output`: an
-existing one is replaced only with ``--force``, and only if it is getup's own output of the
-same kind.
+A missing, corrupted or unknown-format run folder, an ``--fps`` outside
+:data:`getup.viz.outputs.FPS_RANGE` and an output that may not or cannot be written are
+usage errors: one line on stderr and exit code 2 (via :class:`getup.cli.UsageError`), no
+traceback, nothing written. Every destination (:mod:`getup.viz.outputs` picks the default
+ones) is checked before any drawing by :func:`getup.io.outputs.check_output`: an existing
+one is replaced only with ``--force``, and only if it is getup's own output of the same
+kind.
 """
 
 from __future__ import annotations
@@ -13,30 +14,17 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from getup import io, viz
 from getup.cli.errors import UsageError
 from getup.cli.values import given
-from getup.io.outputs import (
-    FIGURES,
-    IMAGE,
-    REPORT,
-    Kind,
-    RunDestinationError,
-    animation,
-    check_output,
-)
-from getup.io.runs import Run, RunFormatError, read_run
-
-ANIMATION_FORMATS = ("gif", "mp4", "html")
-FPS_RANGE = (1.0, 100.0)
-"""Allowed ``--fps``, frames per second: a GIF stores frame durations in hundredths of a
-second, so 100 fps is the fastest it can play; below 1 fps it is no longer an animation."""
 
 
-def _read(path: str) -> Run:
-    """:func:`read_run`, with every unreadable folder turned into a :class:`UsageError`."""
+def _read(path: str):
+    """:func:`getup.read_run`, with every unreadable folder turned into a
+    :class:`UsageError`."""
     try:
-        return read_run(path)
-    except RunFormatError as exc:
+        return io.read_run(path)
+    except io.RunFormatError as exc:
         raise UsageError(str(exc)) from None
 
 
@@ -49,32 +37,31 @@ def _cannot_write(path: str | Path, exc: Exception, flag: str = "--out") -> Usag
     return UsageError(f"{flag}: could not write {path}: {reason}")
 
 
-def _check_out(path: str | Path, kind: Kind, force: bool, flag: str = "--out") -> None:
-    """:func:`check_output`, its refusal said as a :class:`UsageError` naming ``flag``."""
+def _check_out(path: str | Path, kind, force: bool, flag: str = "--out") -> None:
+    """:func:`getup.io.check_output`, its refusal said as a :class:`UsageError` naming
+    ``flag``."""
     try:
-        check_output(path, kind, force=force)
-    except RunDestinationError as exc:
+        io.check_output(path, kind, force=force)
+    except io.RunDestinationError as exc:
         raise UsageError(f"{flag}: {exc.say('--force')}") from None
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
     """``getup plot RUN [--out DIR] [--strip FILE]``: PNG + SVG figures; prints the paths."""
-    from getup.viz.plots import check_image_file, write_figures, write_frame_strip
-
     run = _read(args.run)
     if args.strip:
-        check_image_file(args.strip)  # before any figure is written
-    out = Path(args.out) if args.out else run.path / "figures"
-    _check_out(out, FIGURES, args.force)
+        viz.check_image_file(args.strip)  # before any figure is written
+    out = viz.figures_folder(run, args.out)
+    _check_out(out, io.FIGURES, args.force)
     if args.strip:
-        _check_out(args.strip, IMAGE, args.force, "--strip")
+        _check_out(args.strip, io.IMAGE, args.force, "--strip")
     try:
-        paths = write_figures(run, out, force=args.force)
+        paths = viz.write_figures(run, out, force=args.force)
     except OSError as exc:
         raise _cannot_write(out, exc) from None
     if args.strip:
         try:
-            paths.append(write_frame_strip(run, args.strip, force=args.force))
+            paths.append(viz.write_frame_strip(run, args.strip, force=args.force))
         except OSError as exc:
             raise _cannot_write(args.strip, exc, "--strip") from None
     for path in paths:
@@ -84,44 +71,31 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 def cmd_animate(args: argparse.Namespace) -> int:
     """``getup animate RUN [--format F] [--fps n] [--out FILE]``; prints the path."""
-    from getup.viz.animate import check_format, write_animation
-
-    lo, hi = FPS_RANGE
-    if args.fps is not None and not lo <= args.fps <= hi:
-        raise UsageError(f"--fps: {args.fps:g} is outside the allowed range [{lo:g}, {hi:g}] "
-                         f"frames per second")
+    viz.check_fps(args.fps)
     run = _read(args.run)
     if args.sim is not None:
         return _animate_simulation(run, args)
-    out = Path(args.out) if args.out else run.path / f"animation.{args.format}"
-    check_format(out, args.format)  # the format's suffix, said as the format's
-    _check_out(out, animation(args.format), args.force)
+    out = viz.animation_file(run.path, args.format, args.out)
+    viz.check_format(out, args.format)  # the format's suffix, said as the format's
+    _check_out(out, io.animation(args.format), args.force)
     try:
-        path = write_animation(run, out, fmt=args.format, fps=args.fps, force=args.force)
+        path = viz.write_animation(run, out, fmt=args.format, fps=args.fps, force=args.force)
     except (RuntimeError, OSError) as exc:
         raise _cannot_write(out, exc) from None
     print(path)
     return 0
 
 
-def _animate_simulation(run: Run, args: argparse.Namespace) -> int:
+def _animate_simulation(run, args: argparse.Namespace) -> int:
     """``getup animate RUN --sim LABEL``: the simulation ``RUN/sim/LABEL`` over its plan."""
-    from getup.viz.animate import check_format
-    from getup.viz.sim_animation import FPS, write_simulation_animation
-
-    folder = run.path / "sim" / args.sim
-    if not (folder / "summary.json").is_file():
-        known = sorted(p.name for p in (run.path / "sim").glob("*")
-                       if (p / "summary.json").is_file())
-        raise UsageError(f"--sim: {args.sim!r} is not a simulation of {run.path} (have: "
-                         f"{', '.join(known) or 'none; run getup simulate first'})")
-    out = Path(args.out) if args.out else folder / f"animation.{args.format}"
-    check_format(out, args.format)
-    _check_out(out, animation(args.format), args.force)
+    folder = viz.simulation_folder(run, args.sim)
+    out = viz.animation_file(folder, args.format, args.out)
+    viz.check_format(out, args.format)
+    _check_out(out, io.animation(args.format), args.force)
     try:
-        path = write_simulation_animation(folder, out, args.format, args.fps or FPS,
-                                          force=args.force)
-    except RunFormatError as exc:
+        path = viz.write_simulation_animation(folder, out, args.format, args.fps or viz.FPS,
+                                              force=args.force)
+    except io.RunFormatError as exc:
         raise UsageError(str(exc)) from None
     except (RuntimeError, OSError) as exc:
         raise _cannot_write(out, exc) from None
@@ -131,16 +105,11 @@ def _animate_simulation(run: Run, args: argparse.Namespace) -> int:
 
 def cmd_report(args: argparse.Namespace) -> int:
     """``getup report RUN [RUN ...] [--out FILE]``; prints the path of the HTML file."""
-    from getup.viz.report import write_report
-
     runs = [_read(p) for p in args.runs]
-    if args.out:
-        out = Path(args.out)
-    else:
-        out = runs[0].path / "report.html" if len(runs) == 1 else Path("report.html")
-    _check_out(out, REPORT, args.force)
+    out = viz.report_file(runs, args.out)
+    _check_out(out, io.REPORT, args.force)
     try:
-        path = write_report(runs, out, force=args.force)
+        path = viz.write_report(runs, out, force=args.force)
     except OSError as exc:
         raise _cannot_write(out, exc) from None
     print(path)
@@ -167,11 +136,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "animate", help="write the motion of a run as GIF, MP4 or HTML",
         description="Animate a run folder in real time (N+1 frames lasting T unless --fps).")
     p.add_argument("run", metavar="RUN", help="run folder")
-    p.add_argument("--format", choices=ANIMATION_FORMATS, default="gif",
+    p.add_argument("--format", choices=viz.ANIMATION_FORMATS, default="gif",
                    help="file format (default: gif)")
+    lo, hi = viz.FPS_RANGE
     p.add_argument("--fps", type=float, default=None,
-                   help=f"frames per second, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default: "
-                        f"one frame per node, lasting T)")
+                   help=f"frames per second, {lo:g} to {hi:g} (default: one frame per node, "
+                        f"lasting T)")
     p.add_argument("--out", type=given, metavar="FILE",
                    help="output file, of the format's suffix (default: RUN/animation.<ext>)")
     p.add_argument("--force", action="store_true",

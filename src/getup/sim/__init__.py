@@ -1,6 +1,16 @@
 """Executing a trajectory: the simulated plant, the controllers (open, tvlqr, qp), one simulation
 and a Monte Carlo (docs/simulation.md). Imports io, model and ocp's JIT, never the planner's
-solver."""
+solver.
+
+Its public names (loaded on first use, :mod:`getup._lazy`, besides the constants below, which
+load nothing): :func:`setup_simulation` (what ``getup simulate`` does), the Monte Carlo, the
+controllers' kinds, MuJoCo's settings, sensors and MJCF, the landings of a simulation. One
+simulation is :func:`getup.simulate` (its module here has the same name).
+"""
+
+from __future__ import annotations
+
+from getup._lazy import lazy_names
 
 DT = 0.0025
 """Default step of plant and controller, s (400 Hz; why, in docs/simulation.md). Here, where
@@ -17,3 +27,20 @@ period is too slow for the foot (an unstable mode doubles in 35-55 ms)."""
 KICK_MAX = 100.0
 """The largest Monte-Carlo kick, rad/s (``run_montecarlo(kick=...)``, ``--kick``, a sweep's
 ``[simulate]``): far beyond any joint's rate limit (20 rad/s), so no plant survives it."""
+
+_API = {
+    "getup.sim.setup": ("SimulationSetup", "setup_simulation", "mujoco_xml", "mujoco_settings",
+                        "mujoco_sensors"),
+    "getup.sim.montecarlo": ("run_montecarlo",),
+    "getup.sim.controllers": ("KINDS",),
+    "getup.sim.mujoco.settings": ("GEOMETRIES", "MujocoSettings"),
+    "getup.sim.mujoco.sensors": ("Sensors",),
+    "getup.sim.mujoco.mjcf": ("write_mjcf",),
+    "getup.sim.landings": ("landings_line", "simulation_landings"),
+}
+"""The modules of the public names, and the names each defines."""
+
+__all__ = sorted(["DT", "DT_RANGE", "ENGINES", "KICK_MAX",
+                  *(name for names in _API.values() for name in names)])
+
+__getattr__, __dir__ = lazy_names(__name__, _API)

@@ -14,7 +14,6 @@ from typing import Any
 
 from getup.io.records import ConfigError, build, data_path, read_toml, shipped_or_path, spec
 from getup.model.params import law_names
-from getup.solve.ipopt import check_ipopt_options
 
 # getup's default stage plan (docs/benchmark.md: the fastest at the best objectives on T1-T3).
 DEFAULT_PLAN = "4S-FM"
@@ -237,6 +236,8 @@ def load_plan(name_or_path: str | Path, *, member: bool = False) -> StagePlan:
             raise ConfigError(f"{path.name}: stages[{i}].contact: {stage.contact!r} is not one "
                               f"of {', '.join(known)} (the laws of contact.toml)")
         for key, value in stage.ipopt:
+            from getup.solve.ipopt import check_ipopt_options  # CasADi: only for such options
+
             why = check_ipopt_options({key: value})
             if why:
                 raise ConfigError(f"{path.name}: stages[{i}].ipopt.{key}: {why}")

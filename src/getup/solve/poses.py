@@ -125,6 +125,15 @@ def _feasible(nlp: dict, bounds: dict, x: np.ndarray) -> bool:
     return bool(over <= FEASIBLE_TOL)
 
 
+def pose_line(model: ModelParams, cp: ContactParams, active_contacts: tuple[int, ...],
+              q: np.ndarray) -> str:
+    """A pose and its static balance as ``getup poses`` prints it: ``q = [...]``, the foot's
+    normal force fn0 (N) and its centre of pressure (m)."""
+    b = balance(model, cp, active_contacts, q)
+    return (f"q = {np.array2string(q, precision=4)}  fn0 = {b.fn0:6.1f} N"
+            f"  cop = {b.cop:+.3f} m")
+
+
 def task_poses(model: ModelParams, cp: ContactParams, task) -> tuple[np.ndarray, np.ndarray]:
     """Static equilibria (q_start, q_goal) of a task, from its nominal poses.
 

@@ -23,10 +23,16 @@ from typing import Any
 from getup.io.limits import check_name
 from getup.io.margins import Margins, load_margins
 from getup.io.records import ConfigError, data_path
-from getup.io.task import Task, load_task, task_path
+from getup.io.task import Task, is_shipped_task, load_task, task_path
 from getup.model.params import ContactParams, ModelParams, load_model
 from getup.solve.build import active_contacts_of
-from getup.solve.overrides import apply_model, plan_laws, split_overrides
+from getup.solve.overrides import (
+    CONTACT_PREFIX,
+    MODEL_PREFIX,
+    apply_model,
+    plan_laws,
+    split_overrides,
+)
 from getup.solve.plan import DEFAULT_PLAN, Strategy, load_strategy, plan_path
 from getup.solve.runner import RunOutcome, StageProgress, solve_task
 from getup.solve.warm import Neighbour, load_neighbour
@@ -197,6 +203,53 @@ def setup_solve(task: str, *, forces: str = "A", contacts: str = "F+C",
     inputs = input_files(task, plan, model, margins, warm_start)
     return SolveSetup(the_task, strategy, body, laws, tuple(split.contact), margin_set,
                       neighbour, inputs, notes)
+
+
+def pose_warnings(setup: SolveSetup, task: str, model: str | Path | None = None,
+                  overrides: Sequence[str] = ()) -> list[str]:
+    """What ``getup solve`` warns of on stderr: each pose of the task that is not a static
+    equilibrium of the setup's body under its final stage's law (the solve is then likely
+    infeasible from its first interval), with the ``getup poses`` command that fixes it.
+
+    Parameters
+    ----------
+    setup : SolveSetup
+    task, model, overrides
+        The task, body file and overrides :func:`setup_solve` was given (the ``model.*``
+        and ``contact.*`` overrides are repeated in the command).
+
+    Returns
+    -------
+    list of str
+        One line a pose, without a prefix.
+    """
+    from getup.model.balance import unbalanced
+
+    sets = tuple(o for o in overrides
+                 if o.split("=")[0].strip().startswith((MODEL_PREFIX, CONTACT_PREFIX)))
+    active_contacts = active_contacts_of(setup.task, setup.strategy.contacts)
+    lines = []
+    for key in ("q_start", "q_goal"):
+        why = unbalanced(setup.model, setup.laws[-1], active_contacts,
+                         getattr(setup.task, key), setup.task.bounds.u_max)
+        if why:
+            what = "body and contact law" if sets or model else "the task's contact law"
+            lines.append(f"{key} is not a static equilibrium of this {what}: {why}; "
+                         f"{_poses_recipe(task, model, sets)}")
+    return lines
+
+
+def _poses_recipe(task: str, model: str | Path | None, sets: tuple[str, ...]) -> str:
+    """How to recompute a task's poses for this body and law, as a user would type it."""
+    import shlex
+
+    path = task_path(task)
+    flags = f" --model {model}" if model else ""
+    flags += "".join(f" --set {shlex.quote(s)}" for s in sets)
+    if is_shipped_task(path):  # a shipped task: copy it
+        return (f"copy {path} to a file of yours (say mine.toml), change its `name`, then run "
+                f"`getup poses mine.toml{flags} --write`")
+    return f"`getup poses {task}{flags} --write` recomputes the poses"
 
 
 def input_files(task: str, stages: str | None, model: str | Path | None = None,

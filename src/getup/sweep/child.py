@@ -1,5 +1,6 @@
 """What one item's child process does: recompute the poses if asked, solve (the library's
-:func:`getup.solve.setup.setup_solve`, what ``getup solve`` does), check.
+:func:`getup.solve.setup.setup_solve`, what ``getup solve`` does), check, and simulate
+(:func:`getup.sim.setup.setup_simulation`, what ``getup simulate`` does).
 
 :func:`run` is the body of the child (forked by :mod:`getup.sweep.forkserver`, or a fresh
 ``python -m getup.sweep.child REQUEST.json``). Its output goes to the item's log; what it
@@ -16,6 +17,8 @@ import sys
 import time
 from pathlib import Path
 from typing import Any
+
+from getup.sweep.spec import Simulate
 
 
 def solve_args(item: dict[str, Any], folder: str | Path,
@@ -90,28 +93,43 @@ def _check(folder: Path, report: bool) -> dict[str, Any]:
     return facts
 
 
-def _simulate(folder: Path, options: list[str]) -> dict[str, Any]:
-    """Play the solved plan on the simulated plant (``getup simulate``); what it gave.
+def _simulate(folder: Path, table: Simulate) -> dict[str, Any]:
+    """Play the solved plan on the simulated plant as ``getup simulate`` does
+    (:func:`getup.sim.setup.setup_simulation` with the ``[simulate]`` table's options),
+    printing what the command prints; what it gave.
 
-    Returns ``simulation``: {success, fall, max_error} of one simulation, or {success_rate,
-    ci95, n} of a Monte Carlo, or {error: exit code} when the command failed; and the
+    Returns ``simulation``: exit_code and {success, fall, max_error} of one simulation, or
+    {success_rate, ci95, n} of a Monte Carlo, or {error} when it wrote nothing; and the
     seconds it took.
     """
+    from getup.io.outputs import RunDestinationError
+    from getup.io.records import ConfigError
     from getup.io.runs import RunFormatError
     from getup.io.sims import read_montecarlo, read_simulation
+    from getup.sim.setup import setup_simulation
 
     t0 = time.perf_counter()
-    code = _getup(["simulate", str(folder), *options])
-    controller = options[options.index("--controller") + 1]
-    if "--label" in options:
-        controller = options[options.index("--label") + 1]
-    out: dict[str, Any] = {"exit_code": code}
+    options = table.options()
+    setup = None
     try:
-        if "--samples" in options:
-            r = read_montecarlo(folder / "sim" / f"mc-{controller}")
+        setup = setup_simulation(folder, **options)
+        result = setup.simulate()
+        for line in setup.lines(result):
+            print(line, flush=True)
+        code = setup.exit_code(result)
+    except (ConfigError, RunFormatError, RunDestinationError) as exc:
+        print(f"getup sweep: simulate: error: {exc}", flush=True)
+        code = 2
+    except KeyboardInterrupt:
+        code = 130
+    out: dict[str, Any] = {"exit_code": code}
+    label = options["controller"]
+    try:
+        if options.get("samples"):
+            r = read_montecarlo(folder / "sim" / f"mc-{label}")
             out.update(success_rate=r["success_rate"], ci95=r["ci95"], n=r["n"])
         else:
-            s, _ = read_simulation(folder / "sim" / controller)
+            s, _ = read_simulation(folder / "sim" / label)
             out.update(success=s["success"], fall=s["fall"], max_error=s["max_error"])
     except RunFormatError:
         out["error"] = f"no simulation written (exit {code})"
@@ -146,24 +164,6 @@ def _solve(item: dict[str, Any], folder: Path, extra: list[str]) -> int:
     return 130 if outcome.interrupted else (0 if outcome.success else 1)
 
 
-def _getup(args: list[str]) -> int:
-    """Run the ``getup`` program with ``args`` in this process, as ``python -m getup`` does
-    (its ``__main__`` module, by name: the sweep runs the command line, it does not import
-    it); returns the exit code."""
-    import runpy
-
-    argv = sys.argv
-    sys.argv = ["getup", *args]
-    try:
-        runpy.run_module("getup", run_name="__main__", alter_sys=False)
-        code = 0
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    finally:
-        sys.argv = argv
-    return code
-
-
 def run(request: dict[str, Any]) -> int:
     """Solve (and check) one item; returns the solve's exit code, or 3 without a pose.
 
@@ -196,7 +196,7 @@ def run(request: dict[str, Any]) -> int:
         if request.get("check") and code in (0, 1):
             facts.update(_check(folder, bool(request.get("report"))))
         if item.get("simulate") and code == 0:
-            facts.update(_simulate(folder, list(item["simulate"])))
+            facts.update(_simulate(folder, Simulate(**dict(item["simulate"]))))
     Path(request["facts"]).write_text(json.dumps(facts))
     sys.stdout.flush()
     sys.stderr.flush()

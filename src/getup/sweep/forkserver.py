@@ -32,14 +32,10 @@ from typing import Any
 
 from getup import numerics
 
-PRELOAD = ("numpy", "casadi", "getup.solve.runner", "getup.solve.poses", "getup.check",
-           "getup.sweep.child", "getup.sweep.items")
-"""Modules the server imports once; every child starts with them loaded."""
-
-PROGRAM_PRELOAD = "getup.cli"
-"""The command line the children run (as ``python -m getup``): loaded by name, with every
-command module, so that a child starts with the program loaded. The sweep runs the
-program; it does not call into it (:func:`getup.sweep.child._getup`)."""
+PRELOAD = ("numpy", "casadi", "getup.solve.runner", "getup.solve.poses", "getup.solve.setup",
+           "getup.check", "getup.sim.setup", "getup.sweep.child", "getup.sweep.items")
+"""Modules the server imports once; every child starts with them loaded (what a child calls:
+the solve's, the check's and the simulation's library calls, :mod:`getup.sweep.child`)."""
 
 THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
               "MPLBACKEND": "Agg"}
@@ -80,7 +76,6 @@ def serve() -> None:
 
     for name in PRELOAD:
         importlib.import_module(name)
-    importlib.import_module(PROGRAM_PRELOAD).build_parser()  # and every command module
     reply.write(json.dumps({"ready": os.getpid()}) + "\n")
     for line in sys.stdin:
         request = json.loads(line)

@@ -31,7 +31,7 @@ from getup.solve.overrides import (
 )
 from getup.solve.plan import load_strategy, plan_files
 from getup.sweep.sampling import Distribution, check_list_key, sample_rng
-from getup.sweep.spec import SweepSpec
+from getup.sweep.spec import Simulate, SweepSpec
 
 
 def toml_value(value: Any) -> str:
@@ -86,9 +86,9 @@ class Item:
     digests : tuple of str
         SHA-256 prefixes of the parsed task, stage plan and model files (part of the key:
         a changed value changes the item, a changed comment does not).
-    simulate : tuple of str
-        ``getup simulate`` arguments after the run folder (the spec's ``[simulate]``): the
-        solved plan is then played on the simulated plant; () for none.
+    simulate : tuple of (str, value)
+        The fields of the spec's ``[simulate]`` (:class:`getup.sweep.spec.Simulate`), as
+        written: the solved plan is then played on the simulated plant; () for none.
     """
 
     task: str
@@ -100,7 +100,7 @@ class Item:
     repeat: int = 1
     folder: str = ""
     digests: tuple[str, ...] = field(default=())
-    simulate: tuple[str, ...] = ()
+    simulate: tuple[tuple[str, Any], ...] = ()
 
     @property
     def key(self) -> str:
@@ -108,8 +108,8 @@ class Item:
         spec = {"task": self.task, "strategy": self.strategy, "set": list(self.set),
                 "model": self.model, "poses": self.poses, "repeat": self.repeat,
                 "digests": list(self.digests), "getup": __version__}
-        if self.simulate:
-            spec["simulate"] = list(self.simulate)
+        if self.simulate:  # as the equivalent ``getup simulate`` arguments
+            spec["simulate"] = Simulate(**dict(self.simulate)).args("")[2:]
         return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
 
     @property
@@ -317,6 +317,7 @@ def expand(spec: SweepSpec, check: bool = True) -> list[Item]:
                     raise
                 raise _blame(spec, exc, list(values)) from None
             if spec.simulate is not None:
-                item = dataclasses.replace(item, simulate=tuple(spec.simulate.args("")[2:]))
+                item = dataclasses.replace(
+                    item, simulate=tuple(dataclasses.asdict(spec.simulate).items()))
             items.append(item)
     return items

@@ -85,6 +85,16 @@ class Simulate:
     seed: int = spec(0, None, default=0)
     kick: float = spec(0.0, KICK_MAX, default=0.2)
 
+    def options(self) -> dict[str, Any]:
+        """The arguments of :func:`getup.sim.setup_simulation` after the run: those of
+        :meth:`args`, as the command line reads them (numbers as floats and ints)."""
+        out: dict[str, Any] = {"controller": self.controller, "contact": self.contact,
+                               "dt": float(self.dt)}
+        if self.samples:
+            out.update(samples=int(self.samples), seed=int(self.seed), kick=float(self.kick),
+                       jobs=1)
+        return out
+
     def args(self, run: str) -> list[str]:
         """The ``getup simulate`` arguments (after ``getup``) for run folder ``run``."""
         out = ["simulate", run, "--controller", self.controller, "--contact", self.contact,

@@ -43,12 +43,12 @@ from getup.viz.common import (
     run_title,
     scene_limits,
 )
+from getup.viz.outputs import ANIMATION_FORMATS as FORMATS
 from getup.viz.player import player_data, player_html, standalone_html
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-FORMATS = ("gif", "mp4", "html")
 SUFFIXES = {"gif": (".gif",), "mp4": (".mp4",), "html": (".html", ".htm")}
 """The file names each format is written to (Pillow and ffmpeg pick the container by it)."""
 

@@ -19,7 +19,10 @@ margins and re-planning from a neighbouring run: :func:`load_margins` and
 :func:`load_neighbour` (``solve_task(margins=..., neighbour=...)``); what ``getup solve``
 does, from the command's words (a margin set's grid and plan, ``--set`` overrides, a body
 file, ``--warm-start``): :func:`setup_solve`, then ``.solve()``; executing a plan:
-:func:`simulate` and :func:`run_montecarlo`; a body or law changed field by field, validated:
+:func:`simulate` and :func:`run_montecarlo`, or what ``getup simulate`` does from its
+words (the label, the engine, MuJoCo's settings and sensors, a Monte Carlo):
+:func:`setup_simulation`, then ``.simulate()``; what ``getup sweep`` does:
+:func:`setup_sweep`, then ``.run()``; a body or law changed field by field, validated:
 :func:`apply_model`, :func:`apply_contact`. The modules behind these names (``getup.io``,
 ``getup.model``, ``getup.ocp``, ``getup.solve``, ``getup.check``, ``getup.sim``,
 ``getup.viz``, ``getup.sweep``, ``getup.bench``, ``getup.cli``) are documented in
@@ -44,6 +47,7 @@ if TYPE_CHECKING:
     from getup.io.task import Task, load_task
     from getup.model.params import ContactParams, ModelParams, load_contact, load_model
     from getup.sim.montecarlo import run_montecarlo
+    from getup.sim.setup import SimulationSetup, setup_simulation
     from getup.sim.simulate import simulate
     from getup.solve.overrides import apply_contact, apply_model
     from getup.solve.plan import Strategy, load_strategy
@@ -51,6 +55,7 @@ if TYPE_CHECKING:
     from getup.solve.runner import RunOutcome, solve_task
     from getup.solve.setup import SolveSetup, setup_solve
     from getup.solve.warm import Neighbour, load_neighbour
+    from getup.sweep.setup import SweepSetup, setup_sweep
 
 _API = {
     "CheckResult": "getup.check", "check_run": "getup.check",
@@ -60,6 +65,8 @@ _API = {
     "Margins": "getup.io.margins", "load_margins": "getup.io.margins",
     "Neighbour": "getup.solve.warm", "load_neighbour": "getup.solve.warm",
     "simulate": "getup.sim.simulate", "run_montecarlo": "getup.sim.montecarlo",
+    "SimulationSetup": "getup.sim.setup", "setup_simulation": "getup.sim.setup",
+    "SweepSetup": "getup.sweep.setup", "setup_sweep": "getup.sweep.setup",
     "apply_model": "getup.solve.overrides", "apply_contact": "getup.solve.overrides",
     "SummaryError": "getup.check.summary",
     "Task": "getup.io.task", "load_task": "getup.io.task",
@@ -83,9 +90,11 @@ __all__ = [
     "RunDestinationError",
     "RunFormatError",
     "RunOutcome",
+    "SimulationSetup",
     "SolveSetup",
     "Strategy",
     "SummaryError",
+    "SweepSetup",
     "Task",
     "__version__",
     "apply_contact",
@@ -99,7 +108,9 @@ __all__ = [
     "load_task",
     "read_run",
     "run_montecarlo",
+    "setup_simulation",
     "setup_solve",
+    "setup_sweep",
     "simulate",
     "solve_task",
     "task_poses",

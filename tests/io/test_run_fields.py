@@ -167,3 +167,39 @@ def test_a_run_written_is_a_run_read(good_run, tmp_path):
     with pytest.raises(RunFormatError, match="does not strictly increase"):
         write_run(tmp_path / "new", run.summary, backwards, run.warm)
     assert not (tmp_path / "new").exists()
+
+
+def _neighbour(run):
+    import getup
+
+    task = getup.load_task("T1")
+    return getup.load_neighbour(run, task, getup.load_model(), "A", task.active_contacts)
+
+
+LIBRARY_READERS = {
+    "read_run": read_run,
+    "check_run": lambda run: __import__("getup").check_run(run),
+    "simulate": lambda run: __import__("getup").simulate(run, "open"),
+    "setup_simulation": lambda run: __import__("getup").setup_simulation(run, "open"),
+    "run_montecarlo": lambda run: __import__("getup").run_montecarlo(run, "open", n=1),
+    "load_neighbour": _neighbour,
+}
+"""Every library call that reads a run folder, by name: each refuses a tampered folder with
+a RunFormatError, and load_neighbour with a ConfigError naming its argument (the run to
+re-plan from is an argument: ``--warm-start`` on the command line), in the same words."""
+
+
+@pytest.mark.parametrize("reader", sorted(LIBRARY_READERS))
+def test_every_library_reader_refuses_it_with_the_same_error(tampered, reader):
+    from getup.io.records import ConfigError
+
+    run, words = tampered
+    before = sorted(p.name for p in run.iterdir())
+    with pytest.raises((RunFormatError, ConfigError)) as caught:
+        LIBRARY_READERS[reader](run)
+    if reader == "load_neighbour":
+        assert caught.type is ConfigError and caught.value.field == "warm_start"
+    else:
+        assert isinstance(caught.value, RunFormatError)
+    assert words in str(caught.value)
+    assert sorted(p.name for p in run.iterdir()) == before  # nothing written

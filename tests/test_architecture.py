@@ -194,3 +194,28 @@ def _calls_nlpsol(module: str) -> bool:
 def test_only_one_module_calls_the_solver():
     callers = sorted(m for m in MODULES if _calls_nlpsol(m))
     assert callers == [SOLVER_MODULE]
+
+
+def _runs_a_program(source: str) -> list[str]:
+    """What in a module's ``source`` runs a program in this process: ``runpy``, or
+    ``sys.argv`` rewritten."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import | ast.ImportFrom):
+            names = [a.name for a in node.names] + [getattr(node, "module", None) or ""]
+            if "runpy" in names:
+                found.append("imports runpy")
+        elif isinstance(node, ast.Assign | ast.AugAssign):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            found += ["rewrites sys.argv" for t in targets
+                      if ast.unparse(t).startswith("sys.argv")]
+    return found
+
+
+def test_nothing_below_the_command_line_runs_it():
+    """Sweeps and benches call the library on records, never the command line's argv."""
+    bad = [f"{m} {what}" for m in sorted(MODULES) if _subpackage(m) not in (None, "cli")
+           for what in _runs_a_program(MODULES[m].read_text())]
+    assert not bad, "\n".join(bad)
+    fake = "def f():\n    import runpy, sys\n    sys.argv = ['getup', 'simulate']\n"
+    assert _runs_a_program(fake) == ["imports runpy", "rewrites sys.argv"]

@@ -59,3 +59,37 @@ def test_a_failed_simulation_names_the_rule_it_broke(synthetic_run_dir, capsys, 
     code, out, _ = run_cli(["simulate", str(synthetic_run_dir)], capsys)
     assert code == 1
     assert out.startswith("qp: FAILED (max error 1.0084 rad >= 0.3 rad), no fall, "), out
+
+
+def test_the_command_and_setup_simulation_give_the_same_simulation(synthetic_run_dir, tmp_path,
+                                                                   capsys):
+    """``getup simulate`` is ``getup.setup_simulation(...).simulate()``: bitwise the same
+    arrays, the same summary (but for the seconds) and the same lines."""
+    import json
+    import shutil
+
+    import numpy as np
+
+    import getup
+
+    run = tmp_path / "run"
+    shutil.copytree(synthetic_run_dir, run)
+    summary = json.loads((run / "summary.json").read_text())
+    (run / "summary.json").write_text(json.dumps({**summary, "goal_tol": 0.05}))
+    code, out, _ = run_cli(["simulate", str(run), "--controller", "open", "--label", "cli"],
+                           capsys)
+    setup = getup.setup_simulation(run, "open", label="api")
+    result = setup.simulate()
+    assert setup.folder == run / "sim" / "api" and code == setup.exit_code(result)
+    lines = [line.replace("/api", "/cli") for line in setup.lines(result)]
+    assert [line.split(", ")[:-1] for line in out.splitlines()] == \
+           [line.split(", ")[:-1] for line in lines]  # the seconds apart
+    with np.load(run / "sim" / "cli" / "simulation.npz") as a, \
+            np.load(run / "sim" / "api" / "simulation.npz") as b:
+        assert a.files == b.files
+        assert all(a[k].tobytes() == b[k].tobytes() for k in a.files)
+    summaries = [json.loads((run / "sim" / label / "summary.json").read_text())
+                 for label in ("cli", "api")]
+    for s in summaries:
+        del s["wall_s"], s["provenance"], s["timing"]
+    assert summaries[0] == summaries[1]

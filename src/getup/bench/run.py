@@ -7,7 +7,7 @@ command's bench::
 
     config = getup.bench.make_config("T1", "A:F+C:2S", out="bench", jobs=2)
     done = getup.bench.run_bench(config)
-    print(summary_line(done))
+    print(getup.bench.summary_line(done))
 """
 
 from __future__ import annotations

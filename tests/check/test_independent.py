@@ -17,11 +17,11 @@ import pytest
 SRC = Path(__file__).resolve().parents[2] / "src"
 CHECKER = "getup.check"
 READERS = {"getup.io", "getup.io.runs", "getup.io.run_fields", "getup.io.names",
-           "getup.io.outputs", "getup._version"}
+           "getup.io.outputs", "getup._version", "getup._lazy"}
 """What the checker may use besides itself: the run-folder reader and the checks of its
 fields, the format's names, the destination check of the run-folder writer (standard
-library only), and the packages that holding them runs (``getup`` itself loads its API
-lazily)."""
+library only), and the packages that holding them runs (``getup`` and ``getup.io`` load
+their public names lazily, through ``getup._lazy``, the standard library only)."""
 THIRD_PARTY = {"numpy", "pinocchio"}
 PLANNER = ("getup.model", "getup.ocp", "getup.solve", "getup.io.records", "getup.io.task")
 

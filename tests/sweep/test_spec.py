@@ -250,3 +250,35 @@ def test_a_journal_row_of_the_wrong_kinds_is_skipped_and_a_folder_refused(tmp_pa
     (tmp_path / "journal.jsonl").mkdir()
     with pytest.raises(ConfigError, match="cannot read the sweep's journal"):
         Journal(tmp_path).read()
+
+
+def test_a_simulate_items_key_hashes_the_equivalent_command_and_its_options_are_the_commands(
+        tmp_path):
+    """An item carries its ``[simulate]`` table as a record; its key still hashes the
+    equivalent ``getup simulate`` arguments (so a journal of earlier items resumes), and the
+    child's options are what the command line would read from them."""
+    import dataclasses
+    import hashlib
+    import json
+
+    from getup._version import __version__
+    from getup.sweep.spec import Simulate
+
+    spec = load_spec(_spec(tmp_path, SMALL + "[simulate]\ncontroller = \"tvlqr\"\n"
+                                              "samples = 3\nkick = 1\n"))
+    item = expand(spec)[0]
+    table = Simulate(**dict(item.record()["simulate"]))
+    assert table == spec.simulate
+    args = ["--controller", "tvlqr", "--contact", "nominal", "--dt", "0.0025", "--samples", "3",
+            "--seed", "0", "--kick", "1", "--jobs", "1"]
+    assert spec.simulate.args("")[2:] == args
+    record = {"task": item.task, "strategy": item.strategy, "set": list(item.set),
+              "model": item.model, "poses": item.poses, "repeat": item.repeat,
+              "digests": list(item.digests), "getup": __version__, "simulate": args}
+    digest = hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()[:16]
+    assert item.key == digest
+    assert table.options() == {"controller": "tvlqr", "contact": "nominal", "dt": 0.0025,
+                               "samples": 3, "seed": 0, "kick": 1.0, "jobs": 1}
+    assert isinstance(table.options()["kick"], float)
+    assert dataclasses.replace(table, samples=0).options() == {
+        "controller": "tvlqr", "contact": "nominal", "dt": 0.0025}

@@ -110,7 +110,6 @@ def _simulate(folder: Path, table: Simulate) -> dict[str, Any]:
 
     t0 = time.perf_counter()
     options = table.options()
-    setup = None
     try:
         setup = setup_simulation(folder, **options)
         result = setup.simulate()

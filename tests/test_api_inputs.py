@@ -114,3 +114,20 @@ def test_write_run_refuses_what_is_not_a_run(tmp_path, args, words):
     with pytest.raises(getup.RunFormatError, match=words):
         getup.write_run(tmp_path / "new", *args)
     assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize(("kwargs", "field"), [
+    ({"engine": "bullet"}, "engine"),
+    ({"geometry": "capsules"}, "geometry"),
+    ({"noise": True}, "noise"),
+    ({"delay": 1}, "delay"),
+    ({"estimator": "predict"}, "estimator"),
+    ({"engine": "mujoco", "contact": "sharp"}, "contact"),
+    ({"label": "../x"}, "label"),
+])
+def test_setup_simulation_refuses_what_the_command_line_refuses(run_dir, kwargs, field):
+    """What ``getup simulate`` refuses among its options is refused by the library call it
+    makes, naming the argument, before the run is read or anything written."""
+    with pytest.raises(getup.ConfigError) as caught:
+        getup.setup_simulation(run_dir / "nowhere", "open", **kwargs)
+    assert caught.value.field == field

@@ -200,9 +200,10 @@ def setup_simulation(run: Run | str | Path, controller: str = "qp", *,
     Raises
     ------
     ConfigError
-        ``label`` not a folder name, ``engine`` unknown, a MuJoCo option with getup's engine,
-        or a body MuJoCo cannot take (the message names the run); the other arguments are checked by
-        the simulation itself, before any work.
+        ``label`` not a folder name, ``engine`` unknown, a MuJoCo option with getup's engine
+        (or getup's ``contact`` with MuJoCo's), or a body MuJoCo cannot take (the message
+        names the run); the other arguments are checked by the simulation itself, before
+        any work.
     RunFormatError
         A run folder the reader refuses.
     RunDestinationError
@@ -216,6 +217,9 @@ def setup_simulation(run: Run | str | Path, controller: str = "qp", *,
                             ("estimator", estimator)):
             if value:
                 raise ConfigError("only with engine 'mujoco'", field=name)
+    elif contact != "nominal":
+        raise ConfigError(f"{contact!r} is getup's law; with engine 'mujoco' the contact is "
+                          f"MuJoCo's own (only 'nominal')", field="contact")
     where = run.path if isinstance(run, Run) else run  # as the caller named it
     run = as_run(run)
     name = label or controller

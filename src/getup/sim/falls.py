@@ -11,7 +11,8 @@ x_p = (u_1 - h0 ft0) / fn0 the exact centre of pressure:
 a condition that holds on every step for DWELL seconds is a fall, dated at the first step
 of that stretch. A lift is judged before the others (x_p and the ratio are meaningless
 there). ``diverged`` (:func:`diverged`) is the state blowing up: a non-finite value, the
-Newton solve of a step not converging, or a joint rate above RATE_MAX.
+Newton solve of a step not converging, or a joint rate above RATE_MAX. :class:`Ending` is
+the one judge of both, step by step, that every engine's loop asks whether to go on.
 """
 
 from __future__ import annotations
@@ -167,6 +168,57 @@ def diverged(x: np.ndarray, residual: float) -> str | None:
     if rate > RATE_MAX:
         return f"joint rate {rate:.0f} rad/s > {RATE_MAX:g}"
     return None
+
+
+class Ending:
+    """What ends a simulation: the state diverging, or (when asked) the foot falling.
+
+    Each engine's loop calls it once a step, after the step; the first fall (a divergence
+    or the ``monitor``'s foot event) is kept in :attr:`fall`.
+
+    Parameters
+    ----------
+    monitor : object
+        The foot's fall detector, with ``update(t, *foot) -> dict | None``
+        (:class:`FootMonitor`, or MuJoCo's pose monitor).
+    stop_on_fall : bool
+        End the simulation at a foot fall (a divergence always ends it).
+
+    Attributes
+    ----------
+    fall : dict or None
+        {``t``, ``kind``, ``detail``} of the first fall, None while there is none.
+    """
+
+    def __init__(self, monitor, stop_on_fall: bool) -> None:
+        self.monitor, self.stop_on_fall = monitor, stop_on_fall
+        self.fall: dict | None = None
+
+    def __call__(self, t: float, why: str | None, *foot) -> bool:
+        """Judge the step that started at ``t``; True when the simulation ends with it.
+
+        Parameters
+        ----------
+        t : float
+            Start time of the step, s.
+        why : str or None
+            Why the state after the step counts as diverged (:func:`diverged`), or None.
+        *foot
+            The monitor's measurements of the step (after ``t``).
+
+        Returns
+        -------
+        bool
+            True at a divergence, or at the first foot fall when ``stop_on_fall``.
+        """
+        if why is not None:
+            self.fall = self.fall or {"t": float(t), "kind": "diverged",
+                                      "detail": f"{why} at t = {t:.3f} s"}
+            return True
+        if self.fall is None:
+            self.fall = self.monitor.update(t, *foot)
+            return self.fall is not None and self.stop_on_fall
+        return False
 
 
 def rules() -> dict:

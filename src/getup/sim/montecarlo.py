@@ -23,9 +23,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-import multiprocessing as mp
 import numbers
-import signal
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -33,6 +31,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from getup import procs
 from getup.io.limits import SAMPLES, WORKERS, check_count
 from getup.io.names import NLINK
 from getup.io.outputs import MONTECARLO, check_output
@@ -156,10 +155,6 @@ def recoverable(setting, kick: dict) -> tuple[bool, str]:
 _WORKER: dict = {}
 
 
-def _init() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
-
-
 def _loop_of(engine: str):
     """The loop of an engine: getup's :func:`run_loop` or MuJoCo's (same keywords but
     ``contact``, which MuJoCo does not take)."""
@@ -260,6 +255,41 @@ def run_montecarlo(run_path: Run | str | Path, controller: str = "qp", n: int = 
     RunFormatError
         A run folder the reader refuses.
     """
+    options = _checked(controller, n, seed, kick, label, dt, method, jobs, contact, engine,
+                       options)
+    run_path = as_run(run_path)  # read once: the destination's run, and the setting's
+    folder = run_path.path / "sim" / f"mc-{label or controller}"
+    check_output(folder, MONTECARLO, force=force)
+    t0 = time.perf_counter()
+    setting = load_setting(run_path, dt, method)
+    _, law = perturbed(setting.model, setting.contact, contact)  # an unknown law: refused
+    if controller != "open":  # the gains are the nominal model's: computed once, shared
+        _loop_of(engine)(setting, controller, contact, record=False, **options)
+    perts = itertools.islice(iter_samples(seed, kick, setting.ref.T), n)
+    tasks = ((i, p, controller, contact, options, engine, seed) for i, p in enumerate(perts))
+    rows, interrupted = _run_samples(setting, tasks, jobs)
+    results = {
+        "run": str(setting.run_path),
+        "controller": {"kind": controller, **{k: v.record() if hasattr(v, "record") else repr(v)
+                                              for k, v in options.items()}},
+        "n": n, "done": len(rows), "seed": seed, "kick": kick, **_rates(rows),
+        "perturbation_ranges": {"mass_inertia_rel": REL, "mu": list(MU_RANGE),
+                                "kappa_scale": list(KAPPA_RANGE), "kappa_draw": "log-uniform"},
+        "plant": _plant(engine, method, dt, law, contact, options),
+        "falls": _fall_counts(rows),
+        "samples": rows, "interrupted": interrupted,
+        "wall_s": time.perf_counter() - t0, "jobs": jobs, "provenance": provenance(),
+    }
+    write_montecarlo(setting.run_path / "sim" / f"mc-{label or controller}", results,
+                     force=force)
+    return results
+
+
+def _checked(controller: str, n: int, seed: int, kick: float, label: str | None, dt: float,
+             method: str, jobs: int, contact: str, engine: str, options: dict) -> dict:
+    """Refuse a Monte Carlo's arguments before any work (ConfigError naming the field, as
+    :func:`run_montecarlo` says); the controller's options as the samples take them (the
+    sensors a controller reads, in MuJoCo)."""
     check_count(n, "samples", SAMPLES)
     check_count(jobs, "jobs", WORKERS)
     check_montecarlo(n, seed, kick, jobs)
@@ -274,16 +304,13 @@ def run_montecarlo(run_path: Run | str | Path, controller: str = "qp", n: int = 
         from getup.sim.mujoco.loop import sensors_for
 
         options = {**options, "sensors": sensors_for(controller, options["sensors"])}
-    run_path = as_run(run_path)  # read once: the destination's run, and the setting's
-    folder = run_path.path / "sim" / f"mc-{label or controller}"
-    check_output(folder, MONTECARLO, force=force)
-    t0 = time.perf_counter()
-    setting = load_setting(run_path, dt, method)
-    _, law = perturbed(setting.model, setting.contact, contact)  # an unknown law: refused
-    if controller != "open":  # the gains are the nominal model's: computed once, shared
-        _loop_of(engine)(setting, controller, contact, record=False, **options)
-    perts = itertools.islice(iter_samples(seed, kick, setting.ref.T), n)
-    tasks = ((i, p, controller, contact, options, engine, seed) for i, p in enumerate(perts))
+    return options
+
+
+def _run_samples(setting, tasks: Iterator[tuple], jobs: int) -> tuple[list[dict], bool]:
+    """Every sample's row (:func:`_one`), in this process (``jobs`` 1) or on a pool of
+    forked workers (:func:`getup.procs.fork_map`), sorted by index and each judged
+    :func:`recoverable`; and whether a Ctrl-C ended the run early (the rows done kept)."""
     rows, interrupted = [], False
     try:
         _WORKER["setting"] = setting  # forked workers inherit the compiled step
@@ -291,41 +318,25 @@ def run_montecarlo(run_path: Run | str | Path, controller: str = "qp", n: int = 
             for t in tasks:
                 rows.append(_one(t))
         else:
-            ctx = mp.get_context("fork")
-            with ctx.Pool(jobs, _init) as pool:
-                try:
-                    for row in pool.imap_unordered(_one, tasks):
-                        rows.append(row)
-                except KeyboardInterrupt:
-                    pool.terminate()
-                    raise
+            procs.fork_map(_one, tasks, jobs, rows)
     except KeyboardInterrupt:
         interrupted = True
     rows.sort(key=lambda r: r["index"])
     for r in rows:
         r["recoverable"], r["recoverable_why"] = recoverable(setting, r["perturbation"]["kick"])
+    return rows, interrupted
+
+
+def _rates(rows: list[dict]) -> dict:
+    """The results' success rates, of all samples done and of the recoverable ones, with
+    their Wilson intervals, and the count of recoverable samples."""
     done = len(rows)
     ok = sum(r["success"] for r in rows)
     rec_rows = [r for r in rows if r["recoverable"]]
     ok_rec = sum(r["success"] for r in rec_rows)
-    results = {
-        "run": str(setting.run_path),
-        "controller": {"kind": controller, **{k: v.record() if hasattr(v, "record") else repr(v)
-                                              for k, v in options.items()}},
-        "n": n, "done": done, "seed": seed, "kick": kick,
-        "success_rate": ok / done if done else None, "ci95": wilson(ok, done),
-        "success_rate_recoverable": ok_rec / len(rec_rows) if rec_rows else None,
-        "ci95_recoverable": wilson(ok_rec, len(rec_rows)), "recoverable": len(rec_rows),
-        "perturbation_ranges": {"mass_inertia_rel": REL, "mu": list(MU_RANGE),
-                                "kappa_scale": list(KAPPA_RANGE), "kappa_draw": "log-uniform"},
-        "plant": _plant(engine, method, dt, law, contact, options),
-        "falls": _fall_counts(rows),
-        "samples": rows, "interrupted": interrupted,
-        "wall_s": time.perf_counter() - t0, "jobs": jobs, "provenance": provenance(),
-    }
-    write_montecarlo(setting.run_path / "sim" / f"mc-{label or controller}", results,
-                     force=force)
-    return results
+    return {"success_rate": ok / done if done else None, "ci95": wilson(ok, done),
+            "success_rate_recoverable": ok_rec / len(rec_rows) if rec_rows else None,
+            "ci95_recoverable": wilson(ok_rec, len(rec_rows)), "recoverable": len(rec_rows)}
 
 
 def _plant(engine: str, method: str, dt: float, law, contact: str, options: dict) -> dict:

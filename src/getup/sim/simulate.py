@@ -252,6 +252,10 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
              rest_start: bool = True, **options) -> tuple[dict, dict]:
     """Simulate one controller on the plant; no files.
 
+    The steps: the plant and controller (:func:`_plant_and_controller`), the start state
+    (:func:`_start_state`), the stepping (:func:`_step_loop`), the summary entries
+    (:func:`_entries`).
+
     Parameters
     ----------
     setting : Setting
@@ -262,15 +266,16 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
     kick : dict, optional
         {'t': s, 'dqd': (5,) rad/s}: added to the joint rates at the first step at or
         after t.
-    A perturbed or sharpened plant starts from its own rest pose nearest the plan's start
-    under the plan's first torque (:func:`getup.sim.plant.rest_function`), the shift
-    reported as ``start_shift`` (rad).
     record : bool
         Keep the arrays (else only the scalars of the summary are computed).
     stop_on_fall : bool, optional
         End the simulation at a foot fall (default for the closed loops); ``open`` goes on
         by default with the welded foot until the state diverges, so that its divergence
         time (the paper's Sec. III-D) is measured even after the foot would have fallen.
+    rest_start : bool
+        A perturbed or sharpened plant starts from its own rest pose nearest the plan's
+        start under the plan's first torque (:func:`getup.sim.plant.rest_function`), the
+        shift reported as ``start_shift`` (rad).
     options
         weights= (LqrWeights) / settings= (QpSettings) for the controller.
 
@@ -286,40 +291,103 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
     """
     check_controller(controller, options)
     t_start = time.perf_counter()
-    dt, ref = setting.dt, setting.ref
-    M = round((ref.T + HOLD) / dt)
-    times = np.arange(M) * dt
-    nominal = Plant(setting.model, setting.contact, dt, setting.method, setting.functions)
-    model_p, cp_p = perturbed(setting.model, setting.contact, contact, perturbation)
-    p_plant = param_vector(model_p, cp_p)
-    ctrl = make_controller(controller, ref, nominal, times, setting.u_max,
-                           cache=setting.cache, **options)
+    M = round((setting.ref.T + HOLD) / setting.dt)
+    times = np.arange(M) * setting.dt
+    nominal, ctrl, (model_p, cp_p), p_plant = _plant_and_controller(
+        setting, controller, contact, perturbation, times, options)
     t_loop = time.perf_counter()
-    q_all, _qd_all = ref.state(np.append(times, M * dt))
-    x = np.r_[ref.q[0], ref.qd[0]]
-    start_shift = 0.0
-    if rest_start and (contact != "nominal" or perturbation):
-        if "rest" not in setting.cache:
-            setting.cache["rest"] = rest_function(setting.model)
-        q_rest = np.asarray(setting.cache["rest"](ref.q[0], ctrl.u_ff[0], p_plant)).ravel()
-        if np.all(np.isfinite(q_rest)) and np.max(np.abs(q_rest - ref.q[0])) < 0.1:
-            start_shift = float(np.max(np.abs(q_rest - ref.q[0])))
-            x = np.r_[q_rest, ref.qd[0]]
-    z = nominal.guess()
-    X = np.zeros((M + 1, 10))
-    U, FC, FOOT = np.zeros((M, 5)), np.zeros((M, 5, 2)), np.zeros((M, 3))
-    X[0] = x
-    monitor = falls.FootMonitor(cp_p.mu, model_p.a0f, model_p.a0b, dt)
-    fall, measured = None, None
+    x, start_shift = _start_state(setting, ctrl.u_ff[0], p_plant,
+                                  rest_start and (contact != "nominal" or bool(perturbation)))
     if stop_on_fall is None:
         stop_on_fall = controller != "open"
     check_kick(kick)
+    loop = _step_loop(setting, nominal, ctrl, x, p_plant, (model_p, cp_p), times, kick,
+                      stop_on_fall)
+    result = _entries(setting, ctrl, loop, M, (t_start, t_loop, time.perf_counter()),
+                      {"substeps": nominal.substeps, "start_shift": start_shift})
+    result["_plant"] = (model_p, cp_p)
+    arrays = {}
+    if record:
+        last, X = loop["last"], loop["X"]
+        arrays = {"t": np.arange(last + 1) * setting.dt, "q": X[:, :5], "qd": X[:, 5:],
+                  "u": loop["U"], "u_ff": ctrl.u_ff[:last], "q_ref": loop["q_ref"],
+                  "fc": loop["FC"], "foot": loop["FOOT"]}
+    return result, arrays
+
+
+def _plant_and_controller(setting: Setting, controller: str, contact: str,
+                          perturbation: dict | None, times: np.ndarray, options: dict):
+    """The controller's nominal plant, the controller, the plant's body and law, and the
+    plant's parameter vector.
+
+    Returns
+    -------
+    nominal : Plant
+        The plan's body and law (what the controller knows).
+    ctrl : Controller
+    plant : tuple of (ModelParams, ContactParams)
+        The simulated body and law (perturbed or sharpened).
+    p_plant : ndarray
+        Their :func:`getup.sim.plant.param_vector`.
+    """
+    nominal = Plant(setting.model, setting.contact, setting.dt, setting.method,
+                    setting.functions)
+    model_p, cp_p = perturbed(setting.model, setting.contact, contact, perturbation)
+    p_plant = param_vector(model_p, cp_p)
+    ctrl = make_controller(controller, setting.ref, nominal, times, setting.u_max,
+                           cache=setting.cache, **options)
+    return nominal, ctrl, (model_p, cp_p), p_plant
+
+
+def _start_state(setting: Setting, u0: np.ndarray, p_plant: np.ndarray,
+                 at_rest: bool) -> tuple[np.ndarray, float]:
+    """The plant's first state: the plan's, or (``at_rest``) its own rest pose nearest the
+    plan's start under the first torque ``u0`` when that lies within 0.1 rad of it.
+
+    Returns
+    -------
+    x : ndarray (10,)
+    start_shift : float
+        max |q_rest - q_plan(0)|, rad (0 when the plan's start is kept).
+    """
+    ref = setting.ref
+    x = np.r_[ref.q[0], ref.qd[0]]
+    if not at_rest:
+        return x, 0.0
+    if "rest" not in setting.cache:
+        setting.cache["rest"] = rest_function(setting.model)
+    q_rest = np.asarray(setting.cache["rest"](ref.q[0], u0, p_plant)).ravel()
+    if np.all(np.isfinite(q_rest)) and np.max(np.abs(q_rest - ref.q[0])) < 0.1:
+        return np.r_[q_rest, ref.qd[0]], float(np.max(np.abs(q_rest - ref.q[0])))
+    return x, 0.0
+
+
+def _step_loop(setting: Setting, nominal: Plant, ctrl: Controller, x: np.ndarray,
+               p_plant: np.ndarray, plant: tuple, times: np.ndarray, kick: dict | None,
+               stop_on_fall: bool) -> dict:
+    """Step the plant under the controller until the end, a divergence or (when asked) a
+    fall; the recorded arrays (cut at the last step), the fall and the touches.
+
+    Returns
+    -------
+    dict
+        ``X`` (last + 1, 10), ``U``, ``FC``, ``FOOT`` (last, ...), ``q_ref``, ``last``,
+        ``fall``, ``touches`` {point: first time, s}, ``newton_s``.
+    """
+    model_p, cp_p = plant
+    dt, M = setting.dt, len(times)
+    X = np.zeros((M + 1, 10))
+    U, FC, FOOT = np.zeros((M, 5)), np.zeros((M, 5, 2)), np.zeros((M, 3))
+    X[0] = x
+    z = nominal.guess()
+    ending = falls.Ending(falls.FootMonitor(cp_p.mu, model_p.a0f, model_p.a0b, dt),
+                          stop_on_fall)
+    measured = None
     kick_k = None if kick is None else int(np.ceil(kick["t"] / dt - 1e-9))
     touch_limit = TOUCH_FORCE * model_p.weight
     outside = [i for i in range(1, 6) if i not in setting.active]
     touches: dict[int, float] = {}
-    t_newton = 0.0
-    last = M
+    t_newton, last = 0.0, M
     for k in range(M):
         if kick_k is not None and k == kick_k:
             x = x.copy()
@@ -337,34 +405,48 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
         for i in outside:
             if st.fc[i - 1, 1] > touch_limit and i not in touches:
                 touches[i] = times[k]
-        why = falls.diverged(x, st.residual)
-        if why is not None:
-            fall = fall or {"t": float(times[k]), "kind": "diverged",
-                            "detail": f"{why} at t = {times[k]:.3f} s"}
+        if ending(float(times[k]), falls.diverged(x, st.residual), float(ft0), float(fn0), xp):
             last = k + 1
             break
-        if fall is None:
-            fall = monitor.update(float(times[k]), float(ft0), float(fn0), xp)
-            if fall is not None and stop_on_fall:
-                last = k + 1
-                break
-    wall_loop = time.perf_counter() - t_loop
-    X, U, FC, FOOT = X[:last + 1], U[:last], FC[:last], FOOT[:last]
-    q_ref = q_all[:last + 1]
-    err = np.max(np.abs(X[:, :5] - q_ref), axis=1)
+    q_all, _qd_all = setting.ref.state(np.append(times, M * dt))
+    return {"X": X[:last + 1], "U": U[:last], "FC": FC[:last], "FOOT": FOOT[:last],
+            "q_ref": q_all[:last + 1], "last": last, "fall": ending.fall,
+            "touches": touches, "newton_s": t_newton}
+
+
+def _entries(setting: Setting, ctrl: Controller, loop: dict, M: int, clock: tuple,
+             plant_entries: dict) -> dict:
+    """The summary entries of a finished loop (:func:`run_loop`'s ``result`` without
+    ``_plant``).
+
+    Parameters
+    ----------
+    setting, ctrl
+    loop : dict
+        :func:`_step_loop`'s.
+    M : int
+        Steps of the whole simulation (plan and hold).
+    clock : tuple of float
+        perf_counter at the start, at the loop's start and at its end.
+    plant_entries : dict
+        ``substeps`` (the plant's Newton sub-steps) and ``start_shift``
+        (:func:`_start_state`), in the summary between the foot's extremes and the trace.
+    """
+    dt, X, FOOT, last, fall = setting.dt, loop["X"], loop["FOOT"], loop["last"], loop["fall"]
+    t_start, t_loop, t_end = clock
+    err = np.max(np.abs(X[:, :5] - loop["q_ref"]), axis=1)
     over = np.nonzero(err > 0.1)[0]
     final_error = float(err[-1])  # at the last simulated step (a fall ends a closed loop)
     final_rate = float(np.max(np.abs(X[-1, 5:])))
     max_error = float(np.max(err))
     failed = failed_rules(max_error, final_error, final_rate, setting.goal_tol)
-    success = fall is None and not failed
     ratio = np.abs(FOOT[:, 0]) / np.where(FOOT[:, 1] > 0, FOOT[:, 1], np.nan)
-    params = ctrl.params()
+    touches = loop["touches"]
     result = {
-        "controller": params,
+        "controller": ctrl.params(),
         "duration": float(M * dt),
         "simulated": float(last * dt),
-        "success": bool(success),
+        "success": bool(fall is None and not failed),
         "failed_rules": failed,
         "fall": fall,
         "max_error": max_error,
@@ -379,22 +461,16 @@ def run_loop(setting: Setting, controller: str = "qp", contact: str = "nominal",
             "xp_min": float(np.nanmin(FOOT[:, 2])) if last else None,
             "xp_max": float(np.nanmax(FOOT[:, 2])) if last else None,
             "friction_ratio_max": float(np.nanmax(ratio)) if last else None},
-        "substeps": nominal.substeps,
-        "start_shift": start_shift,
+        **plant_entries,
         "error_trace": {"dt": TRACE_DT,
                         "max_error": err[::max(1, round(TRACE_DT / dt))].tolist()},
-        "timing": {"setup_s": float(t_loop - t_start), "loop_s": wall_loop,
-                   "newton_s": t_newton, "linearise_s": ctrl.wall["linearise"],
+        "timing": {"setup_s": float(t_loop - t_start), "loop_s": t_end - t_loop,
+                   "newton_s": loop["newton_s"], "linearise_s": ctrl.wall["linearise"],
                    "qp_s": ctrl.wall["qp"], "gains_s": ctrl.wall["setup"], "steps": last},
     }
     if hasattr(ctrl, "qp_report"):
         result["qp"] = ctrl.qp_report()
-    result["_plant"] = (model_p, cp_p)
-    arrays = {}
-    if record:
-        arrays = {"t": np.arange(last + 1) * dt, "q": X[:, :5], "qd": X[:, 5:], "u": U,
-                  "u_ff": ctrl.u_ff[:last], "q_ref": q_ref, "fc": FC, "foot": FOOT}
-    return result, arrays
+    return result
 
 
 def simulate(run_path: Run | str | Path, controller: str = "qp", dt: float = DT,

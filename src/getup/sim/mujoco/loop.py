@@ -107,7 +107,7 @@ def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall
     outside = [i for i in range(1, 6) if i not in setting.active]
     touch_limit = TOUCH_FORCE * model_p.weight
     touches: dict[int, float] = {}
-    fall, measured, last = None, None, M
+    ending, measured, last = falls.Ending(monitor, stop_on_fall), None, M
     if hasattr(ctrl, "preflight"):  # the sensors read at rest, before the first torque
         measured = measure.read(d, idx)[3] if observer.s.foot == "ankle" else None
         ctrl.preflight(observer(plant.observed(observer.s.joint_state), measured)[1])
@@ -128,20 +128,13 @@ def _loop(plant: MjPlant, ctrl, setting, M: int, kick: dict | None, stop_on_fall
         for i in outside:
             if points[i - 1, 1] > touch_limit and i not in touches:
                 touches[i] = float(times[k])
-        why = warn or falls.diverged(plant.state(), 0.0)
-        if why is not None:
-            fall = fall or {"t": float(times[k]), "kind": "diverged",
-                            "detail": f"{why} at t = {times[k]:.3f} s"}
+        if ending(float(times[k]), warn or falls.diverged(plant.state(), 0.0),
+                  d.qpos[idx.foot_qpos]):
             last = k + 1
             break
-        if fall is None:
-            fall = monitor.update(float(times[k]), d.qpos[idx.foot_qpos])
-            if fall is not None and stop_on_fall:
-                last = k + 1
-                break
     q_all, _ = setting.ref.state(np.append(times, M * dt))
     return {"QPOS": QPOS[:last + 1], "QVEL": QVEL[:last + 1], "U": U[:last],
-            "FC": FC[:last], "FOOT": FOOT[:last], "last": last, "fall": fall,
+            "FC": FC[:last], "FOOT": FOOT[:last], "last": last, "fall": ending.fall,
             "touches": touches, "q_ref": q_all[:last + 1],
             "X": np.hstack([QPOS[:last + 1, idx.joint_qpos], QVEL[:last + 1, idx.joint_qvel]])}
 

@@ -35,8 +35,9 @@ BY_NAME = {("getup.sweep.forkserver", "getup.cli"):
            "the fork server preloads the program its children run (python -m getup)"}
 """Imports by name that cross the layers on purpose, each with its reason."""
 
-LEAVES = {"getup._version", "getup.numerics"}
-"""Modules any module may import: they import nothing of getup."""
+LEAVES = {"getup._version", "getup.numerics", "getup.procs"}
+"""Modules any module may import: they import nothing of getup but each other (``procs``
+starts children under ``numerics``' pin)."""
 
 SOLVER_MODULE = "getup.solve.ipopt"
 """The one module that calls CasADi's ``nlpsol``."""
@@ -138,7 +139,7 @@ def test_imports_point_one_way(room):
 
 
 def test_leaves_import_nothing_of_getup():
-    assert all(not GRAPH[m] for m in LEAVES)
+    assert all(GRAPH[m] <= LEAVES for m in LEAVES), {m: GRAPH[m] for m in LEAVES}
 
 
 def test_no_import_cycle():

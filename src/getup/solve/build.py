@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from getup import procs
 from getup.io.margins import Margins
 from getup.io.names import NLINK
 from getup.io.task import Task
@@ -188,20 +189,16 @@ def compile_in_background(task: Task, model: ModelParams,
         seen.add(key)
     if not missing:
         return True
-    pid = os.fork()
-    if pid:  # the parent waits only for the short-lived child below
-        os.waitpid(pid, 0)
-        return "cached"
-    try:  # child: fork once more so that the compiler process is not our zombie
-        if os.fork() == 0:
-            os.setsid()
-            null = os.open(os.devnull, os.O_RDWR)
-            for fd in (0, 1, 2):
-                os.dup2(null, fd)
-            for stage, form in missing:
-                try:
-                    build_problem(model, task, form, stage, True)
-                except Exception:  # the foreground run reports what fails
-                    pass
-    finally:
-        os._exit(0)
+    procs.run_detached(lambda: _compile_each(model, task, missing))
+    return "cached"
+
+
+def _compile_each(model: ModelParams, task: Task, stages: list[tuple[Stage, Formulation]]
+                  ) -> None:
+    """Build (and so compile into the JIT cache) each stage's problem; a stage that fails
+    is passed over (the foreground run reports what fails)."""
+    for stage, form in stages:
+        try:
+            build_problem(model, task, form, stage, True)
+        except Exception:
+            pass

@@ -21,13 +21,11 @@ are the winner's.
 
 from __future__ import annotations
 
-import contextlib
-import multiprocessing as mp
-import os
 import signal
 import time
 from multiprocessing.connection import wait
 
+from getup import procs
 from getup.io.task import Task
 from getup.model.params import ModelParams
 from getup.solve.plan import StagePlan, Strategy, load_plan
@@ -63,6 +61,9 @@ def _child(conn, solve, task: Task, strategy: Strategy, model: ModelParams) -> N
 def run_portfolio(task: Task, strategy: Strategy, model: ModelParams, solve, on_stage=None):
     """Run the plans of ``strategy.plan.portfolio`` at once; return the winner's outcome.
 
+    The steps: one forked child a plan (:func:`_start`), the race (:func:`_race`), the
+    winner (:func:`_pick`) and its summary (:func:`_record`).
+
     Parameters
     ----------
     task, model
@@ -80,50 +81,16 @@ def run_portfolio(task: Task, strategy: Strategy, model: ModelParams, solve, on_
         one whose final stage got furthest (lowest objective) is returned, unsuccessful.
     """
     plan = strategy.plan
-    ctx = mp.get_context("fork")
     t0 = time.perf_counter()
     members = [Strategy(strategy.forces, strategy.contacts, load_plan(p)) for p in plan.portfolio]
-    procs, conns = [], {}
-    for member in members:
-        parent, child = ctx.Pipe(duplex=False)
-        proc = ctx.Process(target=_child, args=(child, solve, task, member, model), daemon=True)
-        proc.start()
-        child.close()
-        procs.append(proc)
-        conns[parent] = (member, proc, time.perf_counter())
+    conns = _start(members, solve, task, model)
+    children = [proc for _, proc, _ in conns.values()]
     results: dict[str, dict] = {}
     outcomes: dict = {}
-    interrupted = forwarded = False
     try:
-        while conns:
-            timeout = None if not interrupted else GRACE_S if forwarded else FORWARD_S
-            try:
-                ready = wait(list(conns), timeout=timeout)
-            except KeyboardInterrupt:  # the children stop at the end of their iteration
-                interrupted = True
-                continue
-            if not ready and not forwarded:  # a SIGINT to this process alone: pass it on
-                for _, p, _ in conns.values():
-                    with contextlib.suppress(ProcessLookupError):
-                        os.kill(p.pid, signal.SIGINT)
-                forwarded = True
-                continue
-            if not ready:
-                break  # the grace period after a Ctrl-C is over
-            for conn in ready:
-                member, proc, _ = conns.pop(conn)
-                _collect(conn, proc, member.plan.name, t0, outcomes, results)
-                name = member.plan.name
-                if plan.rule == "first" and results[name]["success"]:
-                    for other, p, _ in list(conns.values()):
-                        p.terminate()
-                        p.join()
-                        results[other.plan.name] = {"plan": other.plan.name,
-                                                    "status": "stopped", "success": False}
-                    conns.clear()
-                    break
+        interrupted = _race(conns, plan.rule, t0, outcomes, results)
     finally:
-        for p in procs:
+        for p in children:
             if p.is_alive():
                 p.terminate()
                 p.join()
@@ -144,6 +111,70 @@ def run_portfolio(task: Task, strategy: Strategy, model: ModelParams, solve, on_
         for i, stage in enumerate(s["stages"]):
             on_stage(i, stage)
     return out
+
+
+def _start(members: list[Strategy], solve, task: Task, model: ModelParams) -> dict:
+    """One forked child a member plan (:func:`getup.procs.fork_context`), each answering on
+    a pipe of its own.
+
+    Returns
+    -------
+    dict
+        The read end of each child's pipe: (member, process, start time).
+    """
+    ctx = procs.fork_context()
+    conns = {}
+    for member in members:
+        parent, child = ctx.Pipe(duplex=False)
+        proc = ctx.Process(target=_child, args=(child, solve, task, member, model), daemon=True)
+        proc.start()
+        child.close()
+        conns[parent] = (member, proc, time.perf_counter())
+    return conns
+
+
+def _race(conns: dict, rule: str, t0: float, outcomes: dict, results: dict) -> bool:
+    """Collect the children's results into ``outcomes`` and ``results`` until every child
+    has answered, or (rule ``first``) one has succeeded (the others then stopped and
+    ``stopped``), or the grace period after a Ctrl-C is over.
+
+    A Ctrl-C reaches the children through the terminal's process group; one that reached
+    this process alone is passed on (SIGINT) to the children that have not answered within
+    :data:`FORWARD_S`, and the race waits :data:`GRACE_S` more for them.
+
+    Returns
+    -------
+    bool
+        Whether a Ctrl-C (KeyboardInterrupt) came.
+    """
+    interrupted = forwarded = False
+    while conns:
+        timeout = None if not interrupted else GRACE_S if forwarded else FORWARD_S
+        try:
+            ready = wait(list(conns), timeout=timeout)
+        except KeyboardInterrupt:  # the children stop at the end of their iteration
+            interrupted = True
+            continue
+        if not ready and not forwarded:  # a SIGINT to this process alone: pass it on
+            for _, p, _ in conns.values():
+                procs.send(p.pid, signal.SIGINT)
+            forwarded = True
+            continue
+        if not ready:
+            break  # the grace period after a Ctrl-C is over
+        for conn in ready:
+            member, proc, _ = conns.pop(conn)
+            _collect(conn, proc, member.plan.name, t0, outcomes, results)
+            name = member.plan.name
+            if rule == "first" and results[name]["success"]:
+                for other, p, _ in list(conns.values()):
+                    p.terminate()
+                    p.join()
+                    results[other.plan.name] = {"plan": other.plan.name,
+                                                "status": "stopped", "success": False}
+                conns.clear()
+                break
+    return interrupted
 
 
 GRACE_S = 10.0

@@ -17,14 +17,13 @@ import logging
 import os
 import re
 import secrets
-import signal
-import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from getup import procs
 from getup.io.records import ConfigError
 from getup.sweep.worker import run_item
 
@@ -64,19 +63,6 @@ class EngineOptions:
 
 ADDRESS = re.compile(r"((tcp|tls|ucx)://)?(\[[0-9a-fA-F:.]+\]|[^\s/:\[\]]+):[0-9]{1,5}")
 """A Dask scheduler address as ``--scheduler`` takes it."""
-
-
-@contextlib.contextmanager
-def _sigint_ignored():
-    """SIGINT ignored while the block runs (in the main thread; elsewhere a no-op)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
 
 
 def _probe(path: str, token: str) -> bool:
@@ -133,7 +119,7 @@ class Engine:
             if n < 1:
                 raise ConfigError(f"must be at least 1, got {n}", field="workers")
             try:
-                with _sigint_ignored():  # the workers inherit it: a Ctrl-C is the client's
+                with procs.sigint_ignored():  # the workers inherit it: a Ctrl-C is the client's
                     self.cluster = LocalCluster(n_workers=n, threads_per_worker=1,
                                                 processes=True, dashboard_address=":0",
                                                 silence_logs=logging.ERROR)
@@ -253,7 +239,7 @@ class Engine:
         except KeyboardInterrupt:
             # A second Ctrl-C (or the group-wide copy `timeout -s INT` sends) must not cut
             # the hand-over short: SIGINT is ignored until the engine has shut down.
-            self._after_interrupt.enter_context(_sigint_ignored())
+            self._after_interrupt.enter_context(procs.sigint_ignored())
             for fut in [f for f in pending if f.done()]:
                 on_row(self._row(fut, futures[fut], KilledWorker, FutureCancelledError))
             self.client.cancel(list(pending))

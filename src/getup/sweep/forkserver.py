@@ -20,17 +20,15 @@ that is why this is a small server of its own rather than multiprocessing's fork
 
 from __future__ import annotations
 
-import ctypes
 import json
 import os
 import select
-import signal
 import subprocess
 import sys
 import time
 from typing import Any
 
-from getup import numerics
+from getup import procs
 
 PRELOAD = ("numpy", "casadi", "getup.solve.runner", "getup.solve.poses", "getup.check",
            "getup.sweep.child", "getup.sweep.items")
@@ -41,30 +39,12 @@ PROGRAM_PRELOAD = "getup.cli"
 command module, so that a child starts with the program loaded. The sweep runs the
 program; it does not call into it (:func:`getup.sweep.child._getup`)."""
 
-THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-              "MPLBACKEND": "Agg"}
-"""One thread for OpenMP and BLAS (a multi-threaded process must not be forked), and
-headless matplotlib."""
-
-
-def _die_with_parent() -> None:
-    """Ask Linux to SIGKILL this process when its parent ends (a no-op elsewhere)."""
-    if sys.platform.startswith("linux"):
-        try:
-            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
-
 
 def _child(request: dict[str, Any]) -> int:
     """In the forked child: own session, output to the log, run the item."""
-    os.setsid()
-    _die_with_parent()
     log = os.open(request["log"], os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
-    null = os.open(os.devnull, os.O_RDONLY)
-    os.dup2(null, 0)
-    os.dup2(log, 1)
-    os.dup2(log, 2)
+    procs.new_session(log)
+    procs.die_with_parent()
     os.environ.update(request.get("env", {}))
     from getup.sweep import child
 
@@ -73,7 +53,7 @@ def _child(request: dict[str, Any]) -> int:
 
 def serve() -> None:
     """The server loop: one request a line on stdin until EOF, then kill what still runs."""
-    _die_with_parent()
+    procs.die_with_parent()
     reply = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)  # nothing but replies on the reply pipe
     import importlib
@@ -116,7 +96,7 @@ class ForkServer:
     """
 
     def __init__(self, env: dict[str, str] | None = None) -> None:
-        self.env = numerics.child_env({**os.environ, **THREAD_ENV, **(env or {})})
+        self.env = procs.child_env(env)
         self.proc: subprocess.Popen | None = None
         self.start_s = 0.0
 
@@ -165,10 +145,7 @@ class ForkServer:
         pid = self._line(None)["pid"]
         reply = self._line(timeout)
         if reply is None:
-            try:
-                os.killpg(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+            procs.kill_group(pid)
             self._line(None)
             return None, time.perf_counter() - t0
         return reply["status"], time.perf_counter() - t0

@@ -21,8 +21,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from getup import numerics
-from getup.sweep.forkserver import THREAD_ENV, ForkServer
+from getup import procs
+from getup.sweep.forkserver import ForkServer
 
 _SERVER: ForkServer | None = None
 """This worker process's fork server (one a worker: one thread, one item at a time)."""
@@ -43,12 +43,12 @@ def _spawn(request: dict[str, Any], timeout: float) -> tuple[int | None, float]:
     with open(request["log"], "a") as log:
         proc = subprocess.Popen([sys.executable, "-m", "getup.sweep.child", str(req)],
                                 stdin=subprocess.DEVNULL, stdout=log, stderr=log,
-                                env=numerics.child_env({**os.environ, **THREAD_ENV}),
+                                env=procs.child_env(),
                                 start_new_session=True)
         try:
             code = proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
+            procs.kill_group(proc.pid)
             proc.wait()
             code = None
     req.unlink(missing_ok=True)

@@ -71,9 +71,35 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
     RuntimeError
         If IPOPT finds no such pose.
     """
+    q_nominal = np.asarray(q_nominal, dtype=float)
+    nlp, lbg, ubg = _pose_problem(model, contacts, active_contacts, q_nominal, u_max,
+                                  margins, gap)
+    bounds = {"lbx": np.maximum(q_min, q_nominal - margins.reach),
+              "ubx": np.minimum(q_max, q_nominal + margins.reach), "lbg": np.array(lbg),
+              "ubg": np.array(ubg)}
+    res = solve(nlp, bounds, q_nominal,
+                SolverSettings(tol=1e-10, max_iter=500))
+    if not (res.success or (res.status in STALLED and _feasible(nlp, bounds, res.x))):
+        raise RuntimeError(f"no static equilibrium near {np.round(q_nominal, 3)}: {res.status}")
+    return res.x
+
+
+def _pose_problem(model: ModelParams, contacts: list[ContactParams],
+                  active_contacts: tuple[int, ...], q_nominal: np.ndarray, u_max: np.ndarray,
+                  margins: PoseMargins, gap: float | None) -> tuple[dict, list, list]:
+    """:func:`equilibrium_pose`'s NLP in q: its cost, and for each law in turn the rows
+    (foot load, centre of pressure, torques, clearance of the joints outside F, load of the
+    touching joints and, with ``gap``, their height) with their lower and upper bounds.
+
+    Returns
+    -------
+    nlp : dict
+        ``x``, ``f``, ``g`` (CasADi MX).
+    lbg, ubg : list
+        The rows' bounds (numbers and arrays, in the rows' order).
+    """
     q = ca.MX.sym("q", NLINK)
     qs = ca.SX.sym("q", NLINK)
-    q_nominal = np.asarray(q_nominal, dtype=float)
     y_nominal = balance(model, contacts[0], active_contacts, q_nominal).heights
     touching = [i for i in active_contacts if abs(y_nominal[i - 1]) < 0.01]
     outside = [i for i in range(1, NLINK + 1) if i not in active_contacts]
@@ -97,15 +123,7 @@ def equilibrium_pose(model: ModelParams, contacts: list[ContactParams],
             g += [yq[i - 1] for i in touching]
             lbg += [-gap] * len(touching)
             ubg += [gap] * len(touching)
-    nlp = {"x": q, "f": cost, "g": ca.vertcat(*g)}
-    bounds = {"lbx": np.maximum(q_min, q_nominal - margins.reach),
-              "ubx": np.minimum(q_max, q_nominal + margins.reach), "lbg": np.array(lbg),
-              "ubg": np.array(ubg)}
-    res = solve(nlp, bounds, q_nominal,
-                SolverSettings(tol=1e-10, max_iter=500))
-    if not (res.success or (res.status in STALLED and _feasible(nlp, bounds, res.x))):
-        raise RuntimeError(f"no static equilibrium near {np.round(q_nominal, 3)}: {res.status}")
-    return res.x
+    return {"x": q, "f": cost, "g": ca.vertcat(*g)}, lbg, ubg
 
 
 STALLED = ("Search_Direction_Becomes_Too_Small", "Solved_To_Acceptable_Level")

@@ -288,6 +288,10 @@ def _count_items(lengths: list[int], samples: int, where: str) -> int:
 def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     """Check a parsed spec table and build the :class:`SweepSpec`.
 
+    The tables are checked in turn: ``[base]`` (:func:`_base`), ``[grid]`` (:func:`_grid`),
+    ``[monte_carlo]`` (:func:`_monte_carlo`), ``[resources]`` and ``[simulate]``
+    (:func:`_running`).
+
     Parameters
     ----------
     table : dict
@@ -307,13 +311,30 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     name = table.get("name")
     if not isinstance(name, str) or not name:
         raise ConfigError("a sweep needs a name (a string)", field=f"{where}name")
+    keys = all_keys()
+    task, strategy, base_set, model = _base(table, where, folder, keys)
+    grid = _grid(table.get("grid", {}) or {}, where, folder, keys)
+    draws, dists = _monte_carlo(table.get("monte_carlo", {}) or {}, grid, where, keys)
+    resources, simulate = _running(table, where)
+    description = table.get("description", "")
+    if not isinstance(description, str):
+        raise ConfigError(f"expected a string, got {description!r}", field=f"{where}description")
+    return SweepSpec(name, description, path, task, strategy,
+                     tuple(base_set.items()), model, tuple(grid), draws.samples, draws.seed,
+                     tuple(dists), resources, simulate, table)
+
+
+def _base(table: dict[str, Any], where: str, folder: Path | None, keys: list[str]
+          ) -> tuple[str, str, dict[str, Any], str | None]:
+    """The ``[base]`` table checked (and that ``set``, ``[grid]`` and ``[monte_carlo]`` are
+    tables): the task, the strategy, the overrides (dotted key -> value) and the body file
+    (absolute, loaded once to be refused early; None: the shipped body)."""
     base = table.get("base")
     if not isinstance(base, dict):
         raise ConfigError("missing [base] table (task, strategy, set)", field=f"{where}base")
     _unknown(base, BASE_KEYS, "[base]", f"{where}base")
     task = _task(base.get("task"), folder, f"{where}base.task")
     strategy = _strategy(base.get("strategy", "A:F+C:2S"), folder, f"{where}base.strategy")
-    keys = all_keys()
     for key in ("set", "grid", "monte_carlo"):
         value = (base if key == "set" else table).get(key)
         if value is not None and not isinstance(value, dict):
@@ -335,8 +356,15 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
             load_model(model)  # a missing or bad body fails here, before any item
         except ConfigError as exc:
             raise ConfigError(str(exc), field=f"{where}base.model") from None
-    grid = []
-    for key, values in flatten(table.get("grid", {}) or {}, keys).items():
+    return task, strategy, base_set, model
+
+
+def _grid(table: dict[str, Any], where: str, folder: Path | None, keys: list[str]
+          ) -> list[Axis]:
+    """The ``[grid]`` axes in order, each checked (and the items they make counted,
+    :func:`_count_items`, as each is added)."""
+    grid: list[Axis] = []
+    for key, values in flatten(table, keys).items():
         field_ = f'{where}grid."{key}"'
         if key not in keys and key not in AXIS_KEYS:
             raise ConfigError(f"unknown axis (accepted: task, strategy, {', '.join(keys)})",
@@ -358,7 +386,14 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
         elif key == "strategy":
             values = [_strategy(v, folder, field_) for v in values]
         grid.append(Axis(key, tuple(values), scale))
-    mc = dict(table.get("monte_carlo", {}) or {})
+    return grid
+
+
+def _monte_carlo(table: dict[str, Any], grid: list[Axis], where: str, keys: list[str]
+                 ) -> tuple[Draws, list[tuple[str, Distribution]]]:
+    """The ``[monte_carlo]`` table: its counts (:class:`Draws`, the items counted with the
+    grid's) and one distribution an override key that is not a grid axis."""
+    mc = dict(table)
     counts = {k: mc.pop(k) for k in tuple(Draws.__dataclass_fields__) if k in mc}
     draws = _record(Draws, counts, f"{where}monte_carlo", "[monte_carlo]")
     _count_items([len(a.values) for a in grid], draws.samples, where)
@@ -375,6 +410,12 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
         if key in {a.key for a in grid}:
             raise ConfigError("is also a grid axis (give it in one place)", field=field_)
         dists.append((key, parse_distribution(field_, value)))
+    return draws, dists
+
+
+def _running(table: dict[str, Any], where: str) -> tuple[Resources, Simulate | None]:
+    """The ``[resources]`` and ``[simulate]`` tables as records (a finite timeout; a
+    simulation's samples within :data:`getup.io.limits.SAMPLES`)."""
     resources = _record(Resources, table.get("resources", {}), f"{where}resources",
                         "[resources]")
     simulate = table.get("simulate")
@@ -385,12 +426,7 @@ def parse_spec(table: dict[str, Any], path: Path | None = None) -> SweepSpec:
     if not resources.timeout < float("inf"):
         raise ConfigError(f"must be a positive number of seconds, got {resources.timeout}",
                           field=f"{where}resources.timeout")
-    description = table.get("description", "")
-    if not isinstance(description, str):
-        raise ConfigError(f"expected a string, got {description!r}", field=f"{where}description")
-    return SweepSpec(name, description, path, task, strategy,
-                     tuple(base_set.items()), model, tuple(grid), draws.samples, draws.seed,
-                     tuple(dists), resources, simulate, table)
+    return resources, simulate
 
 
 def load_spec(name_or_path: str | Path) -> SweepSpec:

@@ -126,14 +126,21 @@ def build_mjcf(model: ModelParams, contact: ContactParams, q_start: tuple[float,
         A body MuJoCo cannot take (a link with no inertia).
     """
     _inertia_ok(model)
-    s = settings
     fr = f"{_f(contact.mu)} 0.005 0.0001"
+    lines = [*_head(model, settings, fr), *_links(model, settings, fr), '  </worldbody>',
+             *_controls(q_start, settings), '</mujoco>', '']
+    return "\n".join(lines)
+
+
+def _head(model: ModelParams, s: MujocoSettings, fr: str) -> list[str]:
+    """The MJCF from ``<mujoco>`` to the foot's body (its sliding joints, inertia, sole and
+    sites), left open: the compiler, the options, the geoms' default and the floor."""
     solref, solimp = _v(*s.contact_solref()), _v(*s.solimp)
     L, t, w = model.a0f + model.a0b, s.sole_thickness, s.sole_width
     mf = s.foot_mass
     foot_I = (mf * (w * w + t * t) / 12, mf * (L * L + t * t) / 12, mf * (L * L + w * w) / 12)
     cx = (model.a0f - model.a0b) / 2
-    lines = [
+    return [
         '<mujoco model="getup">',
         '  <compiler angle="radian" autolimits="true"/>',
         f'  <option timestep="{_f(s.timestep)}" gravity="{_v(0, 0, -model.g)}" '
@@ -154,7 +161,13 @@ def build_mjcf(model: ModelParams, contact: ContactParams, q_start: tuple[float,
         f'      <site name="heel" pos="{_v(-model.a0b, 0, 0)}"/>',
         f'      <site name="toe" pos="{_v(model.a0f, 0, 0)}"/>',
     ]
-    closing = ['    </body>']
+
+
+def _links(model: ModelParams, s: MujocoSettings, fr: str) -> list[str]:
+    """The five links as nested bodies inside the foot's (each its hinge, inertia, geoms
+    and end site; the shank the ankle's site), then the closing of every body and the
+    foot's."""
+    lines, closing = [], ['    </body>']
     indent = "      "
     for i in range(NLINK):
         pos = (0.0, 0.0, model.h0) if i == 0 else (model.a[i - 1], 0.0, 0.0)
@@ -169,7 +182,13 @@ def build_mjcf(model: ModelParams, contact: ContactParams, q_start: tuple[float,
         lines.append(f'{indent}  <site name="O{i + 1}" pos="{_v(model.a[i], 0, 0)}"/>')
         closing.insert(0, f"{indent}</body>")
         indent += "  "
-    lines += [*closing, '  </worldbody>', '  <equality>']
+    return [*lines, *closing]
+
+
+def _controls(q_start: tuple[float, ...], s: MujocoSettings) -> list[str]:
+    """After the world: the joint locks (inactive, targets the start pose), the motors,
+    the ankle's and the contacts' sensors and the ``start`` keyframe."""
+    lines = ['  <equality>']
     lines += [f'    <joint name="lock{j + 1}" joint1="{JOINTS[j]}" '
               f'polycoef="{_v(q_start[j], 0, 0, 0, 0)}" active="false" '
               f'solref="{_v(2 * s.timestep, 1)}" solimp="0.99 0.999 0.001 0.5 2"/>'
@@ -186,9 +205,8 @@ def build_mjcf(model: ModelParams, contact: ContactParams, q_start: tuple[float,
     lines += [f'    <contact name="{g}" geom1="floor" geom2="{g}" data="force" '
               f'reduce="netforce"/>' for g in geoms]
     lines += ['  </sensor>', '  <keyframe>',
-              f'    <key name="start" qpos="{_v(0, 0, 0, *q_start)}"/>', '  </keyframe>',
-              '</mujoco>', '']
-    return "\n".join(lines)
+              f'    <key name="start" qpos="{_v(0, 0, 0, *q_start)}"/>', '  </keyframe>']
+    return lines
 
 
 def mjcf_from_summary(summary: dict, settings: MujocoSettings = DEFAULT,

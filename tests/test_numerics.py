@@ -71,3 +71,44 @@ def test_a_recipe_built_under_other_numerics_is_another_recipe():
                             check=True, env={k: v for k, v in os.environ.items()
                                              if k != "GLIBC_TUNABLES"}).stdout
     assert pinned.strip() and native.strip() and pinned != native
+
+
+def test_report_asks_each_library_once_a_process(monkeypatch):
+    """A second report loads no library with ctypes and reads no /proc file again, once
+    every library it names is found."""
+    import casadi as ca
+
+    x = ca.SX.sym("x")  # IPOPT's first solver loads MUMPS's OpenBLAS
+    ca.nlpsol("s", "ipopt", {"x": x, "f": x * x}, {"print_time": 0, "ipopt.print_level": 0})
+    first = numerics.report()
+    calls = []
+    real = numerics.ctypes.CDLL
+    monkeypatch.setattr(numerics.ctypes, "CDLL", lambda *a, **k: calls.append(a) or real(*a, **k))
+    real_read = numerics.Path.read_text
+    monkeypatch.setattr(numerics.Path, "read_text",
+                        lambda self, *a, **k: calls.append(self) or real_read(self, *a, **k))
+    monkeypatch.setattr(numerics.Path, "read_bytes",
+                        lambda self: calls.append(self) or b"")
+    assert numerics.report() == first
+    assert first["numpy_blas"] is not None and first["mumps_blas"] is not None
+    assert calls == []
+
+
+def test_report_finds_a_library_loaded_after_its_first_call(monkeypatch):
+    """A library not loaded at the first report is looked for again (and then kept)."""
+    monkeypatch.setattr(numerics, "_CORES", {})
+    maps = {"text": "7f00-7f01 r-xp 0 0:0 0 /usr/lib/libother.so\n"}
+    monkeypatch.setattr(numerics.Path, "read_text", lambda self, *a, **k: maps["text"])
+
+    class Lib:
+        def __init__(self, path):
+            self.path = path
+            self.fake_corename = lambda: b"Nehalem"
+
+    loads = []
+    monkeypatch.setattr(numerics.ctypes, "CDLL", lambda path: loads.append(path) or Lib(path))
+    assert numerics._openblas_core("fake-openblas", "fake_corename") is None
+    maps["text"] += "7f02-7f03 r-xp 0 0:0 0 /opt/fake-openblas.so\n"
+    assert numerics._openblas_core("fake-openblas", "fake_corename") == "Nehalem"
+    assert numerics._openblas_core("fake-openblas", "fake_corename") == "Nehalem"
+    assert loads == ["/opt/fake-openblas.so"]

@@ -21,7 +21,9 @@ starts, so a process is pinned from its first instruction or not at all: the com
 re-executes itself under them (:func:`exec_pinned`), its child processes inherit them, and
 ``python -m getup.numerics CMD ...`` runs any other command (a script using the Python API,
 the test suite) under them. ``GETUP_NUMERICS=native`` turns the pin off. :func:`report` is
-what a run's provenance records.
+what a run's provenance records; what it finds is looked up once a process (the start
+environment, NumPy's targets, each loaded OpenBLAS's kernels), only a library not loaded yet
+is looked for again (MUMPS's OpenBLAS loads with the first IPOPT solver).
 
 This module imports nothing of getup (any module may use it).
 """
@@ -29,10 +31,12 @@ This module imports nothing of getup (any module may use it).
 from __future__ import annotations
 
 import ctypes
+import functools
 import os
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from types import MappingProxyType
 
 HWCAPS = "-AVX,-AVX2,-FMA,-FMA4,-AVX512F"
 """glibc's ``glibc.cpu.hwcaps`` tunable: libm's ifuncs resolve to their SSE2 variants."""
@@ -81,14 +85,17 @@ def child_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
     return pinned_env(base) if base.get(SWITCH, "").strip().lower() != "native" else base
 
 
-def _start_env() -> dict[str, str]:
-    """The environment this process started with (what glibc and OpenBLAS read)."""
+@functools.cache
+def _start_env() -> Mapping[str, str]:
+    """The environment this process started with (what glibc and OpenBLAS read), read
+    once: it does not change while the process runs."""
     try:
         raw = Path("/proc/self/environ").read_bytes()
     except OSError:
-        return dict(os.environ)
+        return MappingProxyType(dict(os.environ))
     pairs = (item.split(b"=", 1) for item in raw.split(b"\0") if b"=" in item)
-    return {k.decode(errors="replace"): v.decode(errors="replace") for k, v in pairs}
+    return MappingProxyType({k.decode(errors="replace"): v.decode(errors="replace")
+                             for k, v in pairs})
 
 
 def wanted() -> bool:
@@ -129,13 +136,27 @@ def _numpy_simd() -> list[str] | None:
     """NumPy's dispatch targets enabled in this process (None if NumPy is not loaded)."""
     if "numpy" not in sys.modules:
         return None
+    return list(_numpy_targets())
+
+
+@functools.cache
+def _numpy_targets() -> tuple[str, ...]:
+    """NumPy's enabled dispatch targets, read once (NumPy picks them when it loads)."""
     from numpy._core import _multiarray_umath as umath
 
-    return [t for t in umath.__cpu_dispatch__ if umath.__cpu_features__.get(t)]
+    return tuple(t for t in umath.__cpu_dispatch__ if umath.__cpu_features__.get(t))
+
+
+_CORES: dict[tuple[str, str], str] = {}
+"""The core names :func:`_openblas_core` has found, by (fragment, symbol): a loaded library
+stays loaded, and its kernels chosen."""
 
 
 def _openblas_core(fragment: str, symbol: str) -> str | None:
-    """The core name of the loaded OpenBLAS whose file name holds ``fragment``."""
+    """The core name of the loaded OpenBLAS whose file name holds ``fragment`` (None while
+    no such library is loaded); asked of the library once a process."""
+    if (fragment, symbol) in _CORES:
+        return _CORES[fragment, symbol]
     try:
         maps = Path("/proc/self/maps").read_text()
     except OSError:
@@ -148,7 +169,8 @@ def _openblas_core(fragment: str, symbol: str) -> str | None:
         except (OSError, AttributeError):
             continue
         fun.restype = ctypes.c_char_p
-        return fun().decode()
+        _CORES[fragment, symbol] = fun().decode()
+        return _CORES[fragment, symbol]
     return None
 
 

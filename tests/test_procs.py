@@ -31,12 +31,16 @@ def test_a_ctrl_c_ends_fork_map_with_the_results_so_far():
     """SIGINT to this process alone (the workers ignore it): the pool is terminated, the
     rows that came are kept and KeyboardInterrupt is raised."""
     rows: list[int] = []
-    timer = threading.Timer(0.9, os.kill, (os.getpid(), signal.SIGINT))
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # even if started
+    timer = threading.Timer(0.9, os.kill, (os.getpid(), signal.SIGINT))  # with it ignored
     timer.start()
     t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        procs.fork_map(_slow, range(200), 2, rows)
-    timer.join()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            procs.fork_map(_slow, range(200), 2, rows)
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
     assert 2 <= len(rows) < 200 and time.perf_counter() - t0 < 10
     assert not procs.fork_context().active_children()
 

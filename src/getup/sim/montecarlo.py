@@ -42,16 +42,8 @@ from getup.model.kinematics import capture_point
 from getup.sim import DT, KICK_MAX
 from getup.sim.perturb import check_contact, perturbed
 from getup.sim.provenance import provenance
-from getup.sim.simulate import (
-    METHOD,
-    SUCCESS_ERROR,
-    TOUCH_FORCE,
-    check_controller,
-    check_engine,
-    check_step,
-    load_setting,
-    run_loop,
-)
+from getup.sim.setting import METHOD, check_engine, check_step, load_setting
+from getup.sim.simulate import SUCCESS_ERROR, TOUCH_FORCE, check_controller, run_loop
 
 REL = 0.10
 MU_RANGE = (0.8, 1.2)

@@ -71,3 +71,33 @@ def test_diverged_and_centre_of_pressure():
     xp = falls.centre_of_pressure(np.array([10.0, 5.0]), np.array([-50.0, 0.0]),
                                   np.array([100.0, -1.0]), 0.08)
     assert xp[0] == (10.0 + 0.08 * 50.0) / 100.0 and np.isnan(xp[1])
+
+
+class _Monitor:
+    """A foot monitor that falls (a slip) at the step it is told."""
+
+    def __init__(self, at: float) -> None:
+        self.at, self.seen = at, []
+
+    def update(self, t, *foot):
+        self.seen.append((t, *foot))
+        return {"t": t, "kind": "slip", "detail": "test"} if t >= self.at else None
+
+
+def test_ending_stops_at_a_divergence_and_at_a_fall_only_when_asked():
+    going_on = falls.Ending(_Monitor(at=0.2), stop_on_fall=False)
+    assert not going_on(0.1, None, 1.0)
+    assert not going_on(0.2, None, 1.0)  # the foot fell: noted, the loop goes on
+    assert going_on.fall["kind"] == "slip" and going_on.monitor.seen == [(0.1, 1.0), (0.2, 1.0)]
+    assert not going_on(0.3, None, 1.0) and len(going_on.monitor.seen) == 2  # judged once
+    assert going_on(0.4, "non-finite state")  # a divergence ends it, the first fall kept
+    assert going_on.fall["kind"] == "slip"
+
+    stopping = falls.Ending(_Monitor(at=0.2), stop_on_fall=True)
+    assert not stopping(0.1, None, 1.0) and stopping(0.2, None, 1.0)
+
+    diverging = falls.Ending(_Monitor(at=9.0), stop_on_fall=True)
+    assert diverging(0.0125, "joint rate 60 rad/s > 50")
+    assert diverging.fall == {"t": 0.0125, "kind": "diverged",
+                              "detail": "joint rate 60 rad/s > 50 at t = 0.013 s"}
+    assert diverging.monitor.seen == []  # a diverged step is not the foot's

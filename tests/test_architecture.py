@@ -35,8 +35,9 @@ ALLOWED = {
 Layers: io <- model <- ocp <- solve <- {sim, sweep, bench} <- cli; check and viz read run
 folders (io) and viz draws with the model's kinematics; nothing below cli imports cli."""
 
-LEAVES = {"getup._version", "getup.numerics", "getup._lazy"}
-"""Modules any module may import: they import nothing of getup."""
+LEAVES = {"getup._version", "getup.numerics", "getup._lazy", "getup.procs"}
+"""Modules any module may import: they import nothing of getup but each other (``procs``
+starts children under ``numerics``' pin)."""
 
 CLI_API = {"getup", "getup._version", "getup.numerics",
            *(f"getup.{room}" for room in ALLOWED if room != "cli")}
@@ -145,7 +146,7 @@ def test_imports_point_one_way(room):
 
 
 def test_leaves_import_nothing_of_getup():
-    assert all(not GRAPH[m] for m in LEAVES)
+    assert all(GRAPH[m] <= LEAVES for m in LEAVES), {m: GRAPH[m] for m in LEAVES}
 
 
 def test_no_import_cycle():

@@ -67,7 +67,9 @@ def test_run_detached_work_runs_in_its_own_session_and_outlives_the_call(tmp_pat
 
     def work():
         time.sleep(0.3)  # still running when run_detached has returned
-        out.write_text(f"{os.getsid(0)} {os.getpid()}")
+        part = out.with_suffix(".part")  # whole when it appears: the test polls for it
+        part.write_text(f"{os.getsid(0)} {os.getpid()}")
+        part.rename(out)
 
     t0 = time.perf_counter()
     procs.run_detached(work)

@@ -79,7 +79,9 @@ def test_the_same_sweep_on_an_external_scheduler_and_workers(external_cluster, t
 
 
 def test_a_worker_killed_mid_sweep_loses_no_row(tmp_path, spec_of):
-    items = expand(load_spec(spec_of([0.7, 0.8, 0.9, 1.0])))
+    # four items that solve under the pinned numerics (at mu = 0.8 the pseudo-static stage of
+    # T4 2S at N = 30 is infeasible and the plan restarts: a row, but not this test's point)
+    items = expand(load_spec(spec_of([0.7, 0.9, 1.0, 1.1])))
     killed = []
 
     def kill_a_busy_worker(engine):

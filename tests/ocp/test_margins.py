@@ -99,13 +99,16 @@ def test_hard_floor_set_is_robust_with_rest_poses_and_slow_landings():
     for t in ("T1", "T2", "T3", "T4"):
         r, h = load_margins("robust", t), load_margins("hard-floor", t)
         assert (h.cop_margin, h.fn_min, h.torque) == (r.cop_margin, r.fn_min, r.torque)
-        assert h.friction == r.friction
+        assert h.friction <= r.friction
         assert h.rest_gap > 0 and r.rest_gap == 0 and r.goal_box == 0
     # the hand (T2) and the hip (T4) land: slower than robust's 0.3 m/s, and their lying
     # goals are rest states the plan ends at
     hard = [load_margins("hard-floor", t) for t in ("T1", "T2", "T3", "T4")]
     assert [m.approach_speed for m in hard] == [0.3, 0.1, 0.3, 0.1]
     assert [m.goal_box > 0 for m in hard] == [False, True, False, True]
+    # the foot keeps friction in reserve where a hand slides (T2 after its landing, T3)
+    assert [m.friction < load_margins("robust", t).friction
+            for m, t in zip(hard, ("T1", "T2", "T3", "T4"))] == [False, True, False, False]
 
 
 def test_cop_load_rows_hold_the_centre_of_pressure_at_a_fraction_of_the_load():

@@ -108,7 +108,7 @@ def test_hard_floor_set_is_robust_with_rest_poses_and_slow_landings():
     assert [m.goal_box > 0 for m in hard] == [False, True, False, True]
     # the foot keeps friction in reserve where a hand slides (T2 after its landing, T3)
     assert [m.friction < load_margins("robust", t).friction
-            for m, t in zip(hard, ("T1", "T2", "T3", "T4"))] == [False, True, False, False]
+            for m, t in zip(hard, ("T1", "T2", "T3", "T4"))] == [False, True, True, False]
 
 
 def test_cop_load_rows_hold_the_centre_of_pressure_at_a_fraction_of_the_load():

@@ -35,11 +35,11 @@ def test_an_unloaded_sole_gets_no_ankle_torque(fn):
     assert ankle_limits(fn, 12.0, A0F, A0B, H0) == (0.0, 0.0)
 
 
-def _build(setting, kappa_factor, kind=RobotController):
+def _build(setting, kappa_factor, kind=RobotController, **options):
     cp = dataclasses.replace(setting.contact, kappa=setting.contact.kappa * kappa_factor)
     plant = Plant(setting.model, cp, setting.dt, setting.method, setting.functions)
     times = np.arange(round((setting.ref.T + HOLD) / setting.dt)) * setting.dt
-    return kind(setting.ref, plant, times, setting.u_max)
+    return kind(setting.ref, plant, times, setting.u_max, **options)
 
 
 @pytest.fixture(scope="module")
@@ -52,6 +52,16 @@ def test_gains_do_not_depend_on_the_penalty_stiffness(setting, robot):
     assert np.array_equal(robot.K, other.K)
     # the LQR of tvlqr / qp, built the same way, does change with kappa
     assert not np.allclose(_build(setting, 1.0, Tvlqr).K, _build(setting, 4.0, Tvlqr).K)
+
+
+def test_the_gains_follow_the_controllers_own_law(setting, robot):
+    # its own stiffness (a setting, not the plan's) shapes the gains, and a shared cache
+    # keeps the gains of the two laws apart
+    cache = {}
+    stiff = _build(setting, 1.0, robot_settings=RobotSettings(kappa=3.0e4), cache=cache)
+    again = _build(setting, 1.0, cache=cache)
+    assert not np.allclose(stiff.K, robot.K)
+    assert np.array_equal(again.K, robot.K) and len(cache) == 2
 
 
 def test_the_controller_gives_no_ankle_torque_when_the_sole_unloads(robot):

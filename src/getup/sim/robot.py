@@ -8,9 +8,9 @@ measured load lets the sole carry) nor that the plan's load share is true (the p
 contact forces enter only through its torques, the feed-forward).
 
 - **Gains** (:class:`RobotSettings`): a time-varying LQR on the step linearised along the
-  reference under a fixed contact law of the controller's own, kappa = 1e4 N/m and
+  reference under a fixed contact law of the controller's own, kappa = 2e4 N/m and
   f0 = 20 N at every point (the plan's law has kappa = 1e5 and f0 = 200 N): a loaded point
-  is a spring of about 1e4 N/m to the gains, so they do not drive a limb into the floor
+  is a spring of about 2e4 N/m to the gains, so they do not drive a limb into the floor
   nor count on the floor to hold it, and a point in the air carries nothing. The gains
   depend on the body, this law and the weights only, never on the plan's penalty
   stiffness (``kappa = 0``: no contact at all, :data:`NO_CONTACT`). The state weight adds
@@ -18,8 +18,8 @@ contact forces enter only through its torques, the feed-forward).
   does under the plan's). The rates pass a first-order low-pass (``rate_filter``, 10 ms):
   a robot's differenced encoders are noisy, and 0.02 rad/s of rate noise through the
   unfiltered rate gains rocks the light foot within 0.05 s. With the weights q 1e3,
-  qd 10, u 0.1, capture 1e6 the largest gains on the robust plans are 3.7e3-3.9e3 N m/rad
-  and 1.2e3-1.3e3 N m s/rad, whatever the plan's kappa.
+  qd 10, u 0.1, capture 1e6 the largest gains on the robust and hard-floor plans are
+  3.7e3-6.0e3 N m/rad and 1.2e3-1.3e3 N m s/rad, whatever the plan's kappa.
 - **Integral term**: u_I,k+1 = u_I,k - k_I dt (q - q_ref), each joint's within
   +-``integral_max``: the torque the plan's load share got wrong (a lying pose on a hard
   floor carries its loads elsewhere than the plan's sinking supports) is learnt, not
@@ -95,7 +95,7 @@ class RobotSettings:
     q: float = 1.0e3
     qd: float = 10.0
     u: float = 0.1
-    kappa: float = 1.0e4
+    kappa: float = 2.0e4
     f0: float = 20.0
     capture: float = 1.0e6
     rate_filter: float = 0.01

@@ -52,7 +52,8 @@ if TYPE_CHECKING:
     from getup.solve.overrides import apply_contact, apply_model
     from getup.solve.plan import Strategy, load_strategy
     from getup.solve.poses import task_poses
-    from getup.solve.runner import RunOutcome, solve_task
+    from getup.solve.outcome import RunOutcome
+    from getup.solve.runner import solve_task
     from getup.solve.setup import SolveSetup, setup_solve
     from getup.solve.warm import Neighbour, load_neighbour
     from getup.sweep.setup import SweepSetup, setup_sweep
@@ -74,7 +75,7 @@ _API = {
     "load_contact": "getup.model.params", "load_model": "getup.model.params",
     "Strategy": "getup.solve.plan", "load_strategy": "getup.solve.plan",
     "task_poses": "getup.solve.poses",
-    "RunOutcome": "getup.solve.runner", "solve_task": "getup.solve.runner",
+    "RunOutcome": "getup.solve.outcome", "solve_task": "getup.solve.runner",
     "SolveSetup": "getup.solve.setup", "setup_solve": "getup.solve.setup",
 }
 """Each public name and the module that defines it."""

@@ -306,10 +306,10 @@ def test_ctrl_c_before_any_stage_solved_writes_nothing(tmp_path, monkeypatch, ca
 
 def test_a_run_that_cannot_be_written_after_the_solve_is_saved_beside(tmp_path, monkeypatch,
                                                                       capsys):
-    import getup.solve.runner as runner
+    import getup.solve.outcome as outcome
     from getup.io.runs import RunDestinationError
 
-    real, calls = runner.write_run, []
+    real, calls = outcome.write_run, []
 
     def taken_meanwhile(folder, *args, **kwargs):
         calls.append(folder)
@@ -317,7 +317,7 @@ def test_a_run_that_cannot_be_written_after_the_solve_is_saved_beside(tmp_path, 
             raise RunDestinationError(f"{folder}: exists and is not a run folder")
         return real(folder, *args, **kwargs)
 
-    monkeypatch.setattr(runner, "write_run", taken_meanwhile)
+    monkeypatch.setattr(outcome, "write_run", taken_meanwhile)
     out = tmp_path / "run"
     code, _, err = run_cli(["solve", "T4", "--N", "30", "--out", str(out), "--quiet"], capsys)
     assert code == 1 and "could not be written after the solve" in err

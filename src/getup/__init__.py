@@ -49,10 +49,10 @@ if TYPE_CHECKING:
     from getup.sim.montecarlo import run_montecarlo
     from getup.sim.setup import SimulationSetup, setup_simulation
     from getup.sim.simulate import simulate
+    from getup.solve.outcome import RunOutcome
     from getup.solve.overrides import apply_contact, apply_model
     from getup.solve.plan import Strategy, load_strategy
     from getup.solve.poses import task_poses
-    from getup.solve.outcome import RunOutcome
     from getup.solve.runner import solve_task
     from getup.solve.setup import SolveSetup, setup_solve
     from getup.solve.warm import Neighbour, load_neighbour

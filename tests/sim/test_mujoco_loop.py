@@ -175,3 +175,22 @@ def test_predictor_is_exact_on_its_own_model(setting, delay):
         z = st.z
         xs.append(st.x1)
     assert worst < 1e-9
+
+
+def test_the_settle_ends_at_rest_under_the_plans_first_torques(setting):
+    """Locked, the joints hold the start pose; then free under the plan's first torques the
+    body comes to rest on MuJoCo's floor within 0.01 rad of it (the issue's rest criterion);
+    and the record says how long each phase was and how far the joints moved."""
+    from getup.sim.mujoco.engine import plant_for
+
+    u0 = setting.ref.u[0]
+    locked, _ = plant_for(setting, None, MujocoSettings(settle_free=0.0))
+    free, (_, _, s) = plant_for(setting, None, MujocoSettings())
+    q0 = setting.ref.q[0]
+    a = locked.settle(q0, 0.3, u0, 0.0)
+    b = free.settle(q0, s.settle, u0, s.settle_free)
+    assert a["free"] == 0.0 and a["shift"] < 1e-3
+    assert b["free"] == s.settle_free > 0 and b["shift"] < 0.01 and b["rate"] < 0.05
+    assert not np.array_equal(locked.data.qpos, free.data.qpos)  # the free phase moved it
+    with pytest.raises(Exception, match="settle_free"):
+        MujocoSettings(settle_free=-0.1)

@@ -3,8 +3,9 @@ period), :func:`plant_for` (a loaded run's, perturbed) and :func:`replay` (MuJoC
 
 Before t = 0 the body settles for ``settings.settle`` seconds with its joints locked at
 the start pose (the ``lock<j>`` equality constraints of :mod:`getup.sim.mujoco.mjcf`), the
-foot free: the start is a rest state on MuJoCo's floor. Then the locks are released and
-MuJoCo's solver warm start is cleared, so that ``mj_qpos[0]``, ``mj_qvel[0]`` and ``u``
+foot free, then ``settings.settle_free`` seconds with the joints free under the plan's first
+torques: the start is a rest state on MuJoCo's floor under them (the locked pose leans on
+the law's millimetres: a lying foot hangs). Then MuJoCo's solver warm start is cleared, so that ``mj_qpos[0]``, ``mj_qvel[0]`` and ``u``
 replay the run exactly (:func:`replay`). A control period holds its torque over
 ``substeps`` MuJoCo steps and measures the contact forces and the ankle's force sensor
 (their means over the sub-steps).
@@ -77,13 +78,27 @@ class MjPlant:
         """The sole frame's [x m, z m, pitch rad]."""
         return self.data.qpos[self.idx.foot_qpos].copy()
 
-    def settle(self, q_start: np.ndarray, duration: float) -> dict:
-        """Rest the body on the floor with its joints locked at q_start, then release.
+    def settle(self, q_start: np.ndarray, duration: float, u0: np.ndarray | None = None,
+               free: float = 0.0) -> dict:
+        """Rest the body on the floor with its joints locked at q_start, then ``free`` s
+        with the joints free under the torques u0; then release (t = 0).
+
+        Parameters
+        ----------
+        q_start : ndarray (5,)
+            The plan's start pose, rad.
+        duration : float
+            Seconds with the joints locked.
+        u0 : ndarray (5,) or None
+            The torques held while free, N m (None: zero).
+        free : float
+            Seconds with the joints free.
 
         Returns
         -------
         dict
-            ``duration`` s and the largest |qvel| at its end (``rate``, rad/s or m/s).
+            ``duration`` and ``free`` s, the largest |qvel| at the end (``rate``, rad/s or
+            m/s) and the joints' largest shift from q_start (``shift``, rad).
         """
         m, d = self.model, self.data
         self.mj.mj_resetDataKeyframe(m, d, 0)
@@ -92,9 +107,15 @@ class MjPlant:
         for _ in range(round(duration / self.timestep)):
             self.mj.mj_step(m, d)
         d.eq_active[:] = 0
-        rate = float(np.max(np.abs(d.qvel))) if duration > 0 else 0.0
+        if free > 0:
+            d.ctrl[:] = 0.0 if u0 is None else u0
+            for _ in range(round(free / self.timestep)):
+                self.mj.mj_step(m, d)
+            d.ctrl[:] = 0.0
+        rate = float(np.max(np.abs(d.qvel))) if duration + free > 0 else 0.0
+        shift = float(np.max(np.abs(d.qpos[self.idx.joint_qpos] - q_start)))
         self.release()
-        return {"duration": float(duration), "rate": rate}
+        return {"duration": float(duration), "free": float(free), "rate": rate, "shift": shift}
 
     def release(self) -> None:
         """Start a replayable run: time 0, no solver warm start, no warnings counted."""

@@ -69,7 +69,7 @@ def run_loop(setting, controller: str = "qp", perturbation: dict | None = None,
     nominal = Plant(setting.model, setting.contact, dt, setting.method, setting.functions)
     ctrl = make_controller(controller, ref, nominal, times, setting.u_max,
                            cache=setting.cache, **options)
-    settle = plant.settle(ref.q[0], s.settle)
+    settle = plant.settle(ref.q[0], s.settle, ctrl.u_ff[0], s.settle_free)
     t_loop = time.perf_counter()
     stop = stop_on_fall if stop_on_fall is not None else controller != "open"
     predictor = None if sensors.estimator == "none" else Predictor(

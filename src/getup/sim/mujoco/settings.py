@@ -58,6 +58,11 @@ class MujocoSettings:
     settle : float
         Seconds the body settles on the floor with its joints locked (equality
         constraints) before t = 0.
+    settle_free : float
+        Seconds the body then rests with its joints free under the plan's first torques, so
+        that t = 0 is a rest state of MuJoCo's floor under them (the locked pose rests as the
+        law's millimetres share its load, not as the floor does: robust T3's foot hangs
+        7.3 mm after the locked settle; after 0.1 s free it is down).
     stiffness_scale : float
         Factor on the contact stiffness (a Monte-Carlo sample's ``kappa_scale``): MuJoCo's
         stiffness goes as 1 / timeconst^2 at a fixed damping ratio, so the time constant
@@ -76,6 +81,7 @@ class MujocoSettings:
     geometry: str = "points"
     point_radius: float = 0.001
     settle: float = 0.3
+    settle_free: float = 0.1
     stiffness_scale: float = 1.0
 
     def __post_init__(self) -> None:
@@ -105,8 +111,9 @@ class MujocoSettings:
         if len(self.solimp) != 5 or not (0 < d0 < 1 and 0 < dw < 1) or self.solimp[2] <= 0:
             raise bad("solimp", "must be five numbers (d0, dwidth in (0, 1), width > 0 m, "
                                 "midpoint, power)")
-        if not 0 <= self.settle <= 10:
-            raise bad("settle", "is outside [0, 10] s")
+        for name in ("settle", "settle_free"):
+            if not 0 <= getattr(self, name) <= 10:
+                raise bad(name, "is outside [0, 10] s")
 
     def substeps(self, dt: float) -> int:
         """MuJoCo steps per control period dt (s): the fewest with a step <= timestep."""

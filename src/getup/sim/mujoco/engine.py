@@ -5,7 +5,8 @@ Before t = 0 the body settles for ``settings.settle`` seconds with its joints lo
 the start pose (the ``lock<j>`` equality constraints of :mod:`getup.sim.mujoco.mjcf`), the
 foot free, then ``settings.settle_free`` seconds with the joints free under the plan's first
 torques: the start is a rest state on MuJoCo's floor under them (the locked pose leans on
-the law's millimetres: a lying foot hangs). Then MuJoCo's solver warm start is cleared, so that ``mj_qpos[0]``, ``mj_qvel[0]`` and ``u``
+the law's millimetres: a lying foot hangs). Then MuJoCo's solver warm start is cleared,
+so that ``mj_qpos[0]``, ``mj_qvel[0]`` and ``u``
 replay the run exactly (:func:`replay`). A control period holds its torque over
 ``substeps`` MuJoCo steps and measures the contact forces and the ankle's force sensor
 (their means over the sub-steps).

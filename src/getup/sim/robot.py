@@ -8,9 +8,9 @@ measured load lets the sole carry) nor that the plan's load share is true (the p
 contact forces enter only through its torques, the feed-forward).
 
 - **Gains** (:class:`RobotSettings`): a time-varying LQR on the step linearised along the
-  reference under a fixed contact law of the controller's own, kappa = 2e4 N/m and
+  reference under a fixed contact law of the controller's own, kappa = 1e4 N/m and
   f0 = 20 N at every point (the plan's law has kappa = 1e5 and f0 = 200 N): a loaded point
-  is a spring of about 2e4 N/m to the gains, so they do not drive a limb into the floor
+  is a spring of about 1e4 N/m to the gains, so they do not drive a limb into the floor
   nor count on the floor to hold it, and a point in the air carries nothing. The gains
   depend on the body, this law and the weights only, never on the plan's penalty
   stiffness (``kappa = 0``: no contact at all, :data:`NO_CONTACT`). The state weight adds
@@ -67,6 +67,8 @@ class RobotSettings:
         LQR weight of a torque per step, 1/(N m)^2.
     kappa : float
         Stiffness of the gains' contact law, N/m (0: no contact forces in the gains' model).
+        1e4: on the hard-floor plans 2e4 keeps 6 more of 100 MuJoCo samples on T4 but 29
+        and 18 fewer on T2 and T3 under noise and one period of delay (docs/mujoco.md).
     f0 : float
         Force at zero gap of the gains' contact law, N (0 with ``kappa`` 0).
     capture : float
@@ -95,7 +97,7 @@ class RobotSettings:
     q: float = 1.0e3
     qd: float = 10.0
     u: float = 0.1
-    kappa: float = 2.0e4
+    kappa: float = 1.0e4
     f0: float = 20.0
     capture: float = 1.0e6
     rate_filter: float = 0.01

@@ -128,14 +128,19 @@ def numbers(where: str, value: Any, length: int, lo: float | None = None,
     return tuple(number(f"{where}[{i}]", v, lo, hi, strict_lo) for i, v in enumerate(value))
 
 
-def table(section: str, value: Any, ranges: dict) -> dict[str, Any]:
-    """The fields of an object with exactly the keys of ``ranges``, each range-checked."""
+def known_keys(section: str, value: Any, known) -> None:
+    """Refuse ``value`` unless it is an object whose keys are all in ``known``."""
     if not isinstance(value, dict):
         raise SummaryError(f"summary.json: {section}: expected an object, got {value!r}")
     for key in value:
-        if key not in ranges:
+        if key not in known:
             raise SummaryError(f"summary.json: {section}.{key}: unknown field "
-                               f"(known: {', '.join(ranges)})")
+                               f"(known: {', '.join(known)})")
+
+
+def table(section: str, value: Any, ranges: dict) -> dict[str, Any]:
+    """The fields of an object with exactly the keys of ``ranges``, each range-checked."""
+    known_keys(section, value, ranges)
     out = {}
     for key, (lo, hi, strict, length) in ranges.items():
         if key not in value:
@@ -176,12 +181,7 @@ def margin_fields(value: Any) -> dict[str, Any] | None:
 def bound_fields(value: Any) -> dict[str, Any]:
     """``summary["bounds"]``: q_min, q_max (5, rad), qd_max (rad/s), u_max (5, N m), each
     optional (q_min and q_max together), other keys refused."""
-    if not isinstance(value, dict):
-        raise SummaryError(f"summary.json: bounds: expected an object, got {value!r}")
-    for key in value:
-        if key not in BOUND_KEYS:
-            raise SummaryError(f"summary.json: bounds.{key}: unknown field "
-                               f"(known: {', '.join(BOUND_KEYS)})")
+    known_keys("bounds", value, BOUND_KEYS)
     if ("q_min" in value) != ("q_max" in value):
         raise SummaryError("summary.json: bounds: q_min and q_max come together")
     out: dict[str, Any] = {}

@@ -6,10 +6,9 @@ the start pose (the ``lock<j>`` equality constraints of :mod:`getup.sim.mujoco.m
 foot free, then ``settings.settle_free`` seconds with the joints free under the plan's first
 torques: the start is a rest state on MuJoCo's floor under them (the locked pose leans on
 the law's millimetres: a lying foot hangs). Then MuJoCo's solver warm start is cleared,
-so that ``mj_qpos[0]``, ``mj_qvel[0]`` and ``u``
-replay the run exactly (:func:`replay`). A control period holds its torque over
-``substeps`` MuJoCo steps and measures the contact forces and the ankle's force sensor
-(their means over the sub-steps).
+so that ``mj_qpos[0]``, ``mj_qvel[0]`` and ``u`` replay the run exactly (:func:`replay`).
+A control period holds its torque over ``substeps`` MuJoCo steps and measures the contact
+forces and the ankle's force sensor (their means over the sub-steps).
 """
 
 from __future__ import annotations
@@ -105,18 +104,20 @@ class MjPlant:
         self.mj.mj_resetDataKeyframe(m, d, 0)
         d.qpos[self.idx.joint_qpos] = q_start
         d.eq_active[:] = 1
-        for _ in range(round(duration / self.timestep)):
-            self.mj.mj_step(m, d)
+        self._run(duration)
         d.eq_active[:] = 0
-        if free > 0:
-            d.ctrl[:] = 0.0 if u0 is None else u0
-            for _ in range(round(free / self.timestep)):
-                self.mj.mj_step(m, d)
-            d.ctrl[:] = 0.0
+        d.ctrl[:] = 0.0 if u0 is None else u0
+        self._run(free)
+        d.ctrl[:] = 0.0
         rate = float(np.max(np.abs(d.qvel))) if duration + free > 0 else 0.0
         shift = float(np.max(np.abs(d.qpos[self.idx.joint_qpos] - q_start)))
         self.release()
         return {"duration": float(duration), "free": float(free), "rate": rate, "shift": shift}
+
+    def _run(self, seconds: float) -> None:
+        """MuJoCo steps over ``seconds`` with the controls and constraints as they are."""
+        for _ in range(round(seconds / self.timestep)):
+            self.mj.mj_step(self.model, self.data)
 
     def release(self) -> None:
         """Start a replayable run: time 0, no solver warm start, no warnings counted."""
